@@ -1,0 +1,46 @@
+cmake_minimum_required(VERSION 3.20)
+project(granflow VERSION 0.1.0 LANGUAGES CXX)
+
+# Every dependency comes from a Debian 12 package; scripts/setup.sh installs them.
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(GRANFLOW_WERROR "Treat compiler warnings as errors" OFF)
+option(GRANFLOW_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
+option(GRANFLOW_TESTS "Build the test suite" ON)
+option(GRANFLOW_RENDER "Build the OSMesa renderer" ON)
+
+add_library(granflow_warnings INTERFACE)
+target_compile_options(granflow_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
+                                                   -Wno-sign-conversion)
+if(GRANFLOW_WERROR)
+  target_compile_options(granflow_warnings INTERFACE -Werror)
+endif()
+if(GRANFLOW_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# The build id recorded in every summary.json: the git commit (with -dirty) and the compiler.
+execute_process(COMMAND git describe --always --dirty --abbrev=12
+                WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} OUTPUT_VARIABLE GRANFLOW_GIT
+                OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT GRANFLOW_GIT)
+  set(GRANFLOW_GIT "unknown")
+endif()
+set(GRANFLOW_BUILD_ID "${GRANFLOW_GIT} ${CMAKE_CXX_COMPILER_ID}-${CMAKE_CXX_COMPILER_VERSION} ${CMAKE_BUILD_TYPE}")
+
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(tomlplusplus REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
+
+add_subdirectory(src)
+if(GRANFLOW_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
