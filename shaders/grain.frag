@@ -1,0 +1,19 @@
+// Disc with an anti-aliased rim: coverage falls from 1 to 0 over one pixel around the radius
+// (smoothstep from r - 0.5 to r + 0.5 px); the outline ring [r - w, r] is blended in the same way.
+#version 330 core
+in vec2 v_local;
+flat in vec2 v_radius_edge;
+flat in vec4 v_fill;
+flat in vec4 v_edge;
+out vec4 frag_colour;
+
+void main() {
+    float d = length(v_local);
+    float r = v_radius_edge.x;
+    float w = v_radius_edge.y;
+    float coverage = 1.0 - smoothstep(r - 0.5, r + 0.5, d);
+    if (coverage <= 0.0) discard;
+    float ring = (w > 0.0) ? smoothstep(r - w - 0.5, r - w + 0.5, d) : 0.0;
+    vec4 c = mix(v_fill, v_edge, ring);
+    frag_colour = vec4(c.rgb, c.a * coverage);
+}

@@ -1,0 +1,23 @@
+// Grains as instanced quads. Each instance is a disc given in pixel coordinates (origin at the
+// image's top-left corner, y down); the quad is the disc's bounding square grown by one pixel so
+// the anti-aliased edge computed in grain.frag is not clipped.
+#version 330 core
+layout(location = 0) in vec2 a_corner;    // unit square corner, (0,0)..(1,1)
+layout(location = 1) in vec4 a_disc;      // centre x, centre y, radius, outline width (px)
+layout(location = 2) in vec4 a_fill;      // fill colour, sRGB + alpha (normalised bytes)
+layout(location = 3) in vec4 a_edge;      // outline colour
+uniform vec2 u_viewport;                  // image width, height (px)
+out vec2 v_local;                         // position relative to the centre (px)
+flat out vec2 v_radius_edge;              // radius, outline width (px)
+flat out vec4 v_fill;
+flat out vec4 v_edge;
+
+void main() {
+    float extent = a_disc.z + 1.0;
+    v_local = (a_corner * 2.0 - 1.0) * extent;
+    vec2 p = a_disc.xy + v_local;
+    v_radius_edge = a_disc.zw;
+    v_fill = a_fill;
+    v_edge = a_edge;
+    gl_Position = vec4(2.0 * p.x / u_viewport.x - 1.0, 1.0 - 2.0 * p.y / u_viewport.y, 0.0, 1.0);
+}

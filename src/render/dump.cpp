@@ -1,0 +1,330 @@
+// Extended XYZ dump writer and strict reader (see dump.hpp). The extended XYZ conventions
+// (Lattice, Properties=name:type:count, quoted values) follow the format as documented by
+// OVITO and ASE.
+#include "render/dump.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+#include <unordered_map>
+
+#include "render/util.hpp"
+
+namespace granflow::render {
+
+namespace {
+
+std::string num(double v) {
+    char buf[64];
+    const auto r = std::to_chars(buf, buf + sizeof buf, v);
+    return std::string(buf, r.ptr);
+}
+
+class DumpError : public std::runtime_error {
+public:
+    DumpError(const std::string& path, int line, const std::string& what)
+        : std::runtime_error("read_dump " + path + ":" + std::to_string(line) + ": " + what) {}
+};
+
+std::vector<std::string_view> split_ws(std::string_view s) {
+    std::vector<std::string_view> out;
+    std::size_t i = 0;
+    while (i < s.size()) {
+        while (i < s.size() && (s[i] == ' ' || s[i] == '\t' || s[i] == '\r')) ++i;
+        const std::size_t b = i;
+        while (i < s.size() && s[i] != ' ' && s[i] != '\t' && s[i] != '\r') ++i;
+        if (i > b) out.push_back(s.substr(b, i - b));
+    }
+    return out;
+}
+
+template <class T>
+bool parse_num(std::string_view s, T& v) {
+    const char* b = s.data();
+    const char* e = b + s.size();
+    if (b != e && *b == '+') ++b;
+    const auto r = std::from_chars(b, e, v);
+    return r.ec == std::errc() && r.ptr == e && b != e;
+}
+
+// key=value and key="quoted value" pairs of the comment line.
+std::map<std::string, std::string, std::less<>> parse_comment(std::string_view s,
+                                                              const std::string& path) {
+    std::map<std::string, std::string, std::less<>> kv;
+    std::size_t i = 0;
+    while (i < s.size()) {
+        while (i < s.size() && (s[i] == ' ' || s[i] == '\t' || s[i] == '\r')) ++i;
+        if (i >= s.size()) break;
+        const std::size_t eq = s.find('=', i);
+        if (eq == std::string_view::npos) throw DumpError(path, 2, "expected key=value");
+        std::string key(s.substr(i, eq - i));
+        if (key.empty() || key.find_first_of(" \t\"") != std::string::npos)
+            throw DumpError(path, 2, "bad key \"" + key + "\"");
+        i = eq + 1;
+        std::string value;
+        if (i < s.size() && s[i] == '"') {
+            const std::size_t close = s.find('"', i + 1);
+            if (close == std::string_view::npos)
+                throw DumpError(path, 2, "unterminated quote in " + key);
+            value = s.substr(i + 1, close - i - 1);
+            i = close + 1;
+        } else {
+            const std::size_t b = i;
+            while (i < s.size() && s[i] != ' ' && s[i] != '\t' && s[i] != '\r') ++i;
+            value = s.substr(b, i - b);
+        }
+        std::transform(key.begin(), key.end(), key.begin(),
+                       [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+        kv[key] = value;
+    }
+    return kv;
+}
+
+std::vector<double> numbers(const std::string& s, const std::string& path, const char* key) {
+    std::vector<double> out;
+    for (std::string_view t : split_ws(s)) {
+        double v = 0.0;
+        if (!parse_num(t, v))
+            throw DumpError(path, 2, std::string("bad number \"") + std::string(t) + "\" in " + key);
+        out.push_back(v);
+    }
+    return out;
+}
+
+Rect rect_of(const std::string& s, const std::string& path, const char* key) {
+    const auto v = numbers(s, path, key);
+    if (v.size() != 4) throw DumpError(path, 2, std::string(key) + " needs 4 numbers");
+    return {v[0], v[1], v[2], v[3]};
+}
+
+struct Column {
+    std::string name;
+    char type;
+    int count;
+    int first;  // index of its first whitespace-separated field
+};
+
+}  // namespace
+
+void write_dump(const std::string& path, const Frame& f) {
+    const std::size_t n = f.x.size();
+    if (f.y.size() != n || f.radius.size() != n)
+        throw std::invalid_argument("write_dump " + path + ": x, y, radius differ in length");
+    auto get = [n](const auto& v, std::size_t i) {
+        return v.size() == n ? v[i] : typename std::decay_t<decltype(v)>::value_type{};
+    };
+    const std::string part = path + ".part";
+    {
+        std::ofstream out(part, std::ios::binary | std::ios::trunc);
+        if (!out) throw std::runtime_error("write_dump: cannot open " + part + " for writing");
+        const double lx = f.domain.x1 > f.domain.x0 ? f.domain.x1 - f.domain.x0 : 1.0;
+        const double ly = f.domain.y1 > f.domain.y0 ? f.domain.y1 - f.domain.y0 : 1.0;
+        out << n << "\n";
+        out << "Lattice=\"" << num(lx) << " 0 0 0 " << num(ly) << " 0 0 0 1\" Origin=\""
+            << num(f.domain.x0) << " " << num(f.domain.y0) << " 0\" "
+            << "Properties=id:I:1:pos:R:2:radius:R:1:velo:R:2:contacts:I:1:mean_sin2:R:1 "
+            << "pbc=\"F F F\" Time=" << num(f.time) << " domain=\"" << num(f.domain.x0) << " "
+            << num(f.domain.y0) << " " << num(f.domain.x1) << " " << num(f.domain.y1) << "\"";
+        if (f.has_window)
+            out << " window=\"" << num(f.window.x0) << " " << num(f.window.y0) << " "
+                << num(f.window.x1) << " " << num(f.window.y1) << "\"";
+        out << " walls=\"";
+        for (std::size_t k = 0; k < f.walls.size(); ++k) {
+            const Segment& s = f.walls[k];
+            out << (k ? " " : "") << num(s.x0) << " " << num(s.y0) << " " << num(s.x1) << " "
+                << num(s.y1);
+        }
+        out << "\" channel_width=" << num(f.channel_width)
+            << " grain_diameter=" << num(f.grain_diameter) << " n_channel=" << f.n_channel
+            << " outflow_rate=" << num(f.outflow_rate)
+            << " window_contacts=" << num(f.window_contacts) << "\n";
+        for (std::size_t i = 0; i < n; ++i)
+            out << i << " " << num(f.x[i]) << " " << num(f.y[i]) << " " << num(f.radius[i]) << " "
+                << num(get(f.vx, i)) << " " << num(get(f.vy, i)) << " " << get(f.contacts, i)
+                << " " << num(get(f.mean_sin2, i)) << "\n";
+        out.flush();
+        if (!out) throw std::runtime_error("write_dump: error writing " + part);
+    }
+    rename_part(part, path);
+}
+
+Frame read_dump(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw std::runtime_error("read_dump: cannot open " + path);
+    std::string line;
+    int lineno = 0;
+    auto next = [&](const char* what) {
+        if (!std::getline(in, line))
+            throw DumpError(path, lineno + 1, std::string("file ends early: expected ") + what);
+        ++lineno;
+    };
+
+    next("the number of grains");
+    const auto head = split_ws(line);
+    long long n_ll = -1;
+    if (head.size() != 1 || !parse_num(head[0], n_ll) || n_ll < 0 || n_ll > 100'000'000)
+        throw DumpError(path, 1, "expected the number of grains, got \"" + line + "\"");
+    const auto n = static_cast<std::size_t>(n_ll);
+
+    next("the comment line");
+    const auto kv = parse_comment(line, path);
+    auto value = [&](const char* key) -> const std::string* {
+        const auto it = kv.find(key);
+        return it == kv.end() ? nullptr : &it->second;
+    };
+
+    Frame f;
+    // Columns from Properties.
+    const std::string* props = value("properties");
+    if (!props) throw DumpError(path, 2, "no Properties=... key");
+    std::vector<Column> cols;
+    {
+        std::vector<std::string> parts;
+        std::stringstream ss(*props);
+        for (std::string p; std::getline(ss, p, ':');) parts.push_back(p);
+        if (parts.size() % 3 != 0) throw DumpError(path, 2, "Properties is not name:type:count...");
+        int first = 0;
+        for (std::size_t k = 0; k < parts.size(); k += 3) {
+            int count = 0;
+            if (parts[k + 1].size() != 1 || !parse_num(parts[k + 2], count) || count < 1 ||
+                count > 9)
+                throw DumpError(path, 2, "bad Properties entry " + parts[k]);
+            cols.push_back({parts[k], parts[k + 1][0], count, first});
+            first += count;
+        }
+    }
+    int n_fields = 0;
+    for (const Column& c : cols) n_fields = std::max(n_fields, c.first + c.count);
+    auto col = [&](const char* name, int min_count) -> const Column* {
+        for (const Column& c : cols)
+            if (c.name == name) {
+                if (c.count < min_count)
+                    throw DumpError(path, 2, std::string("column ") + name + " needs " +
+                                                 std::to_string(min_count) + " components");
+                return &c;
+            }
+        return nullptr;
+    };
+    const Column* pos = col("pos", 2);
+    const Column* rad = col("radius", 1);
+    const Column* velo = col("velo", 2);
+    const Column* con = col("contacts", 1);
+    const Column* ms2 = col("mean_sin2", 1);
+    if (!pos || !rad) throw DumpError(path, 2, "Properties lacks pos or radius");
+
+    auto number = [&](const char* key, double& out) {
+        if (const std::string* s = value(key)) {
+            if (!parse_num(std::string_view(*s), out))
+                throw DumpError(path, 2, std::string("bad number for ") + key + ": \"" + *s + "\"");
+        }
+    };
+    number("time", f.time);
+    number("channel_width", f.channel_width);
+    number("grain_diameter", f.grain_diameter);
+    number("outflow_rate", f.outflow_rate);
+    number("window_contacts", f.window_contacts);
+    if (const std::string* s = value("n_channel"))
+        if (!parse_num(std::string_view(*s), f.n_channel))
+            throw DumpError(path, 2, "bad integer for n_channel: \"" + *s + "\"");
+    if (const std::string* s = value("domain")) f.domain = rect_of(*s, path, "domain");
+    if (const std::string* s = value("window")) {
+        f.window = rect_of(*s, path, "window");
+        f.has_window = true;
+    }
+    if (const std::string* s = value("walls")) {
+        const auto w = numbers(*s, path, "walls");
+        if (w.size() % 4 != 0) throw DumpError(path, 2, "walls needs 4 numbers per segment");
+        for (std::size_t k = 0; k < w.size(); k += 4) f.walls.push_back({w[k], w[k + 1], w[k + 2], w[k + 3]});
+    }
+
+    f.x.resize(n);
+    f.y.resize(n);
+    f.radius.resize(n);
+    f.vx.assign(n, 0.0);
+    f.vy.assign(n, 0.0);
+    f.contacts.assign(n, 0);
+    f.mean_sin2.assign(n, 0.0);
+    for (std::size_t i = 0; i < n; ++i) {
+        next(("grain line " + std::to_string(i + 1) + " of " + std::to_string(n)).c_str());
+        const auto fields = split_ws(line);
+        if (static_cast<int>(fields.size()) != n_fields)
+            throw DumpError(path, lineno, "expected " + std::to_string(n_fields) +
+                                              " columns, found " + std::to_string(fields.size()));
+        auto real = [&](const Column* c, int k) {
+            double v = 0.0;
+            const std::string_view t = fields[static_cast<std::size_t>(c->first + k)];
+            if (!parse_num(t, v) || !std::isfinite(v))
+                throw DumpError(path, lineno, "bad number \"" + std::string(t) + "\" in column " +
+                                                  c->name);
+            return v;
+        };
+        f.x[i] = real(pos, 0);
+        f.y[i] = real(pos, 1);
+        f.radius[i] = real(rad, 0);
+        if (!(f.radius[i] >= 0.0)) throw DumpError(path, lineno, "negative radius");
+        if (velo) {
+            f.vx[i] = real(velo, 0);
+            f.vy[i] = real(velo, 1);
+        }
+        if (con) {
+            const std::string_view t = fields[static_cast<std::size_t>(con->first)];
+            if (!parse_num(t, f.contacts[i]) || f.contacts[i] < 0)
+                throw DumpError(path, lineno, "bad contact count \"" + std::string(t) + "\"");
+        }
+        if (ms2) f.mean_sin2[i] = real(ms2, 0);
+    }
+    while (std::getline(in, line)) {
+        ++lineno;
+        if (!split_ws(line).empty())
+            throw DumpError(path, lineno, "unexpected content after the last grain line");
+    }
+    f.contact_pairs = find_contact_pairs(f.x, f.y, f.radius);
+    return f;
+}
+
+std::vector<std::array<std::int32_t, 2>> find_contact_pairs(const std::vector<double>& x,
+                                                            const std::vector<double>& y,
+                                                            const std::vector<double>& radius) {
+    const std::size_t n = x.size();
+    std::vector<std::array<std::int32_t, 2>> pairs;
+    if (n < 2) return pairs;
+    double rmax = 0.0, xmin = x[0], ymin = y[0];
+    for (std::size_t i = 0; i < n; ++i) {
+        rmax = std::max(rmax, radius[i]);
+        xmin = std::min(xmin, x[i]);
+        ymin = std::min(ymin, y[i]);
+    }
+    if (!(rmax > 0.0)) return pairs;
+    // Uniform grid with cells of size 2*rmax: overlapping grains are in the same or adjacent cells.
+    const double cell = 2.0 * rmax;
+    auto key = [](std::int64_t cx, std::int64_t cy) { return (cx << 32) ^ (cy & 0xffffffff); };
+    std::unordered_map<std::int64_t, std::vector<std::int32_t>> grid;
+    std::vector<std::int64_t> gx(n), gy(n);
+    for (std::size_t i = 0; i < n; ++i) {
+        gx[i] = static_cast<std::int64_t>(std::floor((x[i] - xmin) / cell));
+        gy[i] = static_cast<std::int64_t>(std::floor((y[i] - ymin) / cell));
+        grid[key(gx[i], gy[i])].push_back(static_cast<std::int32_t>(i));
+    }
+    for (std::size_t i = 0; i < n; ++i)
+        for (std::int64_t dx = -1; dx <= 1; ++dx)
+            for (std::int64_t dy = -1; dy <= 1; ++dy) {
+                const auto it = grid.find(key(gx[i] + dx, gy[i] + dy));
+                if (it == grid.end()) continue;
+                for (std::int32_t j : it->second) {
+                    const auto ju = static_cast<std::size_t>(j);
+                    if (ju <= i) continue;
+                    const double ddx = x[ju] - x[i], ddy = y[ju] - y[i];
+                    const double rs = radius[i] + radius[ju];
+                    if (ddx * ddx + ddy * ddy < rs * rs)
+                        pairs.push_back({static_cast<std::int32_t>(i), j});
+                }
+            }
+    std::sort(pairs.begin(), pairs.end());
+    return pairs;
+}
+
+}  // namespace granflow::render

@@ -1,0 +1,593 @@
+// The OSMesa/OpenGL renderer (see renderer.hpp). All geometry is transformed to pixel
+// coordinates (origin top-left, y down) on the CPU in double precision through the Camera, then
+// drawn by four small instanced programs (shaders/*.vert|frag, embedded at build time): discs,
+// round-capped thick lines, solid rectangles and glyph quads. The image is drawn into an RGBA8
+// framebuffer object and read back with glReadPixels, flipping rows to top-first.
+#include "render/renderer.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <numbers>
+#include <stdexcept>
+#include <vector>
+
+#include "render/camera.hpp"
+#include "render/gl.hpp"
+#include "render/gl_context.hpp"
+#include "render/shader.hpp"
+#include "render/shader_sources.hpp"
+
+namespace granflow::render {
+
+namespace {
+
+struct Rgba {
+    std::uint8_t r, g, b, a;
+};
+Rgba rgba(Rgb c, std::uint8_t a = 255) { return {c.r, c.g, c.b, a}; }
+
+// Instance layouts; they must match the attribute locations in the shaders.
+struct GrainInst {
+    float cx, cy, radius, edge_width;  // px
+    Rgba fill, edge;
+};
+struct LineInst {
+    float x0, y0, x1, y1, half_width;  // px
+    Rgba colour;
+};
+struct RectInst {
+    float x0, y0, x1, y1;  // px
+    Rgba colour;
+};
+static_assert(sizeof(GrainInst) == 24 && sizeof(LineInst) == 24 && sizeof(RectInst) == 20 &&
+              sizeof(GlyphQuad) == 32);
+
+struct Attr {
+    GLuint location;
+    GLint size;
+    GLenum type;
+    bool normalised;
+    std::size_t offset;
+};
+
+// A vertex array with the shared unit-square corners at location 0 and one instance buffer.
+class Batch {
+public:
+    void init(GLuint unit_vbo, GLsizei stride, std::initializer_list<Attr> attrs) {
+        glGenVertexArrays(1, &vao_);
+        glGenBuffers(1, &vbo_);
+        glBindVertexArray(vao_);
+        glBindBuffer(GL_ARRAY_BUFFER, unit_vbo);
+        glEnableVertexAttribArray(0);
+        glVertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, 0, nullptr);
+        glBindBuffer(GL_ARRAY_BUFFER, vbo_);
+        for (const Attr& a : attrs) {
+            glEnableVertexAttribArray(a.location);
+            glVertexAttribPointer(a.location, a.size, a.type, a.normalised ? GL_TRUE : GL_FALSE,
+                                  stride, reinterpret_cast<const void*>(a.offset));
+            glVertexAttribDivisor(a.location, 1);
+        }
+        glBindVertexArray(0);
+    }
+    void release() {
+        if (vbo_) glDeleteBuffers(1, &vbo_);
+        if (vao_) glDeleteVertexArrays(1, &vao_);
+        vbo_ = vao_ = 0;
+    }
+    template <class T>
+    void draw(const std::vector<T>& instances) const {
+        if (instances.empty()) return;
+        glBindVertexArray(vao_);
+        glBindBuffer(GL_ARRAY_BUFFER, vbo_);
+        glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(instances.size() * sizeof(T)),
+                     instances.data(), GL_STREAM_DRAW);
+        glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, static_cast<GLsizei>(instances.size()));
+    }
+
+private:
+    GLuint vao_ = 0, vbo_ = 0;
+};
+
+constexpr Rgb k_black{0, 0, 0};
+constexpr Rgb k_white{255, 255, 255};
+constexpr Rgb k_text{25, 25, 25};
+constexpr Rgb k_outline{40, 40, 40};
+constexpr Rgb k_wall{50, 50, 60};
+constexpr Rgb k_window{200, 0, 150};
+constexpr Rgb k_plain{170, 172, 185};
+
+std::string fmt(const char* f, double v) {
+    char b[64];
+    std::snprintf(b, sizeof b, f, v);
+    return b;
+}
+
+// Per-grain arrays must be consistent; optional ones may be empty.
+void validate(const Frame& f) {
+    const std::size_t n = f.x.size();
+    auto check = [&](std::size_t m, const char* name, bool optional) {
+        if (m != n && !(optional && m == 0))
+            throw std::invalid_argument(std::string("render: Frame::") + name + " has " +
+                                        std::to_string(m) + " entries, x has " +
+                                        std::to_string(n));
+    };
+    check(f.y.size(), "y", false);
+    check(f.radius.size(), "radius", false);
+    check(f.vx.size(), "vx", true);
+    check(f.vy.size(), "vy", true);
+    check(f.contacts.size(), "contacts", true);
+    check(f.mean_sin2.size(), "mean_sin2", true);
+    for (const auto& p : f.contact_pairs)
+        if (p[0] < 0 || p[1] < 0 || static_cast<std::size_t>(p[0]) >= n ||
+            static_cast<std::size_t>(p[1]) >= n)
+            throw std::invalid_argument("render: contact pair (" + std::to_string(p[0]) + ", " +
+                                        std::to_string(p[1]) + ") out of range for " +
+                                        std::to_string(n) + " grains");
+}
+
+// Contact counts: Frame::contacts, or counted from the pairs when that array is empty.
+std::vector<int> contact_counts(const Frame& f) {
+    if (!f.contacts.empty()) return f.contacts;
+    std::vector<int> c(f.x.size(), 0);
+    for (const auto& p : f.contact_pairs) {
+        ++c[static_cast<std::size_t>(p[0])];
+        ++c[static_cast<std::size_t>(p[1])];
+    }
+    return c;
+}
+
+double reference_diameter(const Frame& f) {
+    if (f.grain_diameter > 0.0) return f.grain_diameter;
+    if (f.radius.empty()) return 0.0;
+    double s = 0.0;
+    for (double r : f.radius) s += r;
+    return 2.0 * s / static_cast<double>(f.radius.size());
+}
+
+// Degrees from horizontal of the line between two centres, in [0, 90].
+double line_angle_deg(double dx, double dy) {
+    return std::atan2(std::abs(dy), std::abs(dx)) * 180.0 / std::numbers::pi;
+}
+
+// What the legend and overlay draw, collected before drawing (rects, then discs, then text).
+struct Ui {
+    std::vector<RectInst> rects;
+    std::vector<GrainInst> discs;
+    std::vector<GlyphQuad> glyphs;
+
+    void rect(double x0, double y0, double x1, double y1, Rgba c) {
+        rects.push_back({static_cast<float>(x0), static_cast<float>(y0), static_cast<float>(x1),
+                         static_cast<float>(y1), c});
+    }
+    // An opaque white panel with a 1 px grey border.
+    void panel(double x0, double y0, double x1, double y1) {
+        rect(x0, y0, x1, y1, rgba({150, 150, 150}));
+        rect(x0 + 1, y0 + 1, x1 - 1, y1 - 1, rgba(k_white));
+    }
+};
+
+}  // namespace
+
+struct Renderer::Impl {
+    GlContext ctx;  // first member: destroyed last, after every GL object
+    std::string font_path;
+    std::unique_ptr<ShaderProgram> grain_prog, line_prog, rect_prog, text_prog;
+    GLuint unit_vbo = 0;
+    Batch grains, lines, rects, texts;
+    GLuint fbo = 0, colour_rb = 0;
+    int fb_w = 0, fb_h = 0;
+    struct Font {
+        std::unique_ptr<FontAtlas> atlas;
+        GLuint texture = 0;
+    };
+    std::map<int, Font> fonts;  // by pixel size
+
+    Impl(int w, int h, std::string font) : font_path(std::move(font)) {
+        grain_prog = std::make_unique<ShaderProgram>("grain", shader_src::grain_vert,
+                                                     shader_src::grain_frag);
+        line_prog = std::make_unique<ShaderProgram>("line", shader_src::line_vert,
+                                                    shader_src::line_frag);
+        rect_prog = std::make_unique<ShaderProgram>("rect", shader_src::rect_vert,
+                                                    shader_src::rect_frag);
+        text_prog = std::make_unique<ShaderProgram>("text", shader_src::text_vert,
+                                                    shader_src::text_frag);
+        const float corners[] = {0.f, 0.f, 1.f, 0.f, 0.f, 1.f, 1.f, 1.f};
+        glGenBuffers(1, &unit_vbo);
+        glBindBuffer(GL_ARRAY_BUFFER, unit_vbo);
+        glBufferData(GL_ARRAY_BUFFER, sizeof corners, corners, GL_STATIC_DRAW);
+        grains.init(unit_vbo, sizeof(GrainInst),
+                    {{1, 4, GL_FLOAT, false, 0},
+                     {2, 4, GL_UNSIGNED_BYTE, true, 16},
+                     {3, 4, GL_UNSIGNED_BYTE, true, 20}});
+        lines.init(unit_vbo, sizeof(LineInst),
+                   {{1, 4, GL_FLOAT, false, 0},
+                    {2, 1, GL_FLOAT, false, 16},
+                    {3, 4, GL_UNSIGNED_BYTE, true, 20}});
+        rects.init(unit_vbo, sizeof(RectInst),
+                   {{1, 4, GL_FLOAT, false, 0}, {2, 4, GL_UNSIGNED_BYTE, true, 16}});
+        texts.init(unit_vbo, sizeof(GlyphQuad),
+                   {{1, 4, GL_FLOAT, false, 0}, {2, 4, GL_FLOAT, false, 16}});
+        glGenFramebuffers(1, &fbo);
+        resize(w, h);
+        check_gl("renderer setup");
+    }
+
+    ~Impl() {
+        try {
+            ctx.make_current();
+        } catch (...) {
+            return;  // nothing sensible to do; the context goes away with ctx anyway
+        }
+        for (auto& [size, f] : fonts) glDeleteTextures(1, &f.texture);
+        grains.release();
+        lines.release();
+        rects.release();
+        texts.release();
+        glDeleteBuffers(1, &unit_vbo);
+        glDeleteRenderbuffers(1, &colour_rb);
+        glDeleteFramebuffers(1, &fbo);
+        grain_prog.reset();
+        line_prog.reset();
+        rect_prog.reset();
+        text_prog.reset();
+    }
+
+    void resize(int w, int h) {
+        if (w == fb_w && h == fb_h) return;
+        if (w <= 0 || h <= 0)
+            throw std::invalid_argument("renderer: image size must be positive, got " +
+                                        std::to_string(w) + "x" + std::to_string(h));
+        GLint max_size = 0;
+        glGetIntegerv(GL_MAX_RENDERBUFFER_SIZE, &max_size);
+        if (w > max_size || h > max_size)
+            throw std::invalid_argument("renderer: image size " + std::to_string(w) + "x" +
+                                        std::to_string(h) + " exceeds the GL limit " +
+                                        std::to_string(max_size));
+        if (colour_rb) glDeleteRenderbuffers(1, &colour_rb);
+        glGenRenderbuffers(1, &colour_rb);
+        glBindRenderbuffer(GL_RENDERBUFFER, colour_rb);
+        glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, w, h);
+        glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+        glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER,
+                                  colour_rb);
+        if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+            throw std::runtime_error("renderer: framebuffer incomplete at " + std::to_string(w) +
+                                     "x" + std::to_string(h));
+        fb_w = w;
+        fb_h = h;
+    }
+
+    Font& font(int pixel_size) {
+        auto it = fonts.find(pixel_size);
+        if (it != fonts.end()) return it->second;
+        Font f;
+        f.atlas = std::make_unique<FontAtlas>(font_path, pixel_size);
+        glGenTextures(1, &f.texture);
+        glBindTexture(GL_TEXTURE_2D, f.texture);
+        glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+        glTexImage2D(GL_TEXTURE_2D, 0, GL_R8, f.atlas->atlas_width(), f.atlas->atlas_height(), 0,
+                     GL_RED, GL_UNSIGNED_BYTE, f.atlas->bitmap().data());
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+        check_gl("font texture upload");
+        return fonts.emplace(pixel_size, std::move(f)).first->second;
+    }
+
+    void use(const ShaderProgram& p) const {
+        glUseProgram(p.id());
+        glUniform2f(p.uniform("u_viewport"), static_cast<float>(fb_w), static_cast<float>(fb_h));
+    }
+
+    Image render(const Frame& frame, const RenderOptions& opt);
+    void build_legend(const Frame& frame, const RenderOptions& opt, const std::vector<int>& counts,
+                      double vmax, const FontAtlas& font, double ui, Ui& out) const;
+    void build_overlay(const Frame& frame, const FontAtlas& font, double ui, Ui& out) const;
+};
+
+Image Renderer::Impl::render(const Frame& frame, const RenderOptions& opt) {
+    validate(frame);
+    ctx.make_current();
+    resize(opt.width > 0 ? opt.width : fb_w, opt.height > 0 ? opt.height : fb_h);
+    const int W = fb_w, H = fb_h;
+    const Camera cam = make_camera(frame, opt.camera, W, H);
+    const std::vector<int> counts = contact_counts(frame);
+    const std::size_t n = frame.x.size();
+    const double ui = H / 720.0;  // UI scale: sizes below are in pixels at 720p
+
+    // Speed range for the speed mode.
+    double vmax = opt.speed_max;
+    if (opt.mode == ColourMode::speed && vmax <= 0.0) {
+        for (std::size_t i = 0; i < frame.vx.size(); ++i)
+            vmax = std::max(vmax, std::hypot(frame.vx[i], frame.vy.empty() ? 0.0 : frame.vy[i]));
+        if (vmax <= 0.0) vmax = 1.0;
+    }
+
+    // Grains.
+    std::vector<GrainInst> grain_insts;
+    grain_insts.reserve(n);
+    for (std::size_t i = 0; i < n; ++i) {
+        const double r = std::max(frame.radius[i] * cam.scale, 0.5);
+        const double cx = cam.px(frame.x[i]), cy = cam.py(frame.y[i]);
+        if (cx + r < -2.0 || cx - r > W + 2.0 || cy + r < -2.0 || cy - r > H + 2.0) continue;
+        const int c = counts.empty() ? 0 : counts[i];
+        const double thin = std::clamp(0.06 * r, 0.6, 2.0);
+        Rgb fill = k_plain, edge = {70, 70, 80};
+        double edge_w = thin;
+        switch (opt.mode) {
+            case ColourMode::contact:
+                if (c >= 1) {
+                    fill = edge = k_black;
+                    edge_w = 0.0;
+                } else {
+                    fill = k_white;
+                    edge = k_outline;
+                    edge_w = std::clamp(0.1 * r, 0.8, 2.5);
+                }
+                break;
+            case ColourMode::contacts:
+                fill = contact_count_colour(c);
+                edge = {60, 60, 60};
+                break;
+            case ColourMode::chain: {
+                fill = k_white;
+                if (c >= 1 && !frame.mean_sin2.empty()) {
+                    const double s2 = std::clamp(frame.mean_sin2[i], 0.0, 1.0);
+                    const double deg = std::asin(std::sqrt(s2)) * 180.0 / std::numbers::pi;
+                    fill = mix(k_white, angle_colour(deg), 0.45);
+                }
+                edge = {110, 110, 110};
+                break;
+            }
+            case ColourMode::speed: {
+                const double v = std::hypot(frame.vx.empty() ? 0.0 : frame.vx[i],
+                                            frame.vy.empty() ? 0.0 : frame.vy[i]);
+                fill = sequential_colour(v / vmax);
+                edge = mix(fill, k_black, 0.4);
+                break;
+            }
+            case ColourMode::none:
+                break;
+        }
+        grain_insts.push_back({static_cast<float>(cx), static_cast<float>(cy),
+                               static_cast<float>(r), static_cast<float>(edge_w), rgba(fill),
+                               rgba(edge)});
+    }
+
+    // Contact lines.
+    std::vector<LineInst> line_insts;
+    const bool chain = opt.mode == ColourMode::chain;
+    if (chain || opt.show_contacts) {
+        line_insts.reserve(frame.contact_pairs.size());
+        const Rgb plain_line = opt.mode == ColourMode::contact ? Rgb{220, 30, 30} : Rgb{30, 30, 30};
+        for (const auto& p : frame.contact_pairs) {
+            const auto a = static_cast<std::size_t>(p[0]), b = static_cast<std::size_t>(p[1]);
+            const double rmin = std::min(frame.radius[a], frame.radius[b]) * cam.scale;
+            const double half = chain ? std::max(0.8, 0.2 * rmin) : std::max(0.6, 0.12 * rmin);
+            const Rgb col =
+                chain ? angle_colour(line_angle_deg(frame.x[b] - frame.x[a], frame.y[b] - frame.y[a]))
+                      : plain_line;
+            line_insts.push_back({static_cast<float>(cam.px(frame.x[a])),
+                                  static_cast<float>(cam.py(frame.y[a])),
+                                  static_cast<float>(cam.px(frame.x[b])),
+                                  static_cast<float>(cam.py(frame.y[b])),
+                                  static_cast<float>(half), rgba(col)});
+        }
+    }
+
+    // Walls and the window outline (dashed).
+    std::vector<LineInst> wall_insts;
+    const double d_ref = reference_diameter(frame);
+    const double wall_half = std::max(1.0, 0.1 * d_ref * cam.scale);
+    for (const Segment& s : frame.walls)
+        wall_insts.push_back({static_cast<float>(cam.px(s.x0)), static_cast<float>(cam.py(s.y0)),
+                              static_cast<float>(cam.px(s.x1)), static_cast<float>(cam.py(s.y1)),
+                              static_cast<float>(wall_half), rgba(k_wall)});
+    if (opt.show_window && frame.has_window) {
+        const Rect& w = frame.window;
+        const double x0 = cam.px(w.x0), x1 = cam.px(w.x1), y0 = cam.py(w.y1), y1 = cam.py(w.y0);
+        const double dash = std::max(4.0, 9.0 * ui), gap = std::max(3.0, 6.0 * ui);
+        const auto half = static_cast<float>(std::max(1.0, 1.3 * ui));
+        auto dashed = [&](double ax, double ay, double bx, double by) {
+            const double len = std::hypot(bx - ax, by - ay);
+            if (len <= 0.0) return;
+            for (double s = 0.0; s < len; s += dash + gap) {
+                const double e = std::min(s + dash, len);
+                wall_insts.push_back({static_cast<float>(ax + (bx - ax) * s / len),
+                                      static_cast<float>(ay + (by - ay) * s / len),
+                                      static_cast<float>(ax + (bx - ax) * e / len),
+                                      static_cast<float>(ay + (by - ay) * e / len), half,
+                                      rgba(k_window)});
+            }
+        };
+        dashed(x0, y0, x1, y0);
+        dashed(x1, y0, x1, y1);
+        dashed(x1, y1, x0, y1);
+        dashed(x0, y1, x0, y0);
+    }
+
+    // Legend and overlay.
+    Ui ui_items;
+    const bool legend = opt.show_legend && opt.mode != ColourMode::none;
+    if (legend || opt.show_overlay) {
+        const int px = std::max(10, static_cast<int>(std::lround(19.0 * ui)));
+        const FontAtlas& f = *font(px).atlas;
+        if (legend) build_legend(frame, opt, counts, vmax, f, ui, ui_items);
+        if (opt.show_overlay) build_overlay(frame, f, ui, ui_items);
+    }
+
+    // Draw.
+    glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+    glViewport(0, 0, W, H);
+    glDisable(GL_DEPTH_TEST);
+    glDisable(GL_CULL_FACE);
+    glEnable(GL_BLEND);
+    glBlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+    glClearColor(opt.background.r / 255.0f, opt.background.g / 255.0f,
+                 opt.background.b / 255.0f, 1.0f);
+    glClear(GL_COLOR_BUFFER_BIT);
+    use(*grain_prog);
+    grains.draw(grain_insts);
+    use(*line_prog);
+    lines.draw(line_insts);
+    lines.draw(wall_insts);
+    use(*rect_prog);
+    rects.draw(ui_items.rects);
+    use(*grain_prog);
+    grains.draw(ui_items.discs);
+    if (!ui_items.glyphs.empty()) {
+        use(*text_prog);
+        const int px = std::max(10, static_cast<int>(std::lround(19.0 * ui)));
+        glActiveTexture(GL_TEXTURE0);
+        glBindTexture(GL_TEXTURE_2D, font(px).texture);
+        glUniform1i(text_prog->uniform("u_atlas"), 0);
+        glUniform4f(text_prog->uniform("u_colour"), k_text.r / 255.0f, k_text.g / 255.0f,
+                    k_text.b / 255.0f, 1.0f);
+        texts.draw(ui_items.glyphs);
+    }
+    check_gl("drawing");
+
+    // Read back, bottom row first in GL, flipped to top row first.
+    Image img(W, H);
+    std::vector<std::uint8_t> raw(img.pixels.size());
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    glReadBuffer(GL_COLOR_ATTACHMENT0);
+    glReadPixels(0, 0, W, H, GL_RGB, GL_UNSIGNED_BYTE, raw.data());
+    check_gl("glReadPixels");
+    const std::size_t row = static_cast<std::size_t>(W) * 3;
+    for (int y = 0; y < H; ++y)
+        std::copy_n(raw.begin() + static_cast<std::ptrdiff_t>(row * static_cast<std::size_t>(H - 1 - y)),
+                    row, img.pixels.begin() + static_cast<std::ptrdiff_t>(row * static_cast<std::size_t>(y)));
+    return img;
+}
+
+void Renderer::Impl::build_legend(const Frame& /*frame*/, const RenderOptions& opt,
+                                  const std::vector<int>& /*counts*/, double vmax,
+                                  const FontAtlas& font, double ui, Ui& out) const {
+    const double pad = std::round(std::max(5.0, 10.0 * ui));
+    const double lh = font.line_height();
+    const double asc = font.ascender();
+    const double right = fb_w - pad;  // panel's right edge
+    const double top = pad;
+
+    if (opt.mode == ColourMode::contact || opt.mode == ColourMode::contacts) {
+        // Disc swatches, one row each.
+        std::vector<std::pair<std::string, GrainInst>> rows;
+        const auto rs = static_cast<float>(0.36 * lh);
+        const auto thin = static_cast<float>(std::clamp(0.1 * rs, 0.8, 2.0));
+        std::string title;
+        if (opt.mode == ColourMode::contact) {
+            rows.push_back({"in contact", {0, 0, rs, 0.0f, rgba(k_black), rgba(k_black)}});
+            rows.push_back({"no contact", {0, 0, rs, thin, rgba(k_white), rgba(k_outline)}});
+        } else {
+            title = "contacts";
+            for (int c = 0; c < k_contact_count_classes; ++c) {
+                const std::string label =
+                    c == k_contact_count_classes - 1 ? std::to_string(c) + "+" : std::to_string(c);
+                rows.push_back({label, {0, 0, rs, thin, rgba(contact_count_colour(c)),
+                                        rgba({60, 60, 60})}});
+            }
+        }
+        double text_w = font.text_width(title);
+        for (const auto& r : rows)
+            text_w = std::max(text_w, 2.0 * rs + 0.5 * lh + font.text_width(r.first));
+        const double w = std::ceil(text_w + 2.0 * pad);
+        const double h = std::ceil(lh * static_cast<double>(rows.size() + (title.empty() ? 0 : 1)) +
+                                   2.0 * pad);
+        const double x0 = right - w;
+        out.panel(x0, top, right, top + h);
+        double y = top + pad;
+        if (!title.empty()) {
+            font.layout(title, static_cast<float>(x0 + pad), static_cast<float>(y + asc),
+                        out.glyphs);
+            y += lh;
+        }
+        for (auto& [label, disc] : rows) {
+            disc.cx = static_cast<float>(x0 + pad + rs);
+            disc.cy = static_cast<float>(y + 0.5 * lh);
+            out.discs.push_back(disc);
+            font.layout(label, static_cast<float>(x0 + pad + 2.0 * rs + 0.5 * lh),
+                        static_cast<float>(y + asc), out.glyphs);
+            y += lh;
+        }
+        return;
+    }
+
+    // Colour bar (chain: angle 0..90 degrees; speed: 0..vmax m/s), horizontal, ticks below.
+    const bool chain = opt.mode == ColourMode::chain;
+    const std::string title = chain ? "contact angle from horizontal" : "speed (m/s)";
+    std::array<std::string, 3> ticks;
+    if (chain) {
+        ticks = {"0\u00B0", "45\u00B0", "90\u00B0"};
+    } else {
+        const char* f = vmax >= 100 ? "%.0f" : vmax >= 1 ? "%.3g" : "%.2g";
+        ticks = {"0", fmt(f, 0.5 * vmax), fmt(f, vmax)};
+    }
+    const double bar_w =
+        std::round(std::max(static_cast<double>(font.text_width(title)), 180.0 * ui));
+    const double bar_h = std::round(std::max(6.0, 14.0 * ui));
+    const double tick_h = std::round(std::max(2.0, 4.0 * ui));
+    const double half_tick =
+        0.5 * static_cast<double>(std::max(font.text_width(ticks[0]), font.text_width(ticks[2])));
+    const double w = std::ceil(bar_w + 2.0 * pad + 2.0 * half_tick);
+    const double h = std::ceil(2.0 * lh + bar_h + tick_h + 2.0 * pad);
+    const double x0 = right - w;
+    out.panel(x0, top, right, top + h);
+    const double bx = std::round(x0 + pad + half_tick);
+    font.layout(title, static_cast<float>(x0 + pad), static_cast<float>(top + pad + asc),
+                out.glyphs);
+    const double by = top + pad + lh;
+    for (int i = 0; i < static_cast<int>(bar_w); ++i) {
+        const double t = (i + 0.5) / bar_w;
+        const Rgb c = chain ? angle_colour(90.0 * t) : sequential_colour(t);
+        out.rect(bx + i, by, bx + i + 1, by + bar_h, rgba(c));
+    }
+    for (int k = 0; k < 3; ++k) {
+        const double tx = std::round(bx + bar_w * 0.5 * k);
+        out.rect(tx - (k == 2 ? 1 : 0), by + bar_h, tx + (k == 2 ? 0 : 1), by + bar_h + tick_h,
+                 rgba(k_text));
+        const double tw = font.text_width(ticks[static_cast<std::size_t>(k)]);
+        font.layout(ticks[static_cast<std::size_t>(k)], static_cast<float>(tx - 0.5 * tw),
+                    static_cast<float>(by + bar_h + tick_h + asc), out.glyphs);
+    }
+}
+
+void Renderer::Impl::build_overlay(const Frame& frame, const FontAtlas& font, double ui,
+                                   Ui& out) const {
+    const double pad = std::round(std::max(5.0, 10.0 * ui));
+    std::vector<std::string> text;
+    text.push_back(fmt("t = %.3f s", frame.time));
+    if (frame.grain_diameter > 0.0)
+        text.push_back(fmt("channel width = %.2f d", frame.channel_width / frame.grain_diameter));
+    else
+        text.push_back(fmt("channel width = %.4g m", frame.channel_width));
+    text.push_back("grains in channel: " + std::to_string(frame.n_channel));
+    text.push_back(fmt("outflow rate: %.1f grains/s", frame.outflow_rate));
+    text.push_back(fmt("window contact number: %.2f", frame.window_contacts));
+    double w = 0.0;
+    for (const auto& l : text) w = std::max(w, static_cast<double>(font.text_width(l)));
+    const double lh = font.line_height();
+    out.panel(pad, pad, std::ceil(pad + w + 2.0 * pad),
+              std::ceil(pad + lh * static_cast<double>(text.size()) + 2.0 * pad));
+    double y = 2.0 * pad + font.ascender();
+    for (const auto& l : text) {
+        font.layout(l, static_cast<float>(2.0 * pad), static_cast<float>(y), out.glyphs);
+        y += lh;
+    }
+}
+
+Renderer::Renderer(int width, int height, std::string font_path)
+    : impl_(std::make_unique<Impl>(width, height, std::move(font_path))) {}
+
+Renderer::~Renderer() = default;
+
+Image Renderer::render(const Frame& frame, const RenderOptions& options) {
+    return impl_->render(frame, options);
+}
+
+std::string Renderer::gl_version() const { return impl_->ctx.version(); }
+
+}  // namespace granflow::render

@@ -1,0 +1,53 @@
+// The headless renderer: draws a Frame into an RGB8 Image with OpenGL 3.3 core through OSMesa
+// (no display needed). One Renderer owns one GL context and its GL objects; use it from one
+// thread at a time. Everything it draws comes from the Frame and the RenderOptions.
+//
+// Drawing, back to front: grains (instanced anti-aliased discs), contact lines (between centres
+// of the pairs in Frame::contact_pairs), walls (thick lines), the observation window outline
+// (dashed), then the legend (top right) and the text overlay (top left).
+#pragma once
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "render/colour.hpp"
+#include "render/font.hpp"
+#include "render/frame.hpp"
+#include "render/image.hpp"
+
+namespace granflow::render {
+
+struct RenderOptions {
+    ColourMode mode = ColourMode::contact;
+    int width = 0, height = 0;          // pixels; 0 = the Renderer's size
+    Rgb background{245, 245, 240};      // light, as in Figure 5 of the paper
+    std::optional<Rect> camera;         // zoom region in metres; unset = whole domain + margin
+    bool show_contacts = false;         // contact lines (always drawn in chain mode)
+    bool show_window = true;            // observation window outline, when the frame has one
+    bool show_overlay = false;          // time, channel width, counts, rates
+    bool show_legend = true;            // palette / colour bar for the mode (none: no legend)
+    double speed_max = 0.0;             // m/s at the top of the speed colour bar; <= 0: frame max
+};
+
+class Renderer {
+public:
+    // Makes the OSMesa context, compiles the embedded shaders and allocates a width x height
+    // framebuffer. Throws std::runtime_error saying why when any of this fails. The font is loaded
+    // on first use (overlay or legend); a missing font then throws, naming the path.
+    Renderer(int width, int height, std::string font_path = k_default_font);
+    ~Renderer();
+    Renderer(const Renderer&) = delete;
+    Renderer& operator=(const Renderer&) = delete;
+
+    // Throws std::invalid_argument for an inconsistent Frame (per-grain arrays of different
+    // lengths, contact pairs out of range); GL failures throw std::runtime_error.
+    Image render(const Frame& frame, const RenderOptions& options);
+
+    std::string gl_version() const;  // "GL_VERSION / GL_RENDERER"
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace granflow::render

@@ -1,0 +1,277 @@
+// Renderer tests: goldens per colour mode (tests/golden/*.png), an independent pixel check of
+// the contact mode from grain positions alone, camera/background/size options, and the error
+// paths (unknown colour mode, missing font, bad shader, inconsistent Frame).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <memory>
+#include <stdexcept>
+
+#include "render/camera.hpp"
+#include "render/colour.hpp"
+#include "render/renderer.hpp"
+#include "render/shader.hpp"
+#include "test_util.hpp"
+
+namespace granflow::render {
+namespace {
+
+using test::expect_matches_golden;
+using test::sample_frame;
+
+// One renderer for the whole suite: making an OSMesa context costs a little.
+Renderer& shared_renderer() {
+    static Renderer r(320, 240);
+    return r;
+}
+
+RenderOptions small(ColourMode mode) {
+    RenderOptions o;
+    o.mode = mode;
+    o.width = 320;
+    o.height = 240;
+    return o;
+}
+
+TEST(ColourMode, ParsesAllNames) {
+    EXPECT_EQ(parse_colour_mode("contact"), ColourMode::contact);
+    EXPECT_EQ(parse_colour_mode("contacts"), ColourMode::contacts);
+    EXPECT_EQ(parse_colour_mode("chain"), ColourMode::chain);
+    EXPECT_EQ(parse_colour_mode("speed"), ColourMode::speed);
+    EXPECT_EQ(parse_colour_mode("none"), ColourMode::none);
+    for (auto m : {ColourMode::contact, ColourMode::contacts, ColourMode::chain,
+                   ColourMode::speed, ColourMode::none})
+        EXPECT_EQ(parse_colour_mode(to_string(m)), m);
+}
+
+TEST(ColourMode, UnknownNameListsAllowedValues) {
+    try {
+        parse_colour_mode("velocity");
+        FAIL() << "no exception";
+    } catch (const std::invalid_argument& e) {
+        const std::string msg = e.what();
+        EXPECT_NE(msg.find("velocity"), std::string::npos) << msg;
+        EXPECT_NE(msg.find("contact, contacts, chain, speed, none"), std::string::npos) << msg;
+    }
+}
+
+TEST(ColourMaps, HorizontalAndVerticalDiffer) {
+    const Rgb h = angle_colour(0.0), v = angle_colour(90.0);
+    const int dist = std::abs(h.r - v.r) + std::abs(h.g - v.g) + std::abs(h.b - v.b);
+    EXPECT_GT(dist, 200);
+    EXPECT_EQ(angle_colour(-5.0), h);  // clamped
+    EXPECT_EQ(angle_colour(100.0), v);
+    EXPECT_EQ(contact_count_colour(6), contact_count_colour(9));  // "6+"
+    EXPECT_NE(contact_count_colour(0), contact_count_colour(1));
+}
+
+TEST(Renderer, ReportsCoreProfile) {
+    const std::string v = shared_renderer().gl_version();
+    EXPECT_NE(v.find("Core Profile"), std::string::npos) << v;
+}
+
+TEST(RenderGolden, Contact) {
+    expect_matches_golden(shared_renderer().render(sample_frame(), small(ColourMode::contact)),
+                          "contact");
+}
+
+TEST(RenderGolden, Contacts) {
+    expect_matches_golden(shared_renderer().render(sample_frame(), small(ColourMode::contacts)),
+                          "contacts");
+}
+
+TEST(RenderGolden, Chain) {
+    expect_matches_golden(shared_renderer().render(sample_frame(), small(ColourMode::chain)),
+                          "chain");
+}
+
+TEST(RenderGolden, Speed) {
+    expect_matches_golden(shared_renderer().render(sample_frame(), small(ColourMode::speed)),
+                          "speed");
+}
+
+TEST(RenderGolden, None) {
+    RenderOptions o = small(ColourMode::none);
+    o.show_contacts = true;
+    expect_matches_golden(shared_renderer().render(sample_frame(), o), "none_contacts");
+}
+
+TEST(RenderGolden, OverlayText) {
+    RenderOptions o = small(ColourMode::contact);
+    o.width = 640;
+    o.height = 360;
+    o.show_overlay = true;
+    expect_matches_golden(shared_renderer().render(sample_frame(), o), "overlay");
+}
+
+TEST(RenderGolden, ZoomedCameraWithContactLines) {
+    RenderOptions o = small(ColourMode::contact);
+    o.camera = Rect{0.004, 0.015, 0.016, 0.025};  // the hexagonal cluster
+    o.show_contacts = true;
+    o.show_legend = false;
+    expect_matches_golden(shared_renderer().render(sample_frame(), o), "zoom");
+}
+
+// The camera rule of camera.hpp, re-derived here: the domain grown by 5% of its larger side,
+// fitted into the image keeping aspect, centred.
+struct TestCamera {
+    double x0, y1, s;
+    TestCamera(const Rect& d, int w, int h) {
+        const double m = 0.05 * std::max(d.x1 - d.x0, d.y1 - d.y0);
+        const double rw = d.x1 - d.x0 + 2 * m, rh = d.y1 - d.y0 + 2 * m;
+        s = std::min(w / rw, h / rh);
+        x0 = 0.5 * (d.x0 + d.x1) - 0.5 * w / s;
+        y1 = 0.5 * (d.y0 + d.y1) + 0.5 * h / s;
+    }
+    int px(double x) const { return static_cast<int>(std::floor((x - x0) * s)); }
+    int py(double y) const { return static_cast<int>(std::floor((y1 - y) * s)); }
+};
+
+TEST(RenderContactMode, CentrePixelsFollowGeometry) {
+    Frame f = sample_frame();
+    RenderOptions o;
+    o.mode = ColourMode::contact;
+    o.width = 400;
+    o.height = 300;
+    o.show_legend = false;  // keep the corners clear
+    o.show_window = false;
+    const Image img = shared_renderer().render(f, o);
+    ASSERT_EQ(img.width, 400);
+    ASSERT_EQ(img.height, 300);
+    const TestCamera cam(f.domain, 400, 300);
+    int touching = 0, free = 0;
+    for (std::size_t i = 0; i < f.x.size(); ++i) {
+        bool touches = false;  // from positions and radii alone
+        for (std::size_t j = 0; j < f.x.size(); ++j)
+            if (j != i && std::hypot(f.x[j] - f.x[i], f.y[j] - f.y[i]) < f.radius[i] + f.radius[j])
+                touches = true;
+        const Rgb c = img.at(cam.px(f.x[i]), cam.py(f.y[i]));
+        if (touches) {
+            ++touching;
+            EXPECT_TRUE(c.r < 30 && c.g < 30 && c.b < 30)
+                << "grain " << i << " touches but its centre pixel is " << int{c.r} << ","
+                << int{c.g} << "," << int{c.b};
+        } else {
+            ++free;
+            EXPECT_TRUE(c.r > 225 && c.g > 225 && c.b > 225)
+                << "grain " << i << " is free but its centre pixel is " << int{c.r} << ","
+                << int{c.g} << "," << int{c.b};
+        }
+    }
+    EXPECT_EQ(touching, 15);
+    EXPECT_EQ(free, 4);
+    // A corner pixel is the background.
+    EXPECT_EQ(img.at(0, 0), o.background);
+    EXPECT_EQ(img.at(399, 299), o.background);
+}
+
+TEST(RenderCamera, MatchesDocumentedRule) {
+    const Frame f = sample_frame();
+    const Camera c = make_camera(f, std::nullopt, 400, 300);
+    const TestCamera t(f.domain, 400, 300);
+    EXPECT_DOUBLE_EQ(c.scale, t.s);
+    EXPECT_DOUBLE_EQ(c.view_x0, t.x0);
+    EXPECT_DOUBLE_EQ(c.view_y1, t.y1);
+    EXPECT_THROW(make_camera(f, Rect{1.0, 0.0, 0.0, 1.0}, 400, 300), std::invalid_argument);
+}
+
+TEST(RenderCamera, ZoomRegionFillsImage) {
+    // One big free grain; zoomed onto it, its centre is at the image centre and the grain spans
+    // the image height.
+    Frame f;
+    f.domain = {0.0, 0.0, 1.0, 1.0};
+    test::add_grain(f, 0.7, 0.3, 0.05);
+    test::fill_contacts(f);
+    RenderOptions o;
+    o.mode = ColourMode::none;
+    o.width = 200;
+    o.height = 100;
+    o.camera = Rect{0.6, 0.25, 0.8, 0.35};
+    o.show_legend = false;
+    const Image img = shared_renderer().render(f, o);
+    const Rgb centre = img.at(100, 50);
+    EXPECT_NE(centre, o.background);
+    EXPECT_NE(img.at(100, 3), o.background);   // inside: radius = 50 px
+    EXPECT_EQ(img.at(160, 50), o.background);  // outside
+}
+
+TEST(RenderOptions, BackgroundAndSize) {
+    Frame f;  // empty frame: only the background
+    f.domain = {0.0, 0.0, 1.0, 1.0};
+    RenderOptions o;
+    o.mode = ColourMode::none;
+    o.width = 33;
+    o.height = 17;
+    o.background = {10, 200, 30};
+    const Image img = shared_renderer().render(f, o);
+    ASSERT_EQ(img.width, 33);
+    ASSERT_EQ(img.height, 17);
+    for (int y = 0; y < img.height; ++y)
+        for (int x = 0; x < img.width; ++x) ASSERT_EQ(img.at(x, y), o.background);
+}
+
+TEST(RenderOptions, TopRowFirst) {
+    // A grain near the top of the domain appears in the top half of the image.
+    Frame f;
+    f.domain = {0.0, 0.0, 1.0, 1.0};
+    test::add_grain(f, 0.5, 0.9, 0.05);
+    test::fill_contacts(f);
+    RenderOptions o;
+    o.mode = ColourMode::contact;
+    o.width = 100;
+    o.height = 100;
+    o.show_legend = false;
+    const Image img = shared_renderer().render(f, o);
+    const TestCamera cam(f.domain, 100, 100);
+    EXPECT_LT(cam.py(0.9), 50);
+    EXPECT_EQ(img.at(cam.px(0.5), cam.py(0.9)), (Rgb{255, 255, 255}));
+    EXPECT_EQ(img.at(cam.px(0.5), 100 - 1 - cam.py(0.9)), o.background);
+}
+
+TEST(RenderErrors, MissingFontNamesPath) {
+    Renderer r(64, 64, "/nonexistent/granflow/font.ttf");
+    RenderOptions o = small(ColourMode::none);
+    o.show_legend = false;
+    EXPECT_NO_THROW(r.render(sample_frame(), o));  // no text: the font is not needed
+    o.show_overlay = true;
+    try {
+        r.render(sample_frame(), o);
+        FAIL() << "no exception";
+    } catch (const std::runtime_error& e) {
+        EXPECT_NE(std::string(e.what()).find("/nonexistent/granflow/font.ttf"), std::string::npos)
+            << e.what();
+    }
+}
+
+TEST(RenderErrors, BadShaderGivesCompilerLog) {
+    shared_renderer().render(Frame{}, small(ColourMode::none));  // makes its context current
+    try {
+        ShaderProgram p("broken", "#version 330 core\nvoid main() { gl_Position = oops; }\n",
+                        "#version 330 core\nout vec4 c; void main() { c = vec4(1); }\n");
+        FAIL() << "no exception";
+    } catch (const std::runtime_error& e) {
+        const std::string msg = e.what();
+        EXPECT_NE(msg.find("broken.vert"), std::string::npos) << msg;
+        EXPECT_NE(msg.find("oops"), std::string::npos) << msg;  // the compiler's log
+    }
+}
+
+TEST(RenderErrors, InconsistentFrame) {
+    Frame f = sample_frame();
+    f.radius.pop_back();
+    EXPECT_THROW(shared_renderer().render(f, small(ColourMode::none)), std::invalid_argument);
+    f = sample_frame();
+    f.contact_pairs.push_back({0, 999});
+    EXPECT_THROW(shared_renderer().render(f, small(ColourMode::chain)), std::invalid_argument);
+}
+
+TEST(RenderModes, ContactsFromPairsWhenCountsMissing) {
+    Frame f = sample_frame();
+    const Image expected = shared_renderer().render(f, small(ColourMode::contacts));
+    f.contacts.clear();
+    const Image actual = shared_renderer().render(f, small(ColourMode::contacts));
+    EXPECT_EQ(compare(actual, expected, 0).max_channel_diff, 0);
+}
+
+}  // namespace
+}  // namespace granflow::render

@@ -1,0 +1,219 @@
+// Output tests: PNG round trip and errors, image comparison metrics, the PNG sequence sink, and
+// MP4 validity checked by ffprobe (codec, frame count, pixel format, size, duration), including
+// odd frame sizes (padded to even) and a movie finalised by the destructor.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+#include "render/image.hpp"
+#include "render/sink.hpp"
+#include "test_util.hpp"
+
+namespace granflow::render {
+namespace {
+
+namespace fs = std::filesystem;
+
+Image gradient(int w, int h, int phase) {
+    Image img(w, h);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x)
+            img.set(x, y, {static_cast<std::uint8_t>((x * 255) / std::max(1, w - 1)),
+                           static_cast<std::uint8_t>((y * 255) / std::max(1, h - 1)),
+                           static_cast<std::uint8_t>((phase * 20) % 256)});
+    return img;
+}
+
+// ffprobe's key=value lines for the first video stream and the container.
+std::map<std::string, std::string> probe(const fs::path& file) {
+    const std::string cmd =
+        "ffprobe -v error -select_streams v:0 -count_frames -show_entries "
+        "stream=codec_name,nb_read_frames,pix_fmt,width,height -show_entries format=duration "
+        "-of default=nw=1 '" + file.string() + "' 2>&1";
+    std::map<std::string, std::string> kv;
+    FILE* p = popen(cmd.c_str(), "r");
+    if (!p) return kv;
+    char line[512];
+    while (std::fgets(line, sizeof line, p)) {
+        std::string s(line);
+        while (!s.empty() && (s.back() == '\n' || s.back() == '\r')) s.pop_back();
+        const auto eq = s.find('=');
+        if (eq != std::string::npos) kv[s.substr(0, eq)] = s.substr(eq + 1);
+        else kv["error"] += s;
+    }
+    kv["exit"] = std::to_string(pclose(p));
+    return kv;
+}
+
+TEST(Png, RoundTrip) {
+    const auto dir = test::temp_dir("png");
+    const Image img = gradient(37, 21, 3);
+    const std::string path = (dir / "a.png").string();
+    write_png(path, img);
+    EXPECT_FALSE(fs::exists(path + ".part"));
+    const Image back = read_png(path);
+    ASSERT_EQ(back.width, 37);
+    ASSERT_EQ(back.height, 21);
+    EXPECT_EQ(back.pixels, img.pixels);
+}
+
+TEST(Png, ErrorsNameThePath) {
+    const auto dir = test::temp_dir("png_err");
+    try {
+        read_png((dir / "missing.png").string());
+        FAIL();
+    } catch (const std::runtime_error& e) {
+        EXPECT_NE(std::string(e.what()).find("missing.png"), std::string::npos) << e.what();
+    }
+    {
+        std::FILE* f = std::fopen((dir / "garbage.png").string().c_str(), "wb");
+        std::fputs("this is not a png", f);
+        std::fclose(f);
+    }
+    EXPECT_THROW(read_png((dir / "garbage.png").string()), std::runtime_error);
+    try {
+        write_png((dir / "no_such_dir" / "x.png").string(), gradient(4, 4, 0));
+        FAIL();
+    } catch (const std::runtime_error& e) {
+        EXPECT_NE(std::string(e.what()).find("x.png"), std::string::npos) << e.what();
+    }
+}
+
+TEST(ImageCompare, Metrics) {
+    Image a(10, 10, {100, 100, 100});
+    Image b = a;
+    b.set(0, 0, {100, 150, 100});  // one pixel off by 50 in one channel
+    b.set(1, 0, {105, 100, 100});  // one pixel off by 5
+    const ImageDiff d = compare(a, b, 10);
+    EXPECT_EQ(d.max_channel_diff, 50);
+    EXPECT_DOUBLE_EQ(d.fraction_over, 0.01);
+    EXPECT_DOUBLE_EQ(d.mean_abs_diff, 55.0 / 300.0);
+    EXPECT_DOUBLE_EQ(compare(a, b, 4).fraction_over, 0.02);
+    const Image diff = difference_image(a, b, 10);
+    EXPECT_GT(diff.at(0, 0).r, 128);
+    EXPECT_EQ(diff.at(0, 0).g, 0);
+    EXPECT_EQ(diff.at(1, 0).r, diff.at(1, 0).g);  // under tolerance: grey
+    EXPECT_THROW(compare(a, Image(10, 11), 0), std::runtime_error);
+}
+
+TEST(ImageCompare, ImgdiffMain) {
+    const auto dir = test::temp_dir("imgdiff");
+    Image a(10, 10, {100, 100, 100});
+    Image b = a;
+    b.set(3, 3, {0, 0, 0});
+    write_png((dir / "a.png").string(), a);
+    write_png((dir / "b.png").string(), b);
+    EXPECT_EQ(imgdiff_main((dir / "a.png").string(), (dir / "a.png").string(), 0, 0.0), 0);
+    EXPECT_EQ(imgdiff_main((dir / "a.png").string(), (dir / "b.png").string(), 0, 0.0), 1);
+    EXPECT_EQ(imgdiff_main((dir / "a.png").string(), (dir / "b.png").string(), 0, 0.02), 0);
+    EXPECT_EQ(imgdiff_main((dir / "a.png").string(), (dir / "nope.png").string(), 0, 1.0), 1);
+}
+
+TEST(PngSequence, WritesNumberedFiles) {
+    const auto dir = test::temp_dir("seq") / "sub";
+    PngSequenceSink sink(dir.string(), "f");
+    sink.begin(8, 6);
+    for (int k = 0; k < 3; ++k) sink.frame(gradient(8, 6, k), 0.1 * k);
+    EXPECT_THROW(sink.frame(gradient(9, 6, 0), 0.0), std::invalid_argument);
+    sink.end();
+    EXPECT_EQ(sink.frames_written(), 3);
+    for (int k = 0; k < 3; ++k) {
+        EXPECT_EQ(sink.path_of(k), (dir / ("f_00000" + std::to_string(k) + ".png")).string());
+        EXPECT_EQ(read_png(sink.path_of(k)).pixels, gradient(8, 6, k).pixels);
+    }
+}
+
+TEST(Mp4, ValidH264WithFrameCountAndDuration) {
+    const auto dir = test::temp_dir("mp4");
+    const fs::path file = dir / "movie.mp4";
+    const int n = 12;
+    const double fps = 24.0;
+    {
+        Mp4Options opt;
+        opt.fps = fps;
+        opt.crf = 23;
+        opt.preset = "ultrafast";
+        Mp4Sink sink(file.string(), opt);
+        sink.begin(160, 120);
+        for (int k = 0; k < n; ++k) {
+            sink.frame(gradient(160, 120, k), k / fps);
+            EXPECT_FALSE(fs::exists(file)) << "the final name appears only when finished";
+            EXPECT_TRUE(fs::exists(file.string() + ".part"));
+        }
+        sink.end();
+        EXPECT_EQ(sink.frames_written(), n);
+    }
+    ASSERT_TRUE(fs::exists(file));
+    EXPECT_FALSE(fs::exists(file.string() + ".part"));
+    auto kv = probe(file);
+    EXPECT_EQ(kv["exit"], "0") << kv["error"];
+    EXPECT_EQ(kv["codec_name"], "h264");
+    EXPECT_EQ(kv["nb_read_frames"], std::to_string(n));
+    EXPECT_EQ(kv["pix_fmt"], "yuv420p");
+    EXPECT_EQ(kv["width"], "160");
+    EXPECT_EQ(kv["height"], "120");
+    ASSERT_FALSE(kv["duration"].empty());
+    EXPECT_NEAR(std::stod(kv["duration"]), n / fps, 0.5 / fps);
+}
+
+TEST(Mp4, OddSizeIsPaddedToEven) {
+    const auto dir = test::temp_dir("mp4_odd");
+    const fs::path file = dir / "odd.mp4";
+    Mp4Options opt;
+    opt.preset = "ultrafast";
+    Mp4Sink sink(file.string(), opt);
+    sink.begin(161, 121);
+    EXPECT_EQ(sink.video_width(), 162);
+    EXPECT_EQ(sink.video_height(), 122);
+    for (int k = 0; k < 3; ++k) sink.frame(gradient(161, 121, k), 0.0);
+    EXPECT_THROW(sink.frame(gradient(162, 122, 0), 0.0), std::invalid_argument);
+    sink.end();
+    auto kv = probe(file);
+    EXPECT_EQ(kv["width"], "162");
+    EXPECT_EQ(kv["height"], "122");
+    EXPECT_EQ(kv["nb_read_frames"], "3");
+}
+
+TEST(Mp4, DestructorFinalisesAnInterruptedMovie) {
+    const auto dir = test::temp_dir("mp4_dtor");
+    const fs::path file = dir / "interrupted.mp4";
+    try {
+        Mp4Options opt;
+        opt.preset = "ultrafast";
+        opt.fps = 10.0;
+        Mp4Sink sink(file.string(), opt);
+        sink.begin(64, 48);
+        for (int k = 0; k < 5; ++k) sink.frame(gradient(64, 48, k), 0.0);
+        throw std::runtime_error("simulated failure mid-run");
+    } catch (const std::runtime_error&) {
+    }
+    ASSERT_TRUE(fs::exists(file));
+    auto kv = probe(file);
+    EXPECT_EQ(kv["codec_name"], "h264");
+    EXPECT_EQ(kv["nb_read_frames"], "5");
+}
+
+TEST(Mp4, ErrorsNameThePath) {
+    const auto dir = test::temp_dir("mp4_err");
+    const std::string bad = (dir / "no_such_dir" / "m.mp4").string();
+    Mp4Sink sink(bad);
+    try {
+        sink.begin(64, 48);
+        FAIL();
+    } catch (const std::runtime_error& e) {
+        EXPECT_NE(std::string(e.what()).find("m.mp4"), std::string::npos) << e.what();
+    }
+    EXPECT_THROW(Mp4Sink((dir / "x.mp4").string(), Mp4Options{0.0, 20, "medium"}),
+                 std::invalid_argument);
+    Mp4Sink bad_preset((dir / "y.mp4").string(), Mp4Options{30.0, 20, "warp-speed"});
+    EXPECT_THROW(bad_preset.begin(64, 48), std::runtime_error);
+    EXPECT_FALSE(fs::exists(dir / "y.mp4.part"));
+}
+
+}  // namespace
+}  // namespace granflow::render
