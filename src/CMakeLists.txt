@@ -8,6 +8,7 @@ add_library(granflow_core
   physics/restitution.cpp
   measure/observables.cpp
   measure/logs.cpp
+  measure/run.cpp
 )
 target_include_directories(granflow_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(granflow_core PUBLIC Eigen3::Eigen tomlplusplus::tomlplusplus
@@ -18,7 +19,7 @@ if(GRANFLOW_RENDER)
   add_subdirectory(render)
 endif()
 
-add_executable(granflow app/main.cpp app/run.cpp)
+add_executable(granflow app/main.cpp app/commands.cpp)
 target_link_libraries(granflow PRIVATE granflow_core CLI11::CLI11 Threads::Threads granflow_warnings)
 if(GRANFLOW_RENDER)
   target_link_libraries(granflow PRIVATE granflow_render)

@@ -1,0 +1,38 @@
+// Observables of the paper (MODEL.md "What the paper measures"), computed from the grain state at
+// sampling times only, never inside the force loop.
+//
+// Window quantities, over the grains whose centre lies in the window rectangle:
+//   density      n / (window area / d^2), grains per d^2 (d the reference diameter);
+//   T/m          T = (1/n) sum 1/2 m_i |v_i - v_mean|^2 (the paper's eq. for T, v_mean the plain
+//                mean velocity of those grains), divided by the reference mass m, in J/kg;
+//   contacts     mean number of grain-grain contacts per window grain (contacts with grains
+//                outside the window count; wall contacts do not);
+//   sin2         <sin^2 alpha> over the distinct grain-grain contacts with at least one grain in
+//                the window, alpha the angle of the line of centres from horizontal.
+// Undefined values (no grain: T, contacts; no contact: sin2) are NaN, not 0.
+#pragma once
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "physics/geometry.hpp"
+#include "physics/grains.hpp"
+
+namespace granflow::measure {
+
+struct WindowStats {
+    int n = 0;
+    double density = 0, T_over_m = 0, contacts = 0, sin2 = 0;
+};
+
+WindowStats window_stats(const physics::Grains& g, const physics::Rect& window, double r_max,
+                         double d_ref, double m_ref);
+
+// Every grain-grain contact (overlap > 0) as an index pair i < j, found with a cell list.
+std::vector<std::array<std::int32_t, 2>> contact_pairs(const physics::Grains& g,
+                                                       const physics::Rect& bounds, double r_max);
+
+// Translational plus rotational kinetic energy, J.
+double kinetic_energy(const physics::Grains& g);
+
+}  // namespace granflow::measure

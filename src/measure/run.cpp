@@ -1,0 +1,201 @@
+#include "measure/run.hpp"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include <toml++/toml.h>
+
+#include "measure/logs.hpp"
+#include "scene/reader.hpp"
+
+#ifndef GRANFLOW_BUILD_ID
+#define GRANFLOW_BUILD_ID "unknown"
+#endif
+
+namespace granflow::measure {
+
+const char* build_id() { return GRANFLOW_BUILD_ID; }
+
+std::vector<double> values(const Sample& s) {
+    return {s.t,
+            static_cast<double>(s.n_channel),
+            static_cast<double>(s.n_inserted),
+            static_cast<double>(s.n_exited),
+            static_cast<double>(s.n_dropped),
+            s.outflow_rate,
+            static_cast<double>(s.window.n),
+            s.window.density,
+            s.window.T_over_m,
+            s.window.contacts,
+            s.window.sin2,
+            s.kinetic_energy};
+}
+
+namespace {
+
+class Sampler {
+public:
+    Sampler(const scene::Scene& s, const physics::Config& cfg)
+        : s_(s),
+          window_{s.window.x_center - s.window.width / 2, s.window.y_bottom,
+                  s.window.x_center + s.window.width / 2, s.window.y_bottom + s.window.height},
+          r_max_(cfg.r_max) {}
+
+    Sample take(const physics::World& w, const physics::Sources& src) {
+        Sample out;
+        out.t = w.time;
+        for (double y : w.grains.y) out.n_channel += y >= 0;
+        out.n_inserted = src.inserted();
+        out.n_exited = src.exits().size();
+        out.n_dropped = src.dropped();
+        // Exits are appended in time order: advance the start of the sliding window.
+        const auto& ex = src.exits();
+        const double span = std::min(s_.output.outflow_window, w.time);
+        while (first_ < ex.size() && ex[first_].t_exit <= w.time - span) ++first_;
+        out.outflow_rate = span > 0 ? static_cast<double>(ex.size() - first_) / span : 0.0;
+        out.window = window_stats(w.grains, window_, r_max_, s_.grains.diameter, s_.grains.mass);
+        out.kinetic_energy = kinetic_energy(w.grains);
+        return out;
+    }
+
+private:
+    const scene::Scene& s_;
+    physics::Rect window_;
+    double r_max_;
+    std::size_t first_ = 0;
+};
+
+std::string header() {
+    std::string h;
+    for (const auto& c : kColumns) h += (h.empty() ? "" : ",") + c;
+    return h + "\n";
+}
+
+std::string row(const Sample& s) {
+    std::string out;
+    for (double v : values(s)) {
+        if (!out.empty()) out += ',';
+        out += format_double(v);
+    }
+    return out + "\n";
+}
+
+}  // namespace
+
+RunResult run_scene(const scene::Scene& s, const RunOptions& opt) {
+    const physics::Config cfg = physics::configure(s);
+    const physics::Derived derived = physics::derive(s, cfg);
+    physics::World world(cfg);
+    physics::Sources sources(s, world);
+    world.compute_forces();
+    Sampler sampler(s, cfg);
+
+    AtomicFile ts(opt.out_dir + "/timeseries.csv");
+    ts.out() << header();
+
+    RunResult res;
+    res.columns = kColumns;
+    std::vector<double> sum(kColumns.size(), 0.0);
+    std::vector<long> count(kColumns.size(), 0);
+    auto record = [&](const Sample& smp) {
+        ts.out() << row(smp);
+        if (smp.t >= s.output.mean_from - 0.5 * s.dt) {
+            if (count[0] == 0) res.mean_from = smp.t;
+            res.mean_to = smp.t;
+            const auto v = values(smp);
+            for (std::size_t c = 0; c < v.size(); ++c)
+                if (!std::isnan(v[c])) {
+                    sum[c] += v[c];
+                    ++count[c];
+                }
+        }
+        if (opt.on_sample) opt.on_sample(world, smp);
+    };
+
+    // Step counts are integers so that sample times are exact multiples of dt.
+    const auto total = static_cast<std::uint64_t>(std::llround(s.until / s.dt));
+    // A row at the first step at or past each multiple of output.interval, and at the end.
+    auto slot = [&](std::uint64_t k) {
+        return static_cast<std::uint64_t>(std::floor(static_cast<double>(k) * s.dt / s.output.interval + 1e-9));
+    };
+    using clock = std::chrono::steady_clock;
+    const auto t0 = clock::now();
+    auto last_report = t0;
+    record(sampler.take(world, sources));
+    for (std::uint64_t k = 1; k <= total; ++k) {
+        res.grain_steps += static_cast<double>(world.grains.size());
+        world.step();
+        sources.after_step(world);
+        if (slot(k) != slot(k - 1) || k == total) {
+            record(sampler.take(world, sources));
+            if (opt.progress) {
+                const auto now = clock::now();
+                if (now - last_report > std::chrono::seconds(1) || k == total) {
+                    last_report = now;
+                    const double el = std::chrono::duration<double>(now - t0).count();
+                    const double eta = el / static_cast<double>(k) * static_cast<double>(total - k);
+                    std::fprintf(stderr, "\rt = %.3f / %.3f s  grains %zu  %.3g grain-steps/s  ETA %.0f s   ",
+                                 world.time, s.until, world.grains.size(), res.grain_steps / el, eta);
+                    if (k == total) std::fprintf(stderr, "\n");
+                }
+            }
+        }
+    }
+    res.wall_seconds = std::chrono::duration<double>(clock::now() - t0).count();
+    res.steps = world.steps;
+    res.inserted = sources.inserted();
+    res.dropped = sources.dropped();
+    res.exited = sources.exits().size();
+    res.final_grains = world.grains.size();
+    for (std::size_t c = 0; c < sum.size(); ++c)
+        res.means.push_back(count[c] ? sum[c] / static_cast<double>(count[c]) : std::nan(""));
+    ts.commit();
+
+    {
+        AtomicFile f(opt.out_dir + "/exits.csv");
+        f.out() << "id,t_insert,t_exit,x_exit\n";
+        for (const auto& e : sources.exits())
+            f.out() << e.id << ',' << format_double(e.t_insert) << ',' << format_double(e.t_exit) << ','
+                    << format_double(e.x) << '\n';
+        f.commit();
+    }
+
+    toml::table means;
+    for (std::size_t c = 0; c < kColumns.size(); ++c) {
+        if (std::isnan(res.means[c])) means.insert(kColumns[c], "nan");
+        else means.insert(kColumns[c], res.means[c]);
+    }
+    toml::table summary{
+        {"scene_file", s.source},
+        {"scene", scene::to_table(s)},
+        {"derived", toml::table{{"wall_gamma", cfg.laws.wall_gamma},
+                                {"friction_and_spin", cfg.friction},
+                                {"collision_time", derived.collision_time},
+                                {"wall_collision_time", derived.wall_collision_time},
+                                {"impact_speed", derived.impact_speed},
+                                {"steps_per_collision", derived.steps_per_collision},
+                                {"inflow_band_packing", derived.inflow_packing}}},
+        {"seed", static_cast<std::int64_t>(s.seed)},
+        {"build_id", build_id()},
+        {"steps", static_cast<std::int64_t>(res.steps)},
+        {"simulated_seconds", world.time},
+        {"wall_seconds", res.wall_seconds},
+        {"grain_steps", res.grain_steps},
+        {"grain_steps_per_second", res.wall_seconds > 0 ? res.grain_steps / res.wall_seconds : 0.0},
+        {"inserted", static_cast<std::int64_t>(res.inserted)},
+        {"dropped", static_cast<std::int64_t>(res.dropped)},
+        {"exited", static_cast<std::int64_t>(res.exited)},
+        {"final_grains", static_cast<std::int64_t>(res.final_grains)},
+        {"means", toml::table{{"from", res.mean_from}, {"to", res.mean_to}, {"values", means}}},
+    };
+    std::ostringstream js;
+    js << toml::json_formatter{summary} << "\n";
+    write_text_file(opt.out_dir + "/summary.json", js.str());
+    return res;
+}
+
+}  // namespace granflow::measure

@@ -1,0 +1,56 @@
+// Running a scene: the world, its sources, and the timeseries sampled at a fixed step interval.
+// The loop only reads the physics state; what it writes goes to the output folder.
+#pragma once
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "measure/observables.hpp"
+#include "physics/sources.hpp"
+#include "physics/world.hpp"
+#include "scene/scene.hpp"
+
+namespace granflow::measure {
+
+// One timeseries row. Column names and units in kColumns.
+struct Sample {
+    double t = 0;
+    int n_channel = 0;  // grains with centre at or above the floor line, y >= 0
+    std::uint64_t n_inserted = 0, n_exited = 0, n_dropped = 0;
+    double outflow_rate = 0;  // exits over the last output.outflow_window seconds, per second
+    WindowStats window;
+    double kinetic_energy = 0;
+};
+
+inline const std::vector<std::string> kColumns = {
+    "t", "n_channel", "n_inserted", "n_exited", "n_dropped", "outflow_rate", "window_n",
+    "window_density", "window_T_over_m", "window_contacts", "window_sin2", "kinetic_energy"};
+
+std::vector<double> values(const Sample& s);  // in kColumns order
+
+struct RunOptions {
+    std::string out_dir;
+    bool progress = false;
+    // Called after each sample with the world and the sample (the renderer hooks in here).
+    std::function<void(const physics::World&, const Sample&)> on_sample;
+};
+
+struct RunResult {
+    std::uint64_t steps = 0;
+    double grain_steps = 0;
+    double wall_seconds = 0;
+    std::uint64_t inserted = 0, dropped = 0, exited = 0;
+    std::vector<std::string> columns;
+    std::vector<double> means;  // over samples with t >= output.mean_from (NaN values skipped)
+    double mean_from = 0, mean_to = 0;
+    std::uint64_t final_grains = 0;
+};
+
+// Runs the scene and writes DIR/timeseries.csv, DIR/exits.csv and DIR/summary.json.
+RunResult run_scene(const scene::Scene& s, const RunOptions& opt);
+
+// The build this binary came from (git commit, compiler, build type).
+const char* build_id();
+
+}  // namespace granflow::measure

@@ -1,0 +1,79 @@
+// Contact laws (MODEL.md "Contact forces"; Hu et al. 2004 eqs. for F_n, F_s, F_wall).
+//
+// Sign conventions, used everywhere in physics/: for a contact of body i with body j, n is the
+// unit vector from j to i, delta > 0 the overlap, v_n = (v_i - v_j) . n (negative while the bodies
+// approach), t = (-n_y, n_x), and the sliding speed of i's surface against j's at the contact
+// point is v_s = (v_i - v_j) . t - (a_i w_i + a_j w_j), the paper's V_ij with its lever arms d/2
+// taken to the middle of the overlap, a = r - delta/2 (see World::forces_impl). A positive normal force pushes i away from j.
+//
+// Each normal law is an evaluator struct (HOOMD-style) so the force loop is a template over it and
+// the law is inlined: never a virtual call per contact.
+#pragma once
+#include <algorithm>
+#include <cmath>
+
+#include "scene/scene.hpp"
+
+namespace granflow::physics {
+
+// Reading B of MODEL.md (default, "hertz"): Hertz spring with Kuwabara-Kono-type damping,
+// F = k delta^(3/2) - gamma v_n delta^(1/2) = sqrt(delta) (k delta - gamma v_n).
+struct HertzB {
+    double k, gamma;
+    static constexpr double p = 1.5, q = 0.5;
+    double operator()(double delta, double vn) const {
+        return std::max(0.0, std::sqrt(delta) * (k * delta - gamma * vn));
+    }
+};
+
+// Reading A ("hertz_literal"), the scanned text as written: F = k delta^2 - gamma v_n delta.
+struct HertzA {
+    double k, gamma;
+    static constexpr double p = 2.0, q = 1.0;
+    double operator()(double delta, double vn) const {
+        return std::max(0.0, delta * (k * delta - gamma * vn));
+    }
+};
+
+// Linear spring-dashpot: F = k delta - gamma v_n. Also the wall's normal law (paper's F_wall
+// with chi = step function: the dashpot acts while in contact).
+struct Linear {
+    double k, gamma;
+    static constexpr double p = 1.0, q = 0.0;
+    double operator()(double delta, double vn) const { return std::max(0.0, k * delta - gamma * vn); }
+};
+
+// The force never turns attractive (max(0, .)): the grains are cohesionless. With the paper's
+// constants this moves the restitution of reading B at 1 m/s from 0.827 (MODEL.md, unclipped) to
+// 0.829; both are inside the paper's 0.82-0.83.
+
+// Tangential law (paper's F_s, MODEL.md): viscous sliding capped by Coulomb, no spring:
+// F_t = -sign(v_s) min(gamma_s |v_s|, mu F_n), along t.
+inline double tangential(double vs, double gamma_s, double mu, double fn) {
+    double visc = gamma_s * vs;
+    double cap = mu * fn;
+    return -std::clamp(visc, -cap, cap);
+}
+
+// Exponents of the law (p of the spring, q of the damping).
+void exponents(scene::NormalLaw law, double& p, double& q);
+
+// Duration of an undamped collision F = k delta^p, reduced mass m_eff, impact speed v (analytic):
+// delta_max = ((p+1) m v^2 / (2k))^(1/(p+1)) and
+// t_c = 2 (delta_max / v) int_0^1 du / sqrt(1 - u^(p+1)) = 2 (delta_max / v) sqrt(pi) Gamma(1+a^-1) / Gamma(a^-1 + 1/2),
+// a = p + 1 (energy conservation m v'^2/2 + k delta^(p+1)/(p+1) = m v^2/2; Beta-function integral).
+// For p = 3/2 this is the textbook Hertz time 2.9432 delta_max / v (Johnson, Contact Mechanics, 11.2).
+double collision_time(double p, double k, double m_eff, double v);
+
+// Restitution of a head-on collision with normal force f(delta, v_n) (already clipped at 0), body
+// reduced mass m_eff and impact speed v, integrated by classical RK4 with a step of 1/4000 of the
+// undamped collision time; independent of the engine's Verlet integrator. Returns |v_out| / v.
+template <class Law>
+double restitution_rk4(const Law& f, double m_eff, double v, double t_collision);
+
+// Wall damping gamma giving restitution e at impact speed v for a grain of mass m on a linear wall
+// of stiffness k, solved by bisection on the monotone e(gamma) (MODEL.md: the paper's own
+// gamma_wall cannot be used as written). Throws std::invalid_argument when e is not reachable.
+double solve_wall_gamma(double k, double m, double v, double e);
+
+}  // namespace granflow::physics

@@ -1,0 +1,88 @@
+// Neighbour search. The cell list bins grains into square cells no smaller than the largest
+// contact distance (2 r_max), rebuilt by a counting sort every step, so it is valid however far
+// grains moved since the last step (no skin, no stale list). Pairs are visited with a half
+// stencil (own cell, E, NW, N, NE), each unordered pair exactly once, in an order fixed by the
+// grain order: deterministic. Grains outside the grid's rectangle are clamped into its edge
+// cells, which keeps every pair within reach (a clamped cell only holds more grains).
+// brute_force_pairs is the O(N^2) reference the tests compare against.
+#pragma once
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "physics/geometry.hpp"
+#include "physics/grains.hpp"
+
+namespace granflow::physics {
+
+class CellList {
+public:
+    void build(const Grains& g, const Rect& bounds, double min_cell) {
+        x0_ = bounds.x0;
+        y0_ = bounds.y0;
+        nx_ = std::max(1, static_cast<int>((bounds.x1 - bounds.x0) / min_cell));
+        ny_ = std::max(1, static_cast<int>((bounds.y1 - bounds.y0) / min_cell));
+        inv_hx_ = nx_ / (bounds.x1 - bounds.x0);
+        inv_hy_ = ny_ / (bounds.y1 - bounds.y0);
+        const std::size_t n = g.size(), nc = static_cast<std::size_t>(nx_) * ny_;
+        start_.assign(nc + 1, 0);
+        cell_.resize(n);
+        for (std::size_t i = 0; i < n; ++i) {
+            int c = cell_of(g.x[i], g.y[i]);
+            cell_[i] = c;
+            ++start_[c + 1];
+        }
+        for (std::size_t c = 0; c < nc; ++c) start_[c + 1] += start_[c];
+        items_.resize(n);
+        fill_ = start_;
+        for (std::size_t i = 0; i < n; ++i) items_[fill_[cell_[i]]++] = static_cast<int>(i);
+    }
+
+    // f(i, j) for each unordered pair of grains in the same or adjacent cells.
+    template <class F>
+    void for_each_pair(F&& f) const {
+        for (int cy = 0; cy < ny_; ++cy) {
+            for (int cx = 0; cx < nx_; ++cx) {
+                const int c = cy * nx_ + cx;
+                const int b = start_[c], e = start_[c + 1];
+                for (int a = b; a < e; ++a) {
+                    const int i = items_[a];
+                    for (int k = a + 1; k < e; ++k) f(i, items_[k]);
+                    // E, then the row above: NW, N, NE.
+                    if (cx + 1 < nx_) visit(i, c + 1, f);
+                    if (cy + 1 < ny_) {
+                        if (cx > 0) visit(i, c + nx_ - 1, f);
+                        visit(i, c + nx_, f);
+                        if (cx + 1 < nx_) visit(i, c + nx_ + 1, f);
+                    }
+                }
+            }
+        }
+    }
+
+private:
+    int cell_of(double x, double y) const {
+        int cx = static_cast<int>(std::floor((x - x0_) * inv_hx_));
+        int cy = static_cast<int>(std::floor((y - y0_) * inv_hy_));
+        cx = std::clamp(cx, 0, nx_ - 1);
+        cy = std::clamp(cy, 0, ny_ - 1);
+        return cy * nx_ + cx;
+    }
+    template <class F>
+    void visit(int i, int c, F& f) const {
+        for (int k = start_[c]; k < start_[c + 1]; ++k) f(i, items_[k]);
+    }
+
+    double x0_ = 0, y0_ = 0, inv_hx_ = 1, inv_hy_ = 1;
+    int nx_ = 1, ny_ = 1;
+    std::vector<int> start_, fill_, items_, cell_;
+};
+
+template <class F>
+void brute_force_pairs(const Grains& g, F&& f) {
+    const int n = static_cast<int>(g.size());
+    for (int i = 0; i < n; ++i)
+        for (int j = i + 1; j < n; ++j) f(i, j);
+}
+
+}  // namespace granflow::physics

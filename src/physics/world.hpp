@@ -1,0 +1,97 @@
+// The world: grains, walls, laws, and the time step.
+//
+// Integration is velocity Verlet (kick-drift-kick) for translation and rotation with a fixed dt:
+//   v(t+dt/2) = v(t) + a(t) dt/2;  x(t+dt) = x(t) + v(t+dt/2) dt;
+//   a(t+dt) = F(x(t+dt), v*) / m;  v(t+dt) = v(t+dt/2) + a(t+dt) dt/2.
+// The damping and friction forces depend on velocity, so a(t+dt) needs v(t+dt), which is not
+// known yet. Evaluating them at the half-step velocity v(t+dt/2) (what a naive scheme does) makes
+// the dissipative forces lag by dt/2, a first-order error. We evaluate them at the predicted
+// velocity v* = v(t+dt/2) + a(t) dt/2, which equals v(t+dt) up to O(dt^2), so the scheme stays
+// second order for the dissipative forces as well; it stays explicit and costs one extra array.
+//
+// The force loop is a template over the normal law and over friction (spin) on/off, chosen once
+// when the world is built; with friction off no torque is computed and spins are not integrated.
+#pragma once
+#include <cstdint>
+#include <stdexcept>
+#include <vector>
+
+#include "physics/geometry.hpp"
+#include "physics/grains.hpp"
+#include "physics/neighbours.hpp"
+#include "scene/scene.hpp"
+
+namespace granflow::physics {
+
+struct Laws {
+    scene::NormalLaw normal = scene::NormalLaw::hertz;
+    double k_n = 0, gamma_n = 0, gamma_s = 0, mu = 0;
+    double wall_k = 0, wall_gamma = 0;
+};
+
+struct Config {
+    Laws laws;
+    double gravity = 0;  // m/s^2 along -y
+    double dt = 0;
+    bool friction = true;  // tangential force and spin; off when mu = 0 or gamma_s = 0
+    bool brute_force = false;  // O(N^2) neighbour reference (tests)
+    std::vector<Segment> walls;
+    Rect bounds{};  // area the cell grid covers (grains outside are clamped into edge cells)
+    double r_max = 0;
+};
+
+// A run-time failure inside the physics (coincident grains, a non-finite value).
+class PhysicsError : public std::runtime_error {
+public:
+    using std::runtime_error::runtime_error;
+};
+
+class World {
+public:
+    explicit World(Config cfg);
+
+    Grains grains;
+    double time = 0;
+    std::uint64_t steps = 0;
+
+    // One step of dt: the state goes from time to time + dt.
+    void step() { (this->*step_fn_)(); }
+    // Forces and torques of the current state (velocities as they are), without moving: used to
+    // start a run and by the tests.
+    void compute_forces();
+    const Config& config() const { return cfg_; }
+
+private:
+    template <class Normal, bool Friction>
+    void step_impl();
+    template <class Normal, bool Friction>
+    void forces_impl();
+
+    Config cfg_;
+    CellList cells_;
+    void (World::*step_fn_)() = nullptr;
+    void (World::*forces_fn_)() = nullptr;
+};
+
+// The world of a scene: its channel walls, laws (wall damping solved from the target restitution
+// when the scene gives one), and the checks that need the laws (dt against the collision time).
+// Throws SceneError naming the key.
+Config configure(const scene::Scene& s);
+
+// Grain properties of a given diameter under the scene's shape rule.
+struct GrainProps {
+    double r, m, I;
+};
+GrainProps grain_props(const scene::Scene& s, double diameter);
+
+// What configure() derived, for the summary.
+struct Derived {
+    double collision_time = 0;     // s, grain-grain, at the largest expected impact speed
+    double wall_collision_time = 0;  // s
+    double impact_speed = 0;       // m/s, inflow speed plus free fall over the channel
+    double steps_per_collision = 0;
+    double inflow_packing = 0;     // area fraction the inflow band holds on average
+};
+Derived derive(const scene::Scene& s, const Config& cfg);
+
+}  // namespace granflow::physics

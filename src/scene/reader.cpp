@@ -1,0 +1,441 @@
+#include "scene/reader.hpp"
+
+#include <cctype>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <optional>
+#include <set>
+#include <sstream>
+
+#include "scene/units.hpp"
+
+namespace granflow::scene {
+
+const char* to_string(NormalLaw law) {
+    switch (law) {
+        case NormalLaw::hertz: return "hertz";
+        case NormalLaw::hertz_literal: return "hertz_literal";
+        case NormalLaw::linear: return "linear";
+    }
+    return "?";
+}
+const char* to_string(Shape s) { return s == Shape::bead ? "bead" : "disk"; }
+const char* to_string(FillKind k) {
+    switch (k) {
+        case FillKind::none: return "none";
+        case FillKind::lattice: return "lattice";
+        case FillKind::random: return "random";
+    }
+    return "?";
+}
+
+void Scene::fail(const std::string& key, const std::string& value,
+                 const std::string& allowed) const {
+    auto it = where.find(key);
+    std::string place = it != where.end() ? it->second : source;
+    throw SceneError(place + ": " + key + " = " + value + ": " + allowed);
+}
+
+namespace {
+
+std::string fmt(double v) {
+    std::ostringstream s;
+    s.precision(10);
+    s << v;
+    return s.str();
+}
+
+// A check on a number: ok(v) and the text saying what is allowed.
+struct Check {
+    std::function<bool(double)> ok;
+    std::string allowed;
+};
+Check positive() { return {[](double v) { return v > 0; }, "must be > 0"}; }
+Check nonnegative() { return {[](double v) { return v >= 0; }, "must be >= 0"}; }
+Check within(double lo, double hi, bool hi_open) {
+    return {[=](double v) { return v >= lo && (hi_open ? v < hi : v <= hi); },
+            "must be in [" + fmt(lo) + ", " + fmt(hi) + (hi_open ? ")" : "]")};
+}
+
+class Reader {
+public:
+    Reader(toml::table& root, std::string source, std::map<std::string, std::string> overridden)
+        : root_(root), source_(std::move(source)), overridden_(std::move(overridden)) {}
+
+    ReducedUnits units;  // set once d, m and g are read
+
+    const std::string& source() const { return source_; }
+
+    std::string place(const std::string& key, const toml::node* n) const {
+        if (auto it = overridden_.find(key); it != overridden_.end()) return it->second;
+        if (n) {
+            const auto& src = n->source();
+            std::string file = src.path ? *src.path : source_;
+            return file + ":" + std::to_string(src.begin.line) + ":" +
+                   std::to_string(src.begin.column);
+        }
+        return source_;
+    }
+
+    [[noreturn]] void fail(const std::string& key, const toml::node* n,
+                           const std::string& what) const {
+        std::ostringstream value;
+        if (n) n->visit([&](auto&& v) { value << v; });
+        throw SceneError(place(key, n) + ": " + key + (n ? " = " + value.str() : "") + ": " + what);
+    }
+
+    const toml::node* find(const std::string& key) {
+        known_.insert(key);
+        return root_.at_path(key).node();
+    }
+
+    void record(Scene& s, const std::string& key, const toml::node* n) const {
+        s.where[key] = place(key, n);
+    }
+
+    // A dimensional number: plain SI, or { reduced = X }.
+    double number(Scene& s, const std::string& key, const Dim& dim, const Check& check,
+                  std::optional<double> fallback, const std::string& what_default = {}) {
+        const toml::node* n = find(key);
+        std::string unit = dim.si_unit();
+        std::string form = unit == "1" ? "a number" : "a number in " + unit + " or { reduced = X }";
+        if (!n) {
+            if (!fallback) throw SceneError(source_ + ": missing required key '" + key +
+                                            "' (" + form + ")");
+            s.where[key] = source_ + " (default" + (what_default.empty() ? "" : ": " + what_default) + ")";
+            return *fallback;
+        }
+        record(s, key, n);
+        double v = 0;
+        if (n->is_number()) {
+            v = n->value<double>().value();
+        } else if (const toml::table* t = n->as_table(); t && dim.si_unit() != "1") {
+            const toml::node* r = t->get("reduced");
+            if (t->size() != 1 || !r || !r->is_number())
+                fail(key, n, "expected " + form + " (the only key of the table is 'reduced')");
+            if (!(units.g > 0))
+                fail(key, n, "reduced units need gravity.g > 0 (tau = sqrt(d/g))");
+            v = r->value<double>().value() * units.factor(dim);
+        } else {
+            fail(key, n, "expected " + form);
+        }
+        if (!std::isfinite(v)) fail(key, n, "must be a finite number");
+        if (!check.ok(v)) fail(key, n, check.allowed + (unit == "1" ? "" : " (" + unit + ")"));
+        return v;
+    }
+
+    long long integer(Scene& s, const std::string& key, long long lo, long long hi,
+                      long long fallback) {
+        const toml::node* n = find(key);
+        if (!n) {
+            s.where[key] = source_ + " (default)";
+            return fallback;
+        }
+        record(s, key, n);
+        if (!n->is_integer()) fail(key, n, "expected an integer");
+        long long v = n->as_integer()->get();
+        if (v < lo || v > hi)
+            fail(key, n, "must be an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+        return v;
+    }
+
+    template <class E>
+    E choice(Scene& s, const std::string& key, std::initializer_list<std::pair<const char*, E>> options,
+             E fallback) {
+        const toml::node* n = find(key);
+        std::string allowed = "one of";
+        for (auto& [name, e] : options) allowed += std::string(" \"") + name + "\"";
+        if (!n) {
+            s.where[key] = source_ + " (default)";
+            return fallback;
+        }
+        record(s, key, n);
+        if (!n->is_string()) fail(key, n, "expected a string, " + allowed);
+        const std::string& v = n->as_string()->get();
+        for (auto& [name, e] : options)
+            if (v == name) return e;
+        fail(key, n, "must be " + allowed);
+    }
+
+    bool present(const std::string& key) {
+        known_.insert(key);
+        return root_.at_path(key).node() != nullptr;
+    }
+
+    // Every key in the file must have been asked for.
+    void reject_unknown() const { walk(root_, ""); }
+
+private:
+    void walk(const toml::table& t, const std::string& prefix) const {
+        for (auto&& [k, node] : t) {
+            std::string key = prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
+            if (known_.count(key)) continue;  // a value (a { reduced = X } table included)
+            bool is_section = false;
+            for (auto& kn : known_)
+                if (kn.rfind(key + ".", 0) == 0) is_section = true;
+            if (is_section && node.is_table()) {
+                walk(*node.as_table(), key);
+                continue;
+            }
+            std::string allowed;
+            for (auto& kn : known_) {
+                auto dot = kn.rfind('.');
+                std::string parent = dot == std::string::npos ? "" : kn.substr(0, dot);
+                if (parent == prefix) allowed += (allowed.empty() ? "" : ", ") + kn.substr(parent.empty() ? 0 : dot + 1);
+            }
+            if (prefix.empty()) {
+                std::set<std::string> sections;
+                for (auto& kn : known_) sections.insert(kn.substr(0, kn.find('.')));
+                allowed.clear();
+                for (auto& sec : sections) allowed += (allowed.empty() ? "" : ", ") + sec;
+                fail(key, &node, "unknown section or key (allowed sections: " + allowed + ")");
+            }
+            fail(key, &node, "unknown key (allowed in [" + prefix + "]: " + allowed + ")");
+        }
+    }
+
+    toml::table& root_;
+    std::string source_;
+    std::map<std::string, std::string> overridden_;
+    std::set<std::string> known_;
+};
+
+// Exponents p, q of the normal law F = k delta^p + gamma v delta^q (MODEL.md).
+void law_exponents(NormalLaw law, double& p, double& q) {
+    switch (law) {
+        case NormalLaw::hertz: p = 1.5; q = 0.5; return;
+        case NormalLaw::hertz_literal: p = 2.0; q = 1.0; return;
+        case NormalLaw::linear: p = 1.0; q = 0.0; return;
+    }
+}
+
+Scene read(toml::table& root, const std::string& source,
+           std::map<std::string, std::string> overridden) {
+    Reader r(root, source, std::move(overridden));
+    Scene s;
+    s.source = source;
+    const double inf = std::numeric_limits<double>::infinity();
+
+    // d, m and g first: they define the reduced units of every other key.
+    s.grains.diameter = r.number(s, "grains.diameter", kLength, positive(), 0.002, "the paper's 2 mm");
+    s.grains.mass = r.number(s, "grains.mass", kMass, positive(), 1e-6, "the paper's 1e-6 kg");
+    s.gravity = r.number(s, "gravity.g", kAccel, nonnegative(), 4.9, "the paper's 9.8 sin 30 m/s^2");
+    r.units = {s.grains.diameter, s.grains.mass, s.gravity};
+    const ReducedUnits& u = r.units;
+    const bool reduced_ok = s.gravity > 0;
+    auto red = [&](double x, const Dim& dim) -> std::optional<double> {
+        return reduced_ok ? std::optional<double>(x * u.factor(dim)) : std::nullopt;
+    };
+
+    s.grains.shape = r.choice<Shape>(s, "grains.shape", {{"bead", Shape::bead}, {"disk", Shape::disk}},
+                                     Shape::bead);
+    s.grains.polydispersity = r.number(s, "grains.polydispersity", kDimless, within(0, 0.5, true), 0.0);
+    const double d_max = s.grains.diameter * (1 + s.grains.polydispersity);
+
+    s.contact.normal = r.choice<NormalLaw>(
+        s, "contact.normal",
+        {{"hertz", NormalLaw::hertz}, {"hertz_literal", NormalLaw::hertz_literal}, {"linear", NormalLaw::linear}},
+        NormalLaw::hertz);
+    double p = 1.5, q = 0.5;
+    law_exponents(s.contact.normal, p, q);
+    // k_n: force / length^p = M L^(1-p) T^-2; gamma_n: force / (speed length^q) = M L^-q T^-1.
+    s.contact.k_n = r.number(s, "contact.k_n", Dim{1 - p, 1, -2}, positive(), red(1e5, Dim{1 - p, 1, -2}),
+                             "the paper's 1e5 reduced");
+    s.contact.gamma_n = r.number(s, "contact.gamma_n", Dim{-q, 1, -1}, nonnegative(),
+                                 red(80, Dim{-q, 1, -1}), "the paper's 80 reduced");
+    s.contact.gamma_s = r.number(s, "contact.gamma_s", Dim{0, 1, -1}, nonnegative(),
+                                 red(40, Dim{0, 1, -1}), "the paper's 40 reduced");
+    s.contact.mu = r.number(s, "contact.mu", kDimless, nonnegative(), 0.4, "the paper's 0.4");
+
+    s.wall.k_n = r.number(s, "wall.k_n", Dim{0, 1, -2}, positive(), red(1e5, Dim{0, 1, -2}),
+                          "the paper's 1e5 reduced, linear");
+    const bool has_gamma = r.present("wall.gamma");
+    const bool has_rest = r.present("wall.restitution");
+    if (has_gamma && has_rest)
+        r.fail("wall.restitution", root.at_path("wall.restitution").node(),
+               "give either wall.gamma or wall.restitution, not both");
+    if (has_gamma) {
+        s.wall.gamma = r.number(s, "wall.gamma", Dim{0, 1, -1}, nonnegative(), std::nullopt);
+        s.wall.damping_from_restitution = false;
+    } else {
+        s.wall.restitution = r.number(s, "wall.restitution", kDimless,
+                                      {[](double v) { return v > 0 && v <= 1; }, "must be in (0, 1]"},
+                                      0.83, "the paper's stated 0.83");
+        s.wall.damping_from_restitution = true;
+    }
+    s.wall.restitution_speed = r.number(s, "wall.restitution_speed", kSpeed, positive(), 1.0,
+                                        "the paper's 1 m/s");
+    if (has_gamma && r.present("wall.restitution_speed"))
+        r.fail("wall.restitution_speed", root.at_path("wall.restitution_speed").node(),
+               "only meaningful with wall.restitution");
+
+    s.channel.width = r.number(s, "channel.width", kLength, positive(), std::nullopt);
+    if (s.channel.width <= d_max)
+        r.fail("channel.width", root.at_path("channel.width").node(),
+               "must be wider than the largest grain (" + fmt(d_max) + " m)");
+    s.channel.length = r.number(s, "channel.length", kLength, positive(), std::nullopt);
+    s.channel.opening = r.number(s, "channel.opening", kLength,
+                                 {[&](double v) { return v >= 0 && v < s.channel.width; },
+                                  "must be in [0, channel.width) = [0, " + fmt(s.channel.width) + ")"},
+                                 std::nullopt);
+
+    s.inflow.rate = r.number(s, "inflow.rate", kRate, nonnegative(), 0.0);
+    s.inflow.speed = r.number(s, "inflow.speed", kSpeed, nonnegative(), 0.0);
+    s.inflow.band = r.number(s, "inflow.band", kLength, within(0, s.channel.length, false),
+                             red(4, kLength).value_or(4 * s.grains.diameter), "4 d");
+    if (s.inflow.rate > 0 && s.inflow.band < d_max)
+        r.fail("inflow.band", root.at_path("inflow.band").node(),
+               "must be at least the largest grain diameter (" + fmt(d_max) + " m)");
+    s.inflow.max_attempts = static_cast<int>(r.integer(s, "inflow.max_attempts", 1, 100000, 20));
+
+    s.fill.kind = r.choice<FillKind>(
+        s, "fill.kind", {{"none", FillKind::none}, {"lattice", FillKind::lattice}, {"random", FillKind::random}},
+        FillKind::none);
+    s.fill.count = static_cast<int>(r.integer(s, "fill.count", 0, 10000000, 0));
+    s.fill.height = r.number(s, "fill.height", kLength, within(0, s.channel.length, false), 0.0);
+    s.fill.gap = r.number(s, "fill.gap", kLength, nonnegative(), 0.01 * s.grains.diameter, "0.01 d");
+    if (s.fill.kind != FillKind::none && s.fill.count == 0 && s.fill.height == 0)
+        r.fail("fill.kind", root.at_path("fill.kind").node(), "needs fill.count > 0 or fill.height > 0");
+
+    s.sink.depth = r.number(s, "sink.depth", kLength, positive(), 2 * s.grains.diameter, "2 d");
+
+    s.window.width = r.number(s, "window.width", kLength, positive(), 9.5 * s.grains.diameter, "9.5 d");
+    s.window.height = r.number(s, "window.height", kLength, positive(), 8 * s.grains.diameter, "8 d");
+    s.window.x_center = r.number(s, "window.x_center", kLength, within(0, s.channel.width, false),
+                                 s.channel.width / 2, "the channel's centre");
+    s.window.y_bottom = r.number(s, "window.y_bottom", kLength, within(0, s.channel.length, false), 0.0);
+    if (s.window.x_center - s.window.width / 2 < 0 || s.window.x_center + s.window.width / 2 > s.channel.width)
+        r.fail("window.width", root.at_path("window.width").node(),
+               "the window must lie within the channel's width " + fmt(s.channel.width) + " m");
+
+    s.dt = r.number(s, "time.dt", kTime, positive(), std::nullopt);
+    s.until = r.number(s, "time.until", kTime, positive(), std::nullopt);
+    if (s.until < s.dt)
+        r.fail("time.until", root.at_path("time.until").node(), "must be at least time.dt = " + fmt(s.dt) + " s");
+    s.seed = static_cast<std::uint64_t>(
+        r.integer(s, "run.seed", 0, std::numeric_limits<long long>::max(), 1));
+
+    s.output.interval = r.number(s, "output.interval", kTime,
+                                 {[&](double v) { return v >= s.dt; }, "must be >= time.dt = " + fmt(s.dt) + " s"},
+                                 0.01);
+    s.output.outflow_window = r.number(s, "output.outflow_window", kTime, positive(), 0.1);
+    s.output.mean_from = r.number(s, "output.mean_from", kTime, within(0, s.until, true), s.until / 2,
+                                  "half of time.until");
+    (void)inf;
+    r.reject_unknown();
+    return s;
+}
+
+bool bare_word(const std::string& v) {
+    if (v.empty()) return false;
+    for (char c : v)
+        if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-')) return false;
+    return std::isalpha(static_cast<unsigned char>(v[0])) && v != "true" && v != "false" && v != "inf" && v != "nan";
+}
+
+void apply_override(toml::table& root, const std::string& spec,
+                    std::map<std::string, std::string>& overridden) {
+    auto eq = spec.find('=');
+    if (eq == std::string::npos || eq == 0)
+        throw SceneError("--set " + spec + ": expected key=value (for example channel.width=0.048)");
+    std::string key = spec.substr(0, eq), value = spec.substr(eq + 1);
+    for (char c : key)
+        if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '.' || c == '-'))
+            throw SceneError("--set " + spec + ": key '" + key + "' must be a dotted name such as channel.width");
+    toml::table parsed;
+    try {
+        parsed = toml::parse("v = " + value, "--set " + key);
+    } catch (const toml::parse_error& e) {
+        if (!bare_word(value))
+            throw SceneError("--set " + spec + ": value '" + value + "' is not TOML: " +
+                             std::string(e.description()));
+        parsed = toml::table{{"v", value}};
+    }
+    // Walk to the parent table, creating sections as needed.
+    toml::table* t = &root;
+    std::string rest = key;
+    for (auto dot = rest.find('.'); dot != std::string::npos; dot = rest.find('.')) {
+        std::string part = rest.substr(0, dot);
+        rest = rest.substr(dot + 1);
+        if (part.empty()) throw SceneError("--set " + spec + ": empty part in key '" + key + "'");
+        toml::node* child = t->get(part);
+        if (!child) {
+            t->insert(part, toml::table{});
+            child = t->get(part);
+        }
+        if (!child->is_table())
+            throw SceneError("--set " + spec + ": '" + part + "' in '" + key + "' is a value, not a section");
+        t = child->as_table();
+    }
+    if (rest.empty()) throw SceneError("--set " + spec + ": empty key");
+    t->insert_or_assign(rest, *parsed.get("v"));
+    overridden[key] = "--set " + spec;
+}
+
+Scene finish(toml::table& root, const std::string& source, const std::vector<std::string>& overrides) {
+    std::map<std::string, std::string> overridden;
+    for (const auto& o : overrides) apply_override(root, o, overridden);
+    return read(root, source, std::move(overridden));
+}
+
+}  // namespace
+
+Scene parse_scene(std::string_view text, const std::string& source_name,
+                  const std::vector<std::string>& overrides) {
+    toml::table root;
+    try {
+        root = toml::parse(text, source_name);
+    } catch (const toml::parse_error& e) {
+        throw SceneError(source_name + ":" + std::to_string(e.source().begin.line) + ":" +
+                         std::to_string(e.source().begin.column) + ": malformed TOML: " +
+                         std::string(e.description()));
+    }
+    return finish(root, source_name, overrides);
+}
+
+Scene load_scene(const std::string& path, const std::vector<std::string>& overrides) {
+    toml::table root;
+    try {
+        root = toml::parse_file(path);
+    } catch (const toml::parse_error& e) {
+        std::string desc(e.description());
+        if (e.source().begin.line == 0 || desc.find("File could not be opened") != std::string::npos)
+            throw SceneError(path + ": cannot read the scene file (" + desc + ")");
+        throw SceneError(path + ":" + std::to_string(e.source().begin.line) + ":" +
+                         std::to_string(e.source().begin.column) + ": malformed TOML: " + desc);
+    }
+    return finish(root, path, overrides);
+}
+
+toml::table to_table(const Scene& s) {
+    return toml::table{
+        {"grains", toml::table{{"diameter", s.grains.diameter}, {"mass", s.grains.mass},
+                               {"shape", to_string(s.grains.shape)},
+                               {"polydispersity", s.grains.polydispersity}}},
+        {"gravity", toml::table{{"g", s.gravity}}},
+        {"contact", toml::table{{"normal", to_string(s.contact.normal)}, {"k_n", s.contact.k_n},
+                                {"gamma_n", s.contact.gamma_n}, {"gamma_s", s.contact.gamma_s},
+                                {"mu", s.contact.mu}}},
+        {"wall", toml::table{{"k_n", s.wall.k_n}, {"gamma", s.wall.gamma},
+                             {"damping_from_restitution", s.wall.damping_from_restitution},
+                             {"restitution", s.wall.restitution},
+                             {"restitution_speed", s.wall.restitution_speed}}},
+        {"channel", toml::table{{"width", s.channel.width}, {"length", s.channel.length},
+                                {"opening", s.channel.opening}}},
+        {"inflow", toml::table{{"rate", s.inflow.rate}, {"speed", s.inflow.speed},
+                               {"band", s.inflow.band}, {"max_attempts", s.inflow.max_attempts}}},
+        {"fill", toml::table{{"kind", to_string(s.fill.kind)}, {"count", s.fill.count},
+                             {"height", s.fill.height}, {"gap", s.fill.gap}}},
+        {"sink", toml::table{{"depth", s.sink.depth}}},
+        {"window", toml::table{{"width", s.window.width}, {"height", s.window.height},
+                               {"x_center", s.window.x_center}, {"y_bottom", s.window.y_bottom}}},
+        {"time", toml::table{{"dt", s.dt}, {"until", s.until}}},
+        {"run", toml::table{{"seed", static_cast<std::int64_t>(s.seed)}}},
+        {"output", toml::table{{"interval", s.output.interval},
+                               {"outflow_window", s.output.outflow_window},
+                               {"mean_from", s.output.mean_from}}},
+    };
+}
+
+}  // namespace granflow::scene

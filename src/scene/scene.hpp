@@ -1,0 +1,113 @@
+// A scene: plain structs with every value resolved to SI. The reader (reader.hpp) fills them from
+// a TOML file and `--set` overrides, validating every key; nothing downstream reads the file again.
+// Keys are documented in docs/SCENE.md; each struct member below names its key.
+#pragma once
+#include <cstdint>
+#include <map>
+#include <stdexcept>
+#include <string>
+
+namespace granflow::scene {
+
+// A bad scene: the message names the place (file:line or --set), key, value and what is allowed.
+class SceneError : public std::runtime_error {
+public:
+    using std::runtime_error::runtime_error;
+};
+
+enum class NormalLaw { hertz, hertz_literal, linear };
+enum class Shape { bead, disk };
+enum class FillKind { none, lattice, random };
+
+const char* to_string(NormalLaw);
+const char* to_string(Shape);
+const char* to_string(FillKind);
+
+struct Grains {
+    double diameter = 0.002;      // grains.diameter, m: the reference diameter d
+    double mass = 1e-6;           // grains.mass, kg: mass of a grain of diameter d
+    Shape shape = Shape::bead;    // grains.shape: bead I=(2/5)mr^2, mass ~ d^3; disk I=(1/2)mr^2, mass ~ d^2
+    double polydispersity = 0.0;  // grains.polydispersity: diameters uniform in d*(1 -+ p)
+};
+
+// Grain-grain contact (MODEL.md "Contact forces").
+struct Contact {
+    NormalLaw normal = NormalLaw::hertz;  // contact.normal
+    double k_n = 0;      // contact.k_n: F = k_n delta^p, SI unit depends on the law
+    double gamma_n = 0;  // contact.gamma_n: F = gamma_n v_n delta^q
+    double gamma_s = 0;  // contact.gamma_s: tangential viscous coefficient, kg/s
+    double mu = 0.4;     // contact.mu: Coulomb cap
+};
+
+// Grain-wall contact: linear spring, linear dashpot, tangential law as between grains.
+struct Wall {
+    double k_n = 0;           // wall.k_n, N/m
+    bool damping_from_restitution = false;
+    double gamma = 0;         // wall.gamma, kg/s (given, or solved from the restitution)
+    double restitution = 0;   // wall.restitution (target, when given)
+    double restitution_speed = 0;  // wall.restitution_speed, m/s: impact speed of the target
+};
+
+// The channel: side walls x = 0 and x = width from y = 0 to y = length; a floor at y = 0 with a
+// centred opening (opening = 0 closes it).
+struct Channel {
+    double width = 0;    // channel.width, m
+    double length = 0;   // channel.length, m
+    double opening = 0;  // channel.opening, m
+};
+
+struct Inflow {
+    double rate = 0;       // inflow.rate, grains/s (0: no inflow); Poisson arrivals
+    double speed = 0;      // inflow.speed, m/s downwards
+    double band = 0;       // inflow.band, m: inserted at random y in [length - band, length]
+    int max_attempts = 20; // inflow.max_attempts: positions tried before an arrival is dropped
+};
+
+struct Fill {
+    FillKind kind = FillKind::none;  // fill.kind
+    int count = 0;        // fill.count: grains (0: fill up to fill.height)
+    double height = 0;    // fill.height, m
+    double gap = 0;       // fill.gap, m: lattice spacing beyond the largest diameter
+};
+
+struct Sink {
+    double depth = 0;  // sink.depth, m: a grain whose centre is this far below the floor exits
+};
+
+// The paper's observation window: 9.5 d x 8 d directly above the opening.
+struct Window {
+    double width = 0, height = 0;  // window.width, window.height, m
+    double x_center = 0;           // window.x_center, m
+    double y_bottom = 0;           // window.y_bottom, m
+};
+
+struct Output {
+    double interval = 0;        // output.interval, s: timeseries sampling
+    double outflow_window = 0;  // output.outflow_window, s: sliding window of outflow_rate
+    double mean_from = 0;       // output.mean_from, s: summary means over [mean_from, end]
+};
+
+struct Scene {
+    Grains grains;
+    double gravity = 4.9;  // gravity.g, m/s^2 along -y
+    Contact contact;
+    Wall wall;
+    Channel channel;
+    Inflow inflow;
+    Fill fill;
+    Sink sink;
+    Window window;
+    Output output;
+    double dt = 0;     // time.dt, s
+    double until = 0;  // time.until, s
+    std::uint64_t seed = 1;  // run.seed
+
+    std::string source;                        // the scene file's path
+    std::map<std::string, std::string> where;  // key -> "file:line" (or "--set") where it was set
+
+    // An error about key, with the place it was set, its value and what is allowed.
+    [[noreturn]] void fail(const std::string& key, const std::string& value,
+                           const std::string& allowed) const;
+};
+
+}  // namespace granflow::scene

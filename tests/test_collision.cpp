@@ -1,0 +1,106 @@
+// Binary collisions with the engine against analytic and independently computed references.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "helpers.hpp"
+#include "physics/laws.hpp"
+#include "physics/restitution.hpp"
+
+using namespace granflow;
+
+namespace {
+
+// An independent reference for the restitution of reading B, written from MODEL.md's formula
+// directly (reduced units: d = m = g = 1, reduced mass 1/2, impact speed 10.10 for 1 m/s):
+// x'' = -(k x^1.5 + gamma x^0.5 x') / mu_eff with the force clipped at 0, by midpoint (RK2) steps
+// of 1e-7 tau, far below the 0.016 tau collision. Shares no code with the engine.
+double reference_restitution_B(double v0) {
+    const double k = 1e5, gam = 80, mu_eff = 0.5, h = 1e-7;
+    double x = 0, u = v0;  // overlap and its rate
+    auto acc = [&](double xx, double uu) {
+        if (xx <= 0) return 0.0;
+        double f = k * std::pow(xx, 1.5) + gam * uu * std::sqrt(xx);
+        return -std::max(f, 0.0) / mu_eff;
+    };
+    do {
+        const double xm = x + 0.5 * h * u, um = u + 0.5 * h * acc(x, u);
+        x += h * um;
+        u += h * acc(xm, um);
+    } while (x > 0);
+    return -u / v0;
+}
+
+}  // namespace
+
+TEST(Collision, UndampedHertzDurationMatchesAnalytic) {
+    auto s = test::paper_scene({"contact.gamma_n=0", "contact.gamma_s=0", "contact.mu=0"});
+    auto cfg = physics::configure(s);
+    for (double v : {0.1, 1.0, 3.0}) {
+        const auto res = physics::grain_collision(s, cfg, v);
+        // Hertz: t_c = 2.9432 delta_max / v, delta_max = (5 m_eff v^2 / (4 k))^(2/5), m_eff = m/2
+        // (Johnson, Contact Mechanics, sec. 11.2), written out here rather than taken from the code.
+        const double m_eff = s.grains.mass / 2;
+        const double dmax = std::pow(5 * m_eff * v * v / (4 * s.contact.k_n), 0.4);
+        const double tc = 2.9432 * dmax / v;
+        // The engine resolves contact in whole steps: the measured duration is short by up to
+        // 2 dt (first and last step in contact), and the collision spans > 200 steps here.
+        EXPECT_NEAR(res.duration, tc, 2.5 * s.dt) << "v = " << v;
+        EXPECT_NEAR(res.max_overlap, dmax, 1e-3 * dmax) << "v = " << v;
+        // Undamped: energy comes back whole, to the O((dt/t_c)^2) error of Verlet.
+        EXPECT_NEAR(res.restitution, 1.0, 1e-4) << "v = " << v;
+    }
+}
+
+TEST(Collision, RestitutionReadingBMatchesReferenceAndPaper) {
+    auto s = test::paper_scene();
+    auto cfg = physics::configure(s);
+    const auto res = physics::grain_collision(s, cfg, 1.0);
+    const double ref = reference_restitution_B(1.0 / std::sqrt(s.gravity * s.grains.diameter));
+    // The engine's Verlet at ~310 steps per collision against an RK2 reference at 1.6e5 steps:
+    // both errors are O(h^2) and below 1e-4 here; the 0.002 allows for when the engine stops
+    // (at the first step with zero overlap) against the reference's exact crossing.
+    EXPECT_NEAR(res.restitution, ref, 2e-3);
+    // The paper's stated 0.82 and MODEL.md's 0.827 (issue: 0.83 +- 0.01).
+    EXPECT_NEAR(res.restitution, 0.83, 0.01);
+    // MODEL.md: under B the restitution depends on speed: about 0.89 at 0.1 m/s, 0.80 at 2 m/s.
+    EXPECT_NEAR(physics::grain_collision(s, cfg, 0.1).restitution, 0.89, 0.015);
+    EXPECT_NEAR(physics::grain_collision(s, cfg, 2.0).restitution, 0.80, 0.015);
+}
+
+TEST(Collision, LinearLawRestitutionIsAnalytic) {
+    // Linear spring-dashpot without the clip: e = exp(-pi beta / sqrt(w0^2 - beta^2)),
+    // w0^2 = k / m_eff, beta = gamma / (2 m_eff) (any mechanics text, damped oscillator). The clip
+    // (no attraction) ends the contact where k x = gamma |x'|, slightly before x = 0, which gives a
+    // larger e; for the damping here the difference is a few percent, so we bound from below.
+    auto s = test::paper_scene({"contact.normal=linear"});
+    auto cfg = physics::configure(s);
+    const double m_eff = s.grains.mass / 2, w0 = std::sqrt(s.contact.k_n / m_eff);
+    const double beta = s.contact.gamma_n / (2 * m_eff);
+    const double e_lin = std::exp(-M_PI * beta / std::sqrt(w0 * w0 - beta * beta));
+    const auto res = physics::grain_collision(s, cfg, 1.0);
+    EXPECT_GT(res.restitution, e_lin);
+    EXPECT_LT(res.restitution, e_lin + 0.05);
+    // MODEL.md's table gives 0.57 for this law (unclipped); our clipped value is larger.
+    EXPECT_NEAR(e_lin, 0.57, 0.01);
+}
+
+TEST(Collision, WallRestitutionHitsTarget) {
+    for (double e : {0.5, 0.83, 0.95}) {
+        auto s = test::paper_scene({"wall.restitution=" + std::to_string(e)});
+        auto cfg = physics::configure(s);
+        const auto res = physics::wall_collision(s, cfg, 1.0);
+        // The damping is solved with RK4 and replayed with the engine's Verlet (~200 steps per
+        // collision): they agree to the engine's step error, well inside 0.005.
+        EXPECT_NEAR(res.restitution, e, 5e-3) << "target " << e;
+    }
+}
+
+TEST(Collision, CollisionTimeFormulaLimits) {
+    // Linear spring: half a period, pi sqrt(m/k), independent of speed.
+    EXPECT_NEAR(physics::collision_time(1.0, 4.0, 1.0, 0.3), M_PI / 2, 1e-12);
+    EXPECT_NEAR(physics::collision_time(1.0, 4.0, 1.0, 7.0), M_PI / 2, 1e-12);
+    // Hertz constant 2.9432 (Johnson 11.2).
+    const double dmax = std::pow(5.0 / 4.0, 0.4);
+    EXPECT_NEAR(physics::collision_time(1.5, 1.0, 1.0, 1.0), 2.9432 * dmax, 1e-4);
+}

@@ -1,0 +1,235 @@
+// Dynamics checks against analytic results: free fall, conservation laws, a bead on an incline,
+// an elastic gas, and the neighbour search against brute force.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "helpers.hpp"
+#include "physics/sources.hpp"
+
+using namespace granflow;
+
+TEST(Dynamics, FreeFallFollowsTheParabola) {
+    auto s = test::paper_scene();
+    auto w = test::empty_world(s, 4.9);
+    auto gp = physics::grain_props(s, s.grains.diameter);
+    const double x0 = 0.01, y0 = 0.2, vx0 = 0.3, vy0 = 0.4;
+    w.grains.add(0, x0, y0, vx0, vy0, gp.r, gp.m, gp.I, 0);
+    w.compute_forces();
+    for (int k = 0; k < 200000; ++k) w.step();
+    const double t = w.time;
+    // Velocity Verlet is exact for a constant force; what is left is rounding, about steps * eps * |y|
+    // = 2e5 * 1e-16 * 1 m, so 1e-9 m is a bound with a wide margin.
+    EXPECT_NEAR(w.grains.x[0], x0 + vx0 * t, 1e-9);
+    EXPECT_NEAR(w.grains.y[0], y0 + vy0 * t - 0.5 * 4.9 * t * t, 1e-9);
+    EXPECT_NEAR(w.grains.vy[0], vy0 - 4.9 * t, 1e-9);
+}
+
+TEST(Dynamics, PairForcesAreEqualAndOpposite) {
+    auto s = test::paper_scene();
+    auto w = test::empty_world(s);
+    auto gp = physics::grain_props(s, s.grains.diameter);
+    w.grains.add(0, 0.0, 0.0, 0.1, -0.05, gp.r, gp.m, gp.I, 0);
+    w.grains.add(1, 0.0017, 0.0009, -0.2, 0.03, gp.r, gp.m, gp.I, 0);
+    w.grains.w[0] = 30;
+    w.grains.w[1] = -12;
+    w.compute_forces();
+    const auto& g = w.grains;
+    EXPECT_NE(g.fx[0], 0);
+    EXPECT_NE(g.tq[0], 0);
+    EXPECT_EQ(g.fx[0], -g.fx[1]);  // exactly: the same numbers added with opposite signs
+    EXPECT_EQ(g.fy[0], -g.fy[1]);
+    // Swapping the grains' order gives the same force on the same grain (to rounding: the pair's
+    // normal is computed from the other side).
+    auto w2 = test::empty_world(s);
+    w2.grains.add(1, 0.0017, 0.0009, -0.2, 0.03, gp.r, gp.m, gp.I, 0);
+    w2.grains.add(0, 0.0, 0.0, 0.1, -0.05, gp.r, gp.m, gp.I, 0);
+    w2.grains.w[1] = 30;
+    w2.grains.w[0] = -12;
+    w2.compute_forces();
+    EXPECT_NEAR(w2.grains.fx[1], g.fx[0], 1e-12 * std::abs(g.fx[0]));
+    EXPECT_NEAR(w2.grains.tq[1], g.tq[0], 1e-12 * std::abs(g.tq[0]));
+}
+
+TEST(Dynamics, MomentumAndAngularMomentumBalance) {
+    // A frictional, damped cluster without walls or gravity: contact forces are internal, so
+    // linear and angular momentum (orbital plus spin) are conserved; energy is lost.
+    auto s = test::paper_scene();
+    auto w = test::empty_world(s, 0, false);
+    physics::Rng rng(7);
+    for (int i = 0; i < 40; ++i) {
+        const double d = s.grains.diameter * rng.uniform(0.8, 1.2);
+        auto gp = physics::grain_props(s, d);
+        w.grains.add(i, 0.01 + 0.0021 * (i % 8), 0.01 + 0.0021 * (i / 8), rng.uniform(-0.5, 0.5),
+                     rng.uniform(-0.5, 0.5), gp.r, gp.m, gp.I, 0);
+        w.grains.w.back() = rng.uniform(-100, 100);
+    }
+    auto momenta = [&](double& px, double& py, double& L) {
+        const auto& g = w.grains;
+        px = py = L = 0;
+        for (std::size_t i = 0; i < g.size(); ++i) {
+            px += g.m[i] * g.vx[i];
+            py += g.m[i] * g.vy[i];
+            L += g.m[i] * (g.x[i] * g.vy[i] - g.y[i] * g.vx[i]) + g.w[i] / g.inv_I[i];
+        }
+    };
+    double px0, py0, L0;
+    momenta(px0, py0, L0);
+    w.compute_forces();
+    for (int k = 0; k < 20000; ++k) w.step();
+    double px, py, L;
+    momenta(px, py, L);
+    // Scale: total |p| ~ 40 * 1e-6 kg * 0.5 m/s = 2e-5; rounding over 2e4 steps of ~100 contacts
+    // leaves ~1e-12 relative; 1e-9 of the scale is a wide but meaningful bound (a missing
+    // lever-arm correction would break L by ~1e-3 of its value).
+    const double pscale = 40 * 1e-6 * 0.5, Lscale = std::abs(L0) + 1e-12;
+    EXPECT_NEAR(px, px0, 1e-9 * pscale);
+    EXPECT_NEAR(py, py0, 1e-9 * pscale);
+    EXPECT_NEAR(L, L0, 1e-8 * Lscale);
+}
+
+namespace {
+// A bead resting on a long incline of angle theta (a wall segment), gravity -y; returns the
+// acceleration along the slope and the spin's angular acceleration, from t = 0.05 s to 0.25 s.
+void incline(const std::string& shape, double theta_deg, double mu, double& a, double& alpha) {
+    auto s = test::paper_scene({"contact.mu=" + std::to_string(mu), "grains.shape=\"" + shape + "\""});
+    physics::Config c = physics::configure(s);
+    const double th = theta_deg * M_PI / 180, L = 1.0;
+    c.walls = {{0, 0, L * std::cos(th), -L * std::sin(th)}};
+    c.brute_force = true;
+    physics::World w(c);
+    auto gp = physics::grain_props(s, s.grains.diameter);
+    // Start at the static overlap of the normal load, k delta = m g cos(theta), on the surface.
+    const double delta = gp.m * s.gravity * std::cos(th) / s.wall.k_n, h = gp.r - delta;
+    const double nx = std::sin(th), ny = std::cos(th);  // outward normal of the slope
+    const double x0 = 0.01 * std::cos(th) + h * nx, y0 = -0.01 * std::sin(th) + h * ny;
+    w.grains.add(0, x0, y0, 0, 0, gp.r, gp.m, gp.I, 0);
+    w.compute_forces();
+    auto along = [&] { return (w.grains.x[0] - x0) * std::cos(th) - (w.grains.y[0] - y0) * std::sin(th); };
+    while (w.time < 0.05) w.step();
+    const double t1 = w.time, s1 = along(), w1 = w.grains.w[0];
+    const double v1 = w.grains.vx[0] * std::cos(th) - w.grains.vy[0] * std::sin(th);
+    while (w.time < 0.25) w.step();
+    const double T = w.time - t1;
+    a = 2 * (along() - s1 - v1 * T) / (T * T);
+    alpha = (w.grains.w[0] - w1) / T;
+}
+}  // namespace
+
+TEST(Dynamics, BeadOnInclineRollsOrSlidesAsCoulombPredicts) {
+    const double g = 4.9;
+    // Rolling without slip needs friction (2/7) m g sin(theta) for a bead, available while
+    // tan(theta) < (7/2) mu. The viscous law then settles to a constant slip speed with exactly
+    // that friction, so the centre accelerates at (5/7) g sin(theta) (textbook rolling).
+    double a, alpha;
+    incline("bead", 20, 0.4, a, alpha);
+    const double th = 20 * M_PI / 180;
+    // Tolerance: the wall spring's small normal oscillation and the slip transient (~m / gamma_s,
+    // 1e-3 s) perturb the fitted acceleration by well under 0.5%.
+    EXPECT_NEAR(a, 5.0 / 7.0 * g * std::sin(th), 0.005 * g);
+    // Flat disk: I = (1/2) m r^2 rolls at (2/3) g sin(theta), needing tan(theta) < 3 mu.
+    incline("disk", 20, 0.4, a, alpha);
+    EXPECT_NEAR(a, 2.0 / 3.0 * g * std::sin(th), 0.005 * g);
+    // Beyond tan(theta) = (7/2) mu the bead slides: a = g (sin - mu cos), and the Coulomb force
+    // mu m g cos(theta) spins it up at alpha = mu m g cos(theta) r / I.
+    const double mu = 0.1, th2 = 40 * M_PI / 180;
+    incline("bead", 40, mu, a, alpha);
+    EXPECT_NEAR(a, g * (std::sin(th2) - mu * std::cos(th2)), 0.005 * g);
+    const double r = 0.001, alpha_ref = mu * g * std::cos(th2) * r / (0.4 * r * r);
+    // alpha's sign: rolling down the slope to +x turns the bead clockwise (negative w).
+    EXPECT_NEAR(-alpha, alpha_ref, 0.01 * alpha_ref);
+}
+
+TEST(Dynamics, ElasticFrictionlessGasConservesEnergy) {
+    // Undamped Hertz grains in a closed box with undamped walls, no gravity, no friction.
+    auto s = scene::parse_scene(test::paper_text(), "gas.toml",
+                                {"contact.gamma_n=0", "contact.gamma_s=0", "contact.mu=0", "wall.gamma=0",
+                                 "channel.opening=0", "time.dt=1e-6", "channel.length=0.048"});
+    physics::Config c = physics::configure(s);
+    c.gravity = 0;
+    // Close the box with a lid.
+    c.walls.push_back({0, s.channel.length, s.channel.width, s.channel.length});
+    physics::World w(c);
+    physics::Rng rng(3);
+    auto gp = physics::grain_props(s, s.grains.diameter);
+    for (int i = 0; i < 200; ++i)
+        w.grains.add(i, 0.002 + 0.0029 * (i % 15), 0.002 + 0.0029 * (i / 15), rng.uniform(-1, 1),
+                     rng.uniform(-1, 1), gp.r, gp.m, gp.I, 0);
+    EXPECT_FALSE(c.friction);
+    // Total mechanical energy: kinetic plus the elastic energy stored in overlaps, the integral of
+    // the law: k delta^(5/2) / (5/2) for Hertz pairs and k delta^2 / 2 for the linear walls.
+    auto energy = [&] {
+        const auto& g = w.grains;
+        double e = 0;
+        for (std::size_t i = 0; i < g.size(); ++i) {
+            e += 0.5 * g.m[i] * (g.vx[i] * g.vx[i] + g.vy[i] * g.vy[i]);
+            for (std::size_t j = i + 1; j < g.size(); ++j) {
+                const double dl = g.r[i] + g.r[j] - std::hypot(g.x[i] - g.x[j], g.y[i] - g.y[j]);
+                if (dl > 0) e += s.contact.k_n * std::pow(dl, 2.5) / 2.5;
+            }
+            for (const auto& seg : c.walls) {
+                double dx, dy;
+                const double dl = g.r[i] - std::sqrt(physics::nearest_on_segment(seg, g.x[i], g.y[i], dx, dy));
+                if (dl > 0) e += 0.5 * s.wall.k_n * dl * dl;
+            }
+        }
+        return e;
+    };
+    w.compute_forces();
+    const double e0 = energy();
+    double worst = 0;
+    for (int block = 0; block < 20; ++block) {
+        for (int k = 0; k < 5000; ++k) w.step();
+        worst = std::max(worst, std::abs(energy() - e0) / e0);
+    }
+    // Velocity Verlet is symplectic: with conservative forces its energy error stays bounded,
+    // oscillating at O((dt/t_c)^2) of the energy held in contacts, rather than drifting. Here
+    // t_c / dt >= 60 (shortest collision, 2 m/s relative), so (1/60)^2 ~ 3e-4 of the ~10% of the
+    // energy in contacts at any time gives ~3e-5; the Hertz force's infinite stiffness at
+    // delta -> 0 adds a small error at each contact onset. A bound of 1e-3 over 1e5 steps catches
+    // any drift (a damping left on, a sign error, the predictor mis-applied) by a wide margin.
+    EXPECT_LT(worst, 1e-3);
+    RecordProperty("worst_relative_energy_error", std::to_string(worst));
+}
+
+TEST(Dynamics, CellListGivesTheBruteForceForces) {
+    for (double poly : {0.0, 0.3}) {
+        auto s = test::paper_scene({"grains.polydispersity=" + std::to_string(poly)});
+        physics::Config c = physics::configure(s);
+        physics::Rng rng(11);
+        physics::World cell(c);
+        for (int i = 0; i < 600; ++i) {
+            const double d = s.grains.diameter * rng.uniform(1 - poly, 1 + poly);
+            auto gp = physics::grain_props(s, d);
+            // A dense random packing (overlaps allowed) over the channel's width, some grains
+            // below the grid (under the sink) to exercise the clamping into edge cells.
+            cell.grains.add(i, rng.uniform(0, s.channel.width), rng.uniform(-0.01, 0.03), rng.uniform(-1, 1),
+                            rng.uniform(-1, 1), gp.r, gp.m, gp.I, 0);
+            cell.grains.w.back() = rng.uniform(-50, 50);
+        }
+        // Two touching grains far above the grid: both clamped into the same top cell.
+        auto gp = physics::grain_props(s, s.grains.diameter);
+        cell.grains.add(900, 0.02, 5.0, 0, 0, gp.r, gp.m, gp.I, 0);
+        cell.grains.add(901, 0.0215, 5.0, 0, 0, gp.r, gp.m, gp.I, 0);
+        physics::Config cb = c;
+        cb.brute_force = true;
+        physics::World brute(cb);
+        brute.grains = cell.grains;
+        cell.compute_forces();
+        brute.compute_forces();
+        double fmax = 0;
+        for (double f : brute.grains.fx) fmax = std::max(fmax, std::abs(f));
+        ASSERT_GT(fmax, 0);
+        int touching = 0;
+        for (std::size_t i = 0; i < cell.grains.size(); ++i) {
+            // Same contacts summed in another order: equal to rounding, ~1e-15 of the largest force
+            // times the few contacts per grain.
+            EXPECT_NEAR(cell.grains.fx[i], brute.grains.fx[i], 1e-12 * fmax) << i;
+            EXPECT_NEAR(cell.grains.fy[i], brute.grains.fy[i], 1e-12 * fmax) << i;
+            EXPECT_NEAR(cell.grains.tq[i], brute.grains.tq[i], 1e-12 * fmax * s.grains.diameter) << i;
+            touching += brute.grains.fx[i] != 0;
+        }
+        EXPECT_GT(touching, 300);
+        EXPECT_NE(cell.grains.fx[cell.grains.size() - 1], 0);  // the pair outside the grid found
+    }
+}

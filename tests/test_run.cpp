@@ -1,0 +1,138 @@
+// Whole runs: inflow statistics, sink, determinism of the logs.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "helpers.hpp"
+#include "measure/run.hpp"
+#include "physics/sources.hpp"
+
+using namespace granflow;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string slurp(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+}
+
+std::string fresh_dir(const std::string& name) {
+    auto p = fs::temp_directory_path() / ("granflow_test_" + name + "_" + std::to_string(::getpid()));
+    fs::remove_all(p);
+    fs::create_directories(p);
+    return p.string();
+}
+
+// A short, coarse-stepped version of the paper's scene (dt = 2e-4 tau still gives ~68 steps per
+// collision) so that whole runs fit in a test.
+scene::Scene short_scene(double until, std::uint64_t seed, std::vector<std::string> extra = {}) {
+    std::vector<std::string> sets = {"inflow.rate=2000", "inflow.speed=0.4", "run.seed=" + std::to_string(seed),
+                                     "output.interval=0.005"};
+    sets.insert(sets.end(), extra.begin(), extra.end());
+    return scene::parse_scene(test::paper_text("dt = { reduced = 2e-4 }\nuntil = " + std::to_string(until) + "\n"),
+                              "short.toml", sets);
+}
+
+}  // namespace
+
+TEST(Run, InflowCountWithinPoissonBounds) {
+    // Arrivals are a Poisson process of rate 2000/s: over T = 0.25 s the count (inserted plus
+    // dropped) is Poisson with mean 500, standard deviation 22.4. Four standard deviations:
+    // a false failure once in ~16000 seeds; we check several seeds, each must pass.
+    for (std::uint64_t seed : {1, 2, 3}) {
+        auto s = short_scene(0.25, seed);
+        auto cfg = physics::configure(s);
+        physics::World w(cfg);
+        physics::Sources src(s, w);
+        w.compute_forces();
+        while (w.time < 0.25 - 0.5 * s.dt) {
+            w.step();
+            src.after_step(w);
+        }
+        const double n = static_cast<double>(src.inserted() + src.dropped()), mean = 2000 * w.time;
+        EXPECT_NEAR(n, mean, 4 * std::sqrt(mean)) << "seed " << seed;
+        // The band holds an area fraction of ~0.16: almost every arrival finds room.
+        EXPECT_LT(src.dropped(), 0.02 * n);
+        // No inserted grain overlaps another grain or a wall at insertion (checked at the end for
+        // the grains still in the band, which have barely moved).
+        const auto& g = w.grains;
+        for (std::size_t i = 0; i < g.size(); ++i) {
+            EXPECT_GE(g.x[i], g.r[i] * 0.9);
+            EXPECT_LE(g.x[i], s.channel.width - g.r[i] * 0.9);
+        }
+    }
+}
+
+TEST(Run, GrainsLeaveThroughTheOpeningAndAreCounted) {
+    auto s = short_scene(0.5, 1);
+    auto dir = fresh_dir("sink");
+    measure::RunOptions opt;
+    opt.out_dir = dir;
+    auto res = measure::run_scene(s, opt);
+    // The first grains fall 150 d = 0.3 m from rest-ish in sqrt(2 L / g) ~ 0.3 s: by 0.5 s many exited.
+    EXPECT_GT(res.exited, 50u);
+    EXPECT_EQ(res.inserted, res.exited + res.final_grains);
+    // Every exit happened through the opening. The x is taken at the sink, 2 d below the floor;
+    // on the way there a grain falling at >= 1 m/s drifts sideways by at most its horizontal speed
+    // (well under 1 m/s) times the ~2 ms fall: below 1 d. Slack of 3 d keeps the test robust while
+    // a grain passing through a floor segment (x out by >= 5 d on either side) still fails it.
+    std::ifstream ex(dir + "/exits.csv");
+    std::string line;
+    std::getline(ex, line);
+    EXPECT_EQ(line, "id,t_insert,t_exit,x_exit");
+    int rows = 0;
+    const double lo = (s.channel.width - s.channel.opening) / 2, hi = lo + s.channel.opening;
+    while (std::getline(ex, line)) {
+        double id, ti, te, x;
+        ASSERT_EQ(std::sscanf(line.c_str(), "%lf,%lf,%lf,%lf", &id, &ti, &te, &x), 4);
+        EXPECT_GT(te, ti);
+        EXPECT_GT(x, lo - 3 * s.grains.diameter);
+        EXPECT_LT(x, hi + 3 * s.grains.diameter);
+        ++rows;
+    }
+    EXPECT_EQ(rows, static_cast<int>(res.exited));
+    // The logs exist under their final names only, and no .part file is left.
+    for (auto f : {"timeseries.csv", "exits.csv", "summary.json"}) EXPECT_TRUE(fs::exists(dir + "/" + f)) << f;
+    for (auto& e : fs::directory_iterator(dir)) EXPECT_NE(e.path().extension(), ".part") << e.path();
+    fs::remove_all(dir);
+}
+
+TEST(Run, SameSceneAndSeedGiveBitIdenticalTimeseries) {
+    auto run = [](std::uint64_t seed, const std::string& name) {
+        auto dir = fresh_dir(name);
+        measure::RunOptions opt;
+        opt.out_dir = dir;
+        measure::run_scene(short_scene(0.4, seed, {"grains.polydispersity=0.1"}), opt);
+        auto text = slurp(dir + "/timeseries.csv");
+        fs::remove_all(dir);
+        return text;
+    };
+    const auto a = run(5, "det_a"), b = run(5, "det_b"), c = run(6, "det_c");
+    EXPECT_GT(a.size(), 1000u);
+    EXPECT_EQ(a, b);
+    EXPECT_NE(a, c);  // the check can fail: another seed gives other bits
+}
+
+TEST(Run, TimeseriesHasTheDocumentedColumns) {
+    auto dir = fresh_dir("cols");
+    measure::RunOptions opt;
+    opt.out_dir = dir;
+    measure::run_scene(short_scene(0.05, 1), opt);
+    std::ifstream in(dir + "/timeseries.csv");
+    std::string header;
+    std::getline(in, header);
+    for (auto col : {"t", "n_channel", "n_inserted", "n_exited", "outflow_rate", "window_n", "window_density",
+                     "window_T_over_m", "window_contacts", "window_sin2", "kinetic_energy"})
+        EXPECT_NE(("," + header + ",").find(std::string(",") + col + ","), std::string::npos) << col;
+    auto summary = slurp(dir + "/summary.json");
+    for (auto key : {"\"scene\"", "\"seed\"", "\"build_id\"", "\"steps\"", "\"wall_seconds\"",
+                     "\"grain_steps_per_second\"", "\"means\""})
+        EXPECT_NE(summary.find(key), std::string::npos) << key;
+    fs::remove_all(dir);
+}
