@@ -1,7 +1,8 @@
 // render_bench: times the renderer and the MP4 encoder separately on a synthetic frame of ~3000
 // grains (a loose hexagonal packing in a tall channel with walls) at 1280x720.
 // Usage: render_bench [frames=30] [mode=chain] [x264 preset=medium] [out.mp4=/tmp/render_bench.mp4]
-// Prints ms per frame for render() (draw + readback) and for Mp4Sink::frame() (+ end()).
+// Prints ms per frame for render() (draw + readback) and for Mp4Sink::frame() (+ end()), and
+// writes the first frame as a PNG next to the movie (out.png) for a look.
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -84,6 +85,9 @@ int main(int argc, char** argv) {
             images.push_back(renderer.render(f, opt));
         }
         const auto t1 = clock::now();
+        const std::string png = out.substr(0, out.rfind('.')) + ".png";
+        write_png(png, images.front());
+        const auto t_enc = clock::now();
         Mp4Options mopt;
         mopt.preset = preset;
         {
@@ -94,7 +98,7 @@ int main(int argc, char** argv) {
         }
         const auto t2 = clock::now();
         const double draw_ms = std::chrono::duration<double, std::milli>(t1 - t0).count() / frames;
-        const double enc_ms = std::chrono::duration<double, std::milli>(t2 - t1).count() / frames;
+        const double enc_ms = std::chrono::duration<double, std::milli>(t2 - t_enc).count() / frames;
         std::printf("grains %zu, contacts %zu, %dx%d, mode %s, %d frames\n", f.x.size(),
                     f.contact_pairs.size(), W, H, to_string(mode).c_str(), frames);
         std::printf("GL: %s\n", renderer.gl_version().c_str());

@@ -183,6 +183,7 @@ struct Renderer::Impl {
         GLuint texture = 0;
     };
     std::map<int, Font> fonts;  // by pixel size
+    std::vector<std::uint8_t> readback;  // RGBA rows from glReadPixels, reused
 
     Impl(int w, int h, std::string font) : font_path(std::move(font)) {
         grain_prog = std::make_unique<ShaderProgram>("grain", shader_src::grain_vert,
@@ -450,17 +451,23 @@ Image Renderer::Impl::render(const Frame& frame, const RenderOptions& opt) {
     }
     check_gl("drawing");
 
-    // Read back, bottom row first in GL, flipped to top row first.
+    // Read back as RGBA (Mesa's fast path; GL_RGB goes through a slow generic conversion),
+    // bottom row first in GL, into RGB rows top first.
     Image img(W, H);
-    std::vector<std::uint8_t> raw(img.pixels.size());
+    readback.resize(static_cast<std::size_t>(W) * static_cast<std::size_t>(H) * 4);
     glPixelStorei(GL_PACK_ALIGNMENT, 1);
     glReadBuffer(GL_COLOR_ATTACHMENT0);
-    glReadPixels(0, 0, W, H, GL_RGB, GL_UNSIGNED_BYTE, raw.data());
+    glReadPixels(0, 0, W, H, GL_RGBA, GL_UNSIGNED_BYTE, readback.data());
     check_gl("glReadPixels");
-    const std::size_t row = static_cast<std::size_t>(W) * 3;
-    for (int y = 0; y < H; ++y)
-        std::copy_n(raw.begin() + static_cast<std::ptrdiff_t>(row * static_cast<std::size_t>(H - 1 - y)),
-                    row, img.pixels.begin() + static_cast<std::ptrdiff_t>(row * static_cast<std::size_t>(y)));
+    for (int y = 0; y < H; ++y) {
+        const std::uint8_t* src = readback.data() + static_cast<std::size_t>(H - 1 - y) * W * 4;
+        std::uint8_t* dst = img.pixels.data() + static_cast<std::size_t>(y) * W * 3;
+        for (int x = 0; x < W; ++x, src += 4, dst += 3) {
+            dst[0] = src[0];
+            dst[1] = src[1];
+            dst[2] = src[2];
+        }
+    }
     return img;
 }
 
