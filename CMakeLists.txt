@@ -12,7 +12,7 @@ endif()
 option(GRANFLOW_WERROR "Treat compiler warnings as errors" OFF)
 option(GRANFLOW_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
 option(GRANFLOW_TESTS "Build the test suite" ON)
-option(GRANFLOW_RENDER "Build the OSMesa renderer" ON)
+option(GRANFLOW_RENDER "Build the OSMesa renderer" OFF)
 
 add_library(granflow_warnings INTERFACE)
 target_compile_options(granflow_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion

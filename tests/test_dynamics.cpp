@@ -186,9 +186,9 @@ TEST(Dynamics, ElasticFrictionlessGasConservesEnergy) {
     // oscillating at O((dt/t_c)^2) of the energy held in contacts, rather than drifting. Here
     // t_c / dt >= 60 (shortest collision, 2 m/s relative), so (1/60)^2 ~ 3e-4 of the ~10% of the
     // energy in contacts at any time gives ~3e-5; the Hertz force's infinite stiffness at
-    // delta -> 0 adds a small error at each contact onset. A bound of 1e-3 over 1e5 steps catches
+    // delta -> 0 adds a small error at each contact onset. Measured: 5e-6. A bound of 1e-4 over 1e5 steps catches
     // any drift (a damping left on, a sign error, the predictor mis-applied) by a wide margin.
-    EXPECT_LT(worst, 1e-3);
+    EXPECT_LT(worst, 1e-4);
     RecordProperty("worst_relative_energy_error", std::to_string(worst));
 }
 

@@ -1,0 +1,28 @@
+#!/usr/bin/env bash
+# Installs every Debian 12 package that granflow's build, tests and renderer need. Run as root
+# (or with sudo available). Does nothing when all are installed already.
+set -euo pipefail
+packages=(
+  # build and core
+  cmake g++ make pkg-config git
+  libeigen3-dev libgtest-dev libtomlplusplus-dev libcli11-dev
+  # renderer: OSMesa, PNG, FFmpeg (H.264 via libx264), FreeType with a font; ffprobe for tests
+  libosmesa6-dev libpng-dev libavcodec-dev libavformat-dev libswscale-dev libavutil-dev
+  libfreetype-dev fonts-dejavu-core ffmpeg
+)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]} == 0)); then
+  echo "setup: all ${#packages[@]} packages present"
+  exit 0
+fi
+sudo=""
+if [[ $(id -u) -ne 0 ]]; then
+  command -v sudo >/dev/null || { echo "setup: need root (or sudo) to install: ${missing[*]}" >&2; exit 1; }
+  sudo=sudo
+fi
+echo "setup: installing ${missing[*]}"
+$sudo apt-get update -qq
+DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
