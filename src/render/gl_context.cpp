@@ -55,7 +55,9 @@ GlContext::GlContext() : buffer_(k_buffer_side * k_buffer_side * 4) {
 }
 
 GlContext::~GlContext() {
-    if (ctx_) OSMesaDestroyContext(ctx_);
+    if (!ctx_) return;
+    if (OSMesaGetCurrentContext() == ctx_) OSMesaMakeCurrent(nullptr, nullptr, 0, 0, 0);
+    OSMesaDestroyContext(ctx_);
 }
 
 void GlContext::make_current() {
@@ -73,3 +75,11 @@ void check_gl(const char* what) {
 }
 
 }  // namespace granflow::render
+
+// Mesa's OSMesa leaks a few hundred bytes per context (a plain create/make-current/destroy
+// program shows it too). Sanitizer builds (GRANFLOW_SANITIZE) would then fail every program that
+// renders, so LeakSanitizer is told to ignore leaks from inside libOSMesa. The hook is only
+// called by LeakSanitizer; elsewhere it is an unused function. Do not define it a second time in
+// a program that links granflow_render.
+extern "C" const char* __lsan_default_suppressions();
+extern "C" const char* __lsan_default_suppressions() { return "leak:libOSMesa.so\n"; }
