@@ -33,8 +33,14 @@ Rect bounding_box(const Frame& f) {
     if (!(b.x1 >= b.x0)) return {-1.0, -1.0, 1.0, 1.0};
     // A single point or a line: give it some extent.
     const double pad = std::max({b.x1 - b.x0, b.y1 - b.y0, 1e-3}) * 0.5;
-    if (b.x1 - b.x0 < 1e-12) { b.x0 -= pad; b.x1 += pad; }
-    if (b.y1 - b.y0 < 1e-12) { b.y0 -= pad; b.y1 += pad; }
+    if (b.x1 - b.x0 < 1e-12) {
+        b.x0 -= pad;
+        b.x1 += pad;
+    }
+    if (b.y1 - b.y0 < 1e-12) {
+        b.y0 -= pad;
+        b.y1 += pad;
+    }
     return b;
 }
 }  // namespace

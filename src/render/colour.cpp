@@ -70,21 +70,21 @@ Rgb contact_count_colour(int n) {
 
 Rgb angle_colour(double degrees) {
     static constexpr std::array<Rgb, 4> stops{{
-        {30, 70, 200},   // 0 deg, horizontal: blue
-        {0, 150, 150},   // 30 deg: teal
-        {230, 140, 0},   // 60 deg: orange
-        {200, 20, 40},   // 90 deg, vertical: red
+        {30, 70, 200},  // 0 deg, horizontal: blue
+        {0, 150, 150},  // 30 deg: teal
+        {230, 140, 0},  // 60 deg: orange
+        {200, 20, 40},  // 90 deg, vertical: red
     }};
     return piecewise(stops, degrees / 90.0);
 }
 
 Rgb sequential_colour(double t) {
     static constexpr std::array<Rgb, 5> stops{{
-        {50, 10, 90},     // dark violet
-        {40, 70, 170},    // blue
-        {20, 150, 150},   // teal
-        {90, 200, 80},    // green
-        {250, 230, 40},   // yellow
+        {50, 10, 90},    // dark violet
+        {40, 70, 170},   // blue
+        {20, 150, 150},  // teal
+        {90, 200, 80},   // green
+        {250, 230, 40},  // yellow
     }};
     return piecewise(stops, t);
 }

@@ -25,7 +25,7 @@ std::string num(double v) {
 }
 
 class DumpError : public std::runtime_error {
-public:
+  public:
     DumpError(const std::string& path, int line, const std::string& what)
         : std::runtime_error("read_dump " + path + ":" + std::to_string(line) + ": " + what) {}
 };
@@ -89,7 +89,8 @@ std::vector<double> numbers(const std::string& s, const std::string& path, const
     for (std::string_view t : split_ws(s)) {
         double v = 0.0;
         if (!parse_num(t, v))
-            throw DumpError(path, 2, std::string("bad number \"") + std::string(t) + "\" in " + key);
+            throw DumpError(path, 2,
+                            std::string("bad number \"") + std::string(t) + "\" in " + key);
         out.push_back(v);
     }
     return out;
@@ -144,8 +145,8 @@ void write_dump(const std::string& path, const Frame& f) {
             << " window_contacts=" << num(f.window_contacts) << "\n";
         for (std::size_t i = 0; i < n; ++i)
             out << i << " " << num(f.x[i]) << " " << num(f.y[i]) << " " << num(f.radius[i]) << " "
-                << num(get(f.vx, i)) << " " << num(get(f.vy, i)) << " " << get(f.contacts, i)
-                << " " << num(get(f.mean_sin2, i)) << "\n";
+                << num(get(f.vx, i)) << " " << num(get(f.vy, i)) << " " << get(f.contacts, i) << " "
+                << num(get(f.mean_sin2, i)) << "\n";
         out.flush();
         if (!out) throw std::runtime_error("write_dump: error writing " + part);
     }
@@ -203,8 +204,9 @@ Frame read_dump(const std::string& path) {
         for (const Column& c : cols)
             if (c.name == name) {
                 if (c.count < min_count)
-                    throw DumpError(path, 2, std::string("column ") + name + " needs " +
-                                                 std::to_string(min_count) + " components");
+                    throw DumpError(path, 2,
+                                    std::string("column ") + name + " needs " +
+                                        std::to_string(min_count) + " components");
                 return &c;
             }
         return nullptr;
@@ -238,7 +240,8 @@ Frame read_dump(const std::string& path) {
     if (const std::string* s = value("walls")) {
         const auto w = numbers(*s, path, "walls");
         if (w.size() % 4 != 0) throw DumpError(path, 2, "walls needs 4 numbers per segment");
-        for (std::size_t k = 0; k < w.size(); k += 4) f.walls.push_back({w[k], w[k + 1], w[k + 2], w[k + 3]});
+        for (std::size_t k = 0; k < w.size(); k += 4)
+            f.walls.push_back({w[k], w[k + 1], w[k + 2], w[k + 3]});
     }
 
     f.x.resize(n);
@@ -252,14 +255,15 @@ Frame read_dump(const std::string& path) {
         next(("grain line " + std::to_string(i + 1) + " of " + std::to_string(n)).c_str());
         const auto fields = split_ws(line);
         if (static_cast<int>(fields.size()) != n_fields)
-            throw DumpError(path, lineno, "expected " + std::to_string(n_fields) +
-                                              " columns, found " + std::to_string(fields.size()));
+            throw DumpError(path, lineno,
+                            "expected " + std::to_string(n_fields) + " columns, found " +
+                                std::to_string(fields.size()));
         auto real = [&](const Column* c, int k) {
             double v = 0.0;
             const std::string_view t = fields[static_cast<std::size_t>(c->first + k)];
             if (!parse_num(t, v) || !std::isfinite(v))
-                throw DumpError(path, lineno, "bad number \"" + std::string(t) + "\" in column " +
-                                                  c->name);
+                throw DumpError(path, lineno,
+                                "bad number \"" + std::string(t) + "\" in column " + c->name);
             return v;
         };
         f.x[i] = real(pos, 0);

@@ -36,17 +36,30 @@ std::u32string decode_utf8(std::string_view s) {
         const auto c = static_cast<unsigned char>(s[i]);
         int n = 0;
         char32_t cp = 0;
-        if (c < 0x80) { cp = c; n = 1; }
-        else if ((c & 0xE0) == 0xC0) { cp = c & 0x1Fu; n = 2; }
-        else if ((c & 0xF0) == 0xE0) { cp = c & 0x0Fu; n = 3; }
-        else if ((c & 0xF8) == 0xF0) { cp = c & 0x07u; n = 4; }
+        if (c < 0x80) {
+            cp = c;
+            n = 1;
+        } else if ((c & 0xE0) == 0xC0) {
+            cp = c & 0x1Fu;
+            n = 2;
+        } else if ((c & 0xF0) == 0xE0) {
+            cp = c & 0x0Fu;
+            n = 3;
+        } else if ((c & 0xF8) == 0xF0) {
+            cp = c & 0x07u;
+            n = 4;
+        }
         bool ok = n > 0 && i + static_cast<std::size_t>(n) <= s.size();
         for (int k = 1; ok && k < n; ++k) {
             const auto cc = static_cast<unsigned char>(s[i + static_cast<std::size_t>(k)]);
             if ((cc & 0xC0) != 0x80) ok = false;
             cp = (cp << 6) | (cc & 0x3Fu);
         }
-        if (!ok) { out.push_back(U'\uFFFD'); ++i; continue; }
+        if (!ok) {
+            out.push_back(U'\uFFFD');
+            ++i;
+            continue;
+        }
         out.push_back(cp);
         i += static_cast<std::size_t>(n);
     }
@@ -98,8 +111,7 @@ FontAtlas::FontAtlas(const std::string& path, int pixel_size) : pixel_size_(pixe
         r.pixels.resize(static_cast<std::size_t>(r.g.width) * static_cast<std::size_t>(r.g.height));
         for (int y = 0; y < r.g.height; ++y)
             for (int x = 0; x < r.g.width; ++x)
-                r.pixels[static_cast<std::size_t>(y * r.g.width + x)] =
-                    bm.buffer[y * bm.pitch + x];
+                r.pixels[static_cast<std::size_t>(y * r.g.width + x)] = bm.buffer[y * bm.pitch + x];
         rasters.push_back(std::move(r));
     }
 
@@ -148,8 +160,7 @@ float FontAtlas::layout(std::string_view utf8, float x, float baseline_y,
             const float gy = std::round(baseline_y) - static_cast<float>(g.top);
             out.push_back({gx, gy, gx + static_cast<float>(g.width),
                            gy + static_cast<float>(g.height), static_cast<float>(g.ax) / aw,
-                           static_cast<float>(g.ay) / ah,
-                           static_cast<float>(g.ax + g.width) / aw,
+                           static_cast<float>(g.ay) / ah, static_cast<float>(g.ax + g.width) / aw,
                            static_cast<float>(g.ay + g.height) / ah});
         }
         x += g.advance;

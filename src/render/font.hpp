@@ -20,14 +20,14 @@ struct GlyphQuad {
 };
 
 class FontAtlas {
-public:
+  public:
     // Throws std::runtime_error naming the path (and the FreeType error) when the font cannot be
     // loaded, e.g. when fonts-dejavu-core is not installed.
     FontAtlas(const std::string& path, int pixel_size);
 
     int pixel_size() const { return pixel_size_; }
-    int ascender() const { return ascender_; }      // px above the baseline
-    int descender() const { return descender_; }    // px below the baseline (>= 0)
+    int ascender() const { return ascender_; }    // px above the baseline
+    int descender() const { return descender_; }  // px below the baseline (>= 0)
     int line_height() const { return line_height_; }
     int atlas_width() const { return atlas_w_; }
     int atlas_height() const { return atlas_h_; }
@@ -39,7 +39,7 @@ public:
                  std::vector<GlyphQuad>& out) const;
     float text_width(std::string_view utf8) const;
 
-private:
+  private:
     struct Glyph {
         int width = 0, height = 0;  // bitmap size, px
         int left = 0, top = 0;      // bearing: bitmap offset from the pen, top is up

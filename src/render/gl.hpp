@@ -2,6 +2,6 @@
 // the core profile directly, so the prototypes are used as is (no loader). Internal header.
 #pragma once
 #define GL_GLEXT_PROTOTYPES 1
-#include <GL/osmesa.h>
 #include <GL/gl.h>
 #include <GL/glext.h>
+#include <GL/osmesa.h>

@@ -35,8 +35,7 @@ GlContext::GlContext() : buffer_(k_buffer_side * k_buffer_side * 4) {
             "renderer: OSMesaCreateContextAttribs could not create an OpenGL 3.3 core-profile "
             "context (needs Mesa's OSMesa with llvmpipe, Debian package libosmesa6; a "
             "MESA_GL_VERSION_OVERRIDE or LIBGL_ALWAYS_SOFTWARE setting may also interfere)");
-    if (!OSMesaMakeCurrent(ctx_, buffer_.data(), GL_UNSIGNED_BYTE, k_buffer_side,
-                           k_buffer_side)) {
+    if (!OSMesaMakeCurrent(ctx_, buffer_.data(), GL_UNSIGNED_BYTE, k_buffer_side, k_buffer_side)) {
         OSMesaDestroyContext(ctx_);
         ctx_ = nullptr;
         throw std::runtime_error("renderer: OSMesaMakeCurrent failed for the new context");
@@ -82,4 +81,6 @@ void check_gl(const char* what) {
 // called by LeakSanitizer; elsewhere it is an unused function. Do not define it a second time in
 // a program that links granflow_render.
 extern "C" const char* __lsan_default_suppressions();
-extern "C" const char* __lsan_default_suppressions() { return "leak:libOSMesa.so\n"; }
+extern "C" const char* __lsan_default_suppressions() {
+    return "leak:libOSMesa.so\n";
+}

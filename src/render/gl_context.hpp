@@ -11,7 +11,7 @@ struct osmesa_context;
 namespace granflow::render {
 
 class GlContext {
-public:
+  public:
     // Throws std::runtime_error saying why when no 3.3 core context can be made.
     GlContext();
     ~GlContext();
@@ -21,7 +21,7 @@ public:
     void make_current();
     const std::string& version() const { return version_; }  // GL_VERSION / GL_RENDERER
 
-private:
+  private:
     osmesa_context* ctx_ = nullptr;
     std::vector<unsigned char> buffer_;  // OSMesa's default colour buffer (unused for drawing)
     std::string version_;

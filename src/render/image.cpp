@@ -43,7 +43,7 @@ void Image::set(int x, int y, Rgb c) {
 
 void write_png(const std::string& path, const Image& image) {
     if (image.empty() || image.pixels.size() != static_cast<std::size_t>(image.width) *
-                                                     static_cast<std::size_t>(image.height) * 3)
+                                                    static_cast<std::size_t>(image.height) * 3)
         throw std::runtime_error("write_png " + path + ": image is empty or inconsistent");
     png_image png{};
     png.version = PNG_IMAGE_VERSION;
@@ -81,9 +81,8 @@ Image read_png(const std::string& path) {
 static void check_same_size(const Image& a, const Image& b, const char* what) {
     if (a.width != b.width || a.height != b.height)
         throw std::runtime_error(std::string(what) + ": image sizes differ (" +
-                                 std::to_string(a.width) + "x" + std::to_string(a.height) +
-                                 " vs " + std::to_string(b.width) + "x" +
-                                 std::to_string(b.height) + ")");
+                                 std::to_string(a.width) + "x" + std::to_string(a.height) + " vs " +
+                                 std::to_string(b.width) + "x" + std::to_string(b.height) + ")");
 }
 
 ImageDiff compare(const Image& a, const Image& b, int channel_tol) {
@@ -137,10 +136,11 @@ int imgdiff_main(const std::string& a, const std::string& b, int tol, double max
         const Image ib = read_png(b);
         const ImageDiff d = compare(ia, ib, tol);
         const bool pass = d.fraction_over <= max_fraction;
-        std::printf("size %dx%d\nmax_channel_diff %d\nfraction_over_tol %.6g (tol %d, max %.6g)\n"
-                    "mean_abs_diff %.6g\n%s\n",
-                    ia.width, ia.height, d.max_channel_diff, d.fraction_over, tol, max_fraction,
-                    d.mean_abs_diff, pass ? "same" : "different");
+        std::printf(
+            "size %dx%d\nmax_channel_diff %d\nfraction_over_tol %.6g (tol %d, max %.6g)\n"
+            "mean_abs_diff %.6g\n%s\n",
+            ia.width, ia.height, d.max_channel_diff, d.fraction_over, tol, max_fraction,
+            d.mean_abs_diff, pass ? "same" : "different");
         return pass ? 0 : 1;
     } catch (const std::exception& e) {
         std::cerr << "imgdiff: " << e.what() << "\n";

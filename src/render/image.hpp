@@ -31,9 +31,9 @@ void write_png(const std::string& path, const Image& image);
 Image read_png(const std::string& path);
 
 struct ImageDiff {
-    int max_channel_diff = 0;     // largest |a-b| over all pixels and channels, 0..255
-    double fraction_over = 0.0;   // fraction of pixels where some channel differs by > tol
-    double mean_abs_diff = 0.0;   // mean |a-b| over all pixels and channels
+    int max_channel_diff = 0;    // largest |a-b| over all pixels and channels, 0..255
+    double fraction_over = 0.0;  // fraction of pixels where some channel differs by > tol
+    double mean_abs_diff = 0.0;  // mean |a-b| over all pixels and channels
 };
 
 // Throws if the sizes differ.

@@ -93,12 +93,14 @@ int main(int argc, char** argv) {
         {
             Mp4Sink sink(out, mopt);
             sink.begin(W, H);
-            for (int k = 0; k < frames; ++k) sink.frame(images[static_cast<std::size_t>(k)], k * 0.01);
+            for (int k = 0; k < frames; ++k)
+                sink.frame(images[static_cast<std::size_t>(k)], k * 0.01);
             sink.end();
         }
         const auto t2 = clock::now();
         const double draw_ms = std::chrono::duration<double, std::milli>(t1 - t0).count() / frames;
-        const double enc_ms = std::chrono::duration<double, std::milli>(t2 - t_enc).count() / frames;
+        const double enc_ms =
+            std::chrono::duration<double, std::milli>(t2 - t_enc).count() / frames;
         std::printf("grains %zu, contacts %zu, %dx%d, mode %s, %d frames\n", f.x.size(),
                     f.contact_pairs.size(), W, H, to_string(mode).c_str(), frames);
         std::printf("GL: %s\n", renderer.gl_version().c_str());

@@ -26,7 +26,9 @@ namespace {
 struct Rgba {
     std::uint8_t r, g, b, a;
 };
-Rgba rgba(Rgb c, std::uint8_t a = 255) { return {c.r, c.g, c.b, a}; }
+Rgba rgba(Rgb c, std::uint8_t a = 255) {
+    return {c.r, c.g, c.b, a};
+}
 
 // Instance layouts; they must match the attribute locations in the shaders.
 struct GrainInst {
@@ -54,7 +56,7 @@ struct Attr {
 
 // A vertex array with the shared unit-square corners at location 0 and one instance buffer.
 class Batch {
-public:
+  public:
     void init(GLuint unit_vbo, GLsizei stride, std::initializer_list<Attr> attrs) {
         glGenVertexArrays(1, &vao_);
         glGenBuffers(1, &vbo_);
@@ -86,7 +88,7 @@ public:
         glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, static_cast<GLsizei>(instances.size()));
     }
 
-private:
+  private:
     GLuint vao_ = 0, vbo_ = 0;
 };
 
@@ -110,8 +112,7 @@ void validate(const Frame& f) {
     auto check = [&](std::size_t m, const char* name, bool optional) {
         if (m != n && !(optional && m == 0))
             throw std::invalid_argument(std::string("render: Frame::") + name + " has " +
-                                        std::to_string(m) + " entries, x has " +
-                                        std::to_string(n));
+                                        std::to_string(m) + " entries, x has " + std::to_string(n));
     };
     check(f.y.size(), "y", false);
     check(f.radius.size(), "radius", false);
@@ -182,18 +183,18 @@ struct Renderer::Impl {
         std::unique_ptr<FontAtlas> atlas;
         GLuint texture = 0;
     };
-    std::map<int, Font> fonts;  // by pixel size
+    std::map<int, Font> fonts;           // by pixel size
     std::vector<std::uint8_t> readback;  // RGBA rows from glReadPixels, reused
 
     Impl(int w, int h, std::string font) : font_path(std::move(font)) {
         grain_prog = std::make_unique<ShaderProgram>("grain", shader_src::grain_vert,
                                                      shader_src::grain_frag);
-        line_prog = std::make_unique<ShaderProgram>("line", shader_src::line_vert,
-                                                    shader_src::line_frag);
-        rect_prog = std::make_unique<ShaderProgram>("rect", shader_src::rect_vert,
-                                                    shader_src::rect_frag);
-        text_prog = std::make_unique<ShaderProgram>("text", shader_src::text_vert,
-                                                    shader_src::text_frag);
+        line_prog =
+            std::make_unique<ShaderProgram>("line", shader_src::line_vert, shader_src::line_frag);
+        rect_prog =
+            std::make_unique<ShaderProgram>("rect", shader_src::rect_vert, shader_src::rect_frag);
+        text_prog =
+            std::make_unique<ShaderProgram>("text", shader_src::text_vert, shader_src::text_frag);
         const float corners[] = {0.f, 0.f, 1.f, 0.f, 0.f, 1.f, 1.f, 1.f};
         glGenBuffers(1, &unit_vbo);
         glBindBuffer(GL_ARRAY_BUFFER, unit_vbo);
@@ -251,8 +252,7 @@ struct Renderer::Impl {
         glBindRenderbuffer(GL_RENDERBUFFER, colour_rb);
         glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, w, h);
         glBindFramebuffer(GL_FRAMEBUFFER, fbo);
-        glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER,
-                                  colour_rb);
+        glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, colour_rb);
         if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
             throw std::runtime_error("renderer: framebuffer incomplete at " + std::to_string(w) +
                                      "x" + std::to_string(h));
@@ -369,13 +369,13 @@ Image Renderer::Impl::render(const Frame& frame, const RenderOptions& opt) {
             const double rmin = std::min(frame.radius[a], frame.radius[b]) * cam.scale;
             const double half = chain ? std::max(0.8, 0.2 * rmin) : std::max(0.6, 0.12 * rmin);
             const Rgb col =
-                chain ? angle_colour(line_angle_deg(frame.x[b] - frame.x[a], frame.y[b] - frame.y[a]))
-                      : plain_line;
-            line_insts.push_back({static_cast<float>(cam.px(frame.x[a])),
-                                  static_cast<float>(cam.py(frame.y[a])),
-                                  static_cast<float>(cam.px(frame.x[b])),
-                                  static_cast<float>(cam.py(frame.y[b])),
-                                  static_cast<float>(half), rgba(col)});
+                chain
+                    ? angle_colour(line_angle_deg(frame.x[b] - frame.x[a], frame.y[b] - frame.y[a]))
+                    : plain_line;
+            line_insts.push_back(
+                {static_cast<float>(cam.px(frame.x[a])), static_cast<float>(cam.py(frame.y[a])),
+                 static_cast<float>(cam.px(frame.x[b])), static_cast<float>(cam.py(frame.y[b])),
+                 static_cast<float>(half), rgba(col)});
         }
     }
 
@@ -427,8 +427,8 @@ Image Renderer::Impl::render(const Frame& frame, const RenderOptions& opt) {
     glDisable(GL_CULL_FACE);
     glEnable(GL_BLEND);
     glBlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
-    glClearColor(opt.background.r / 255.0f, opt.background.g / 255.0f,
-                 opt.background.b / 255.0f, 1.0f);
+    glClearColor(opt.background.r / 255.0f, opt.background.g / 255.0f, opt.background.b / 255.0f,
+                 1.0f);
     glClear(GL_COLOR_BUFFER_BIT);
     use(*grain_prog);
     grains.draw(grain_insts);
@@ -494,16 +494,16 @@ void Renderer::Impl::build_legend(const Frame& /*frame*/, const RenderOptions& o
             for (int c = 0; c < k_contact_count_classes; ++c) {
                 const std::string label =
                     c == k_contact_count_classes - 1 ? std::to_string(c) + "+" : std::to_string(c);
-                rows.push_back({label, {0, 0, rs, thin, rgba(contact_count_colour(c)),
-                                        rgba({60, 60, 60})}});
+                rows.push_back(
+                    {label, {0, 0, rs, thin, rgba(contact_count_colour(c)), rgba({60, 60, 60})}});
             }
         }
         double text_w = font.text_width(title);
         for (const auto& r : rows)
             text_w = std::max(text_w, 2.0 * rs + 0.5 * lh + font.text_width(r.first));
         const double w = std::ceil(text_w + 2.0 * pad);
-        const double h = std::ceil(lh * static_cast<double>(rows.size() + (title.empty() ? 0 : 1)) +
-                                   2.0 * pad);
+        const double h =
+            std::ceil(lh * static_cast<double>(rows.size() + (title.empty() ? 0 : 1)) + 2.0 * pad);
         const double x0 = right - w;
         out.panel(x0, top, right, top + h);
         double y = top + pad;
@@ -595,6 +595,8 @@ Image Renderer::render(const Frame& frame, const RenderOptions& options) {
     return impl_->render(frame, options);
 }
 
-std::string Renderer::gl_version() const { return impl_->ctx.version(); }
+std::string Renderer::gl_version() const {
+    return impl_->ctx.version();
+}
 
 }  // namespace granflow::render

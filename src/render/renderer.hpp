@@ -19,18 +19,18 @@ namespace granflow::render {
 
 struct RenderOptions {
     ColourMode mode = ColourMode::contact;
-    int width = 0, height = 0;          // pixels; 0 = the Renderer's size
-    Rgb background{245, 245, 240};      // light, as in Figure 5 of the paper
-    std::optional<Rect> camera;         // zoom region in metres; unset = whole domain + margin
-    bool show_contacts = false;         // contact lines (always drawn in chain mode)
-    bool show_window = true;            // observation window outline, when the frame has one
-    bool show_overlay = false;          // time, channel width, counts, rates
-    bool show_legend = true;            // palette / colour bar for the mode (none: no legend)
-    double speed_max = 0.0;             // m/s at the top of the speed colour bar; <= 0: frame max
+    int width = 0, height = 0;      // pixels; 0 = the Renderer's size
+    Rgb background{245, 245, 240};  // light, as in Figure 5 of the paper
+    std::optional<Rect> camera;     // zoom region in metres; unset = whole domain + margin
+    bool show_contacts = false;     // contact lines (always drawn in chain mode)
+    bool show_window = true;        // observation window outline, when the frame has one
+    bool show_overlay = false;      // time, channel width, counts, rates
+    bool show_legend = true;        // palette / colour bar for the mode (none: no legend)
+    double speed_max = 0.0;         // m/s at the top of the speed colour bar; <= 0: frame max
 };
 
 class Renderer {
-public:
+  public:
     // Makes the OSMesa context, compiles the embedded shaders and allocates a width x height
     // framebuffer. Throws std::runtime_error saying why when any of this fails. The font is loaded
     // on first use (overlay or legend); a missing font then throws, naming the path.
@@ -45,7 +45,7 @@ public:
 
     std::string gl_version() const;  // "GL_VERSION / GL_RENDERER"
 
-private:
+  private:
     struct Impl;
     std::unique_ptr<Impl> impl_;
 };

@@ -74,6 +74,8 @@ ShaderProgram::~ShaderProgram() {
     if (id_) glDeleteProgram(id_);
 }
 
-int ShaderProgram::uniform(const char* name) const { return glGetUniformLocation(id_, name); }
+int ShaderProgram::uniform(const char* name) const {
+    return glGetUniformLocation(id_, name);
+}
 
 }  // namespace granflow::render

@@ -7,7 +7,7 @@
 namespace granflow::render {
 
 class ShaderProgram {
-public:
+  public:
     // `name` identifies the program in error messages (e.g. "grain").
     ShaderProgram(const std::string& name, const char* vertex_src, const char* fragment_src);
     ~ShaderProgram();
@@ -17,7 +17,7 @@ public:
     unsigned id() const { return id_; }
     int uniform(const char* name) const;  // -1 when absent (GL ignores such uniforms)
 
-private:
+  private:
     unsigned id_ = 0;
 };
 

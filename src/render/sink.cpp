@@ -37,7 +37,8 @@ void PngSequenceSink::begin(int width, int height) {
         throw std::invalid_argument("PngSequenceSink: frame size must be positive");
     std::error_code ec;
     std::filesystem::create_directories(dir_, ec);
-    if (ec) throw std::runtime_error("PngSequenceSink: cannot create " + dir_ + ": " + ec.message());
+    if (ec)
+        throw std::runtime_error("PngSequenceSink: cannot create " + dir_ + ": " + ec.message());
     width_ = width;
     height_ = height;
     count_ = 0;
@@ -182,8 +183,7 @@ void Mp4Sink::begin(int width, int height) {
         m.enc->time_base = av_inv_q(rate);
         m.enc->colorspace = AVCOL_SPC_SMPTE170M;  // what swscale's default RGB->YUV uses
         m.enc->color_range = AVCOL_RANGE_MPEG;
-        if (m.fmt->oformat->flags & AVFMT_GLOBALHEADER)
-            m.enc->flags |= AV_CODEC_FLAG_GLOBAL_HEADER;
+        if (m.fmt->oformat->flags & AVFMT_GLOBALHEADER) m.enc->flags |= AV_CODEC_FLAG_GLOBAL_HEADER;
         if ((rc = av_opt_set(m.enc->priv_data, "preset", m.opt.preset.c_str(), 0)) < 0)
             m.fail("x264 preset \"" + m.opt.preset + "\"", rc);
         if ((rc = av_opt_set(m.enc->priv_data, "crf", std::to_string(m.opt.crf).c_str(), 0)) < 0)
@@ -230,7 +230,8 @@ void Mp4Sink::frame(const Image& image, double /*t*/) {
         const std::size_t out_row = static_cast<std::size_t>(m.out_w) * 3;
         m.padded.resize(out_row * static_cast<std::size_t>(m.out_h));
         for (int y = 0; y < m.out_h; ++y) {
-            const std::uint8_t* s = src + in_row * static_cast<std::size_t>(std::min(y, m.in_h - 1));
+            const std::uint8_t* s =
+                src + in_row * static_cast<std::size_t>(std::min(y, m.in_h - 1));
             std::uint8_t* d = m.padded.data() + out_row * static_cast<std::size_t>(y);
             std::copy_n(s, in_row, d);
             if (m.out_w != m.in_w) std::copy_n(s + in_row - 3, 3, d + in_row);
@@ -245,10 +246,18 @@ void Mp4Sink::frame(const Image& image, double /*t*/) {
     m.encode(m.yuv);
 }
 
-void Mp4Sink::end() { impl_->finish(); }
+void Mp4Sink::end() {
+    impl_->finish();
+}
 
-int Mp4Sink::video_width() const { return impl_->out_w; }
-int Mp4Sink::video_height() const { return impl_->out_h; }
-int Mp4Sink::frames_written() const { return static_cast<int>(impl_->next_pts); }
+int Mp4Sink::video_width() const {
+    return impl_->out_w;
+}
+int Mp4Sink::video_height() const {
+    return impl_->out_h;
+}
+int Mp4Sink::frames_written() const {
+    return static_cast<int>(impl_->next_pts);
+}
 
 }  // namespace granflow::render

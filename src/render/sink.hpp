@@ -11,7 +11,7 @@
 namespace granflow::render {
 
 class FrameSink {
-public:
+  public:
     virtual ~FrameSink() = default;
     virtual void begin(int width, int height) = 0;
     // t is the simulation time of the frame (s); sinks may record it but timing in a movie
@@ -22,7 +22,7 @@ public:
 
 // Writes <dir>/<stem>_000000.png, <stem>_000001.png, ... (creates dir if needed).
 class PngSequenceSink : public FrameSink {
-public:
+  public:
     explicit PngSequenceSink(std::string dir, std::string stem = "frame");
     void begin(int width, int height) override;
     void frame(const Image& image, double t) override;
@@ -30,15 +30,15 @@ public:
     int frames_written() const { return count_; }
     std::string path_of(int index) const;  // the file name frame `index` gets
 
-private:
+  private:
     std::string dir_, stem_;
     int width_ = 0, height_ = 0, count_ = 0;
 };
 
 struct Mp4Options {
-    double fps = 30.0;               // frames per second of the movie (> 0)
-    int crf = 20;                    // x264 constant rate factor, 0 (lossless) .. 51 (worst)
-    std::string preset = "medium";   // x264 preset: ultrafast .. veryslow
+    double fps = 30.0;              // frames per second of the movie (> 0)
+    int crf = 20;                   // x264 constant rate factor, 0 (lossless) .. 51 (worst)
+    std::string preset = "medium";  // x264 preset: ultrafast .. veryslow
 };
 
 // H.264 (encoder "libx264", yuv420p via libswscale, BT.601 limited range) in an MP4 container
@@ -48,7 +48,7 @@ struct Mp4Options {
 // called (an exception unwinding a run), the destructor does the same, so the movie stays
 // playable up to the last frame given.
 class Mp4Sink : public FrameSink {
-public:
+  public:
     explicit Mp4Sink(std::string path, Mp4Options options = {});
     ~Mp4Sink() override;
     Mp4Sink(const Mp4Sink&) = delete;
@@ -58,11 +58,11 @@ public:
     void frame(const Image& image, double t) override;
     void end() override;
 
-    int video_width() const;   // the encoded size (even), valid after begin()
+    int video_width() const;  // the encoded size (even), valid after begin()
     int video_height() const;
     int frames_written() const;
 
-private:
+  private:
     struct Impl;
     std::unique_ptr<Impl> impl_;
 };

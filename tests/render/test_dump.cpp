@@ -23,7 +23,9 @@ std::string slurp(const fs::path& p) {
     return ss.str();
 }
 
-void spit(const fs::path& p, const std::string& s) { std::ofstream(p) << s; }
+void spit(const fs::path& p, const std::string& s) {
+    std::ofstream(p) << s;
+}
 
 // Expects read_dump(path) to throw a runtime_error whose message names the file and `line`.
 void expect_dump_error(const fs::path& path, int line) {

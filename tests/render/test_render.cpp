@@ -39,8 +39,8 @@ TEST(ColourMode, ParsesAllNames) {
     EXPECT_EQ(parse_colour_mode("chain"), ColourMode::chain);
     EXPECT_EQ(parse_colour_mode("speed"), ColourMode::speed);
     EXPECT_EQ(parse_colour_mode("none"), ColourMode::none);
-    for (auto m : {ColourMode::contact, ColourMode::contacts, ColourMode::chain,
-                   ColourMode::speed, ColourMode::none})
+    for (auto m : {ColourMode::contact, ColourMode::contacts, ColourMode::chain, ColourMode::speed,
+                   ColourMode::none})
         EXPECT_EQ(parse_colour_mode(to_string(m)), m);
 }
 

@@ -23,9 +23,10 @@ Image gradient(int w, int h, int phase) {
     Image img(w, h);
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x)
-            img.set(x, y, {static_cast<std::uint8_t>((x * 255) / std::max(1, w - 1)),
-                           static_cast<std::uint8_t>((y * 255) / std::max(1, h - 1)),
-                           static_cast<std::uint8_t>((phase * 20) % 256)});
+            img.set(x, y,
+                    {static_cast<std::uint8_t>((x * 255) / std::max(1, w - 1)),
+                     static_cast<std::uint8_t>((y * 255) / std::max(1, h - 1)),
+                     static_cast<std::uint8_t>((phase * 20) % 256)});
     return img;
 }
 
@@ -34,7 +35,8 @@ std::map<std::string, std::string> probe(const fs::path& file) {
     const std::string cmd =
         "ffprobe -v error -select_streams v:0 -count_frames -show_entries "
         "stream=codec_name,nb_read_frames,pix_fmt,width,height -show_entries format=duration "
-        "-of default=nw=1 '" + file.string() + "' 2>&1";
+        "-of default=nw=1 '" +
+        file.string() + "' 2>&1";
     std::map<std::string, std::string> kv;
     FILE* p = popen(cmd.c_str(), "r");
     if (!p) return kv;
@@ -43,8 +45,10 @@ std::map<std::string, std::string> probe(const fs::path& file) {
         std::string s(line);
         while (!s.empty() && (s.back() == '\n' || s.back() == '\r')) s.pop_back();
         const auto eq = s.find('=');
-        if (eq != std::string::npos) kv[s.substr(0, eq)] = s.substr(eq + 1);
-        else kv["error"] += s;
+        if (eq != std::string::npos)
+            kv[s.substr(0, eq)] = s.substr(eq + 1);
+        else
+            kv["error"] += s;
     }
     kv["exit"] = std::to_string(pclose(p));
     return kv;

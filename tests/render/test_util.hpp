@@ -6,9 +6,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <numbers>
 #include <cstdlib>
 #include <filesystem>
+#include <numbers>
 #include <string>
 #include <vector>
 
@@ -112,7 +112,8 @@ inline constexpr int k_golden_channel_tol = 24;
 inline constexpr double k_golden_max_fraction = 0.005;
 
 inline void expect_matches_golden(const Image& actual, const std::string& name) {
-    const std::filesystem::path golden = std::filesystem::path(GRANFLOW_GOLDEN_DIR) / (name + ".png");
+    const std::filesystem::path golden =
+        std::filesystem::path(GRANFLOW_GOLDEN_DIR) / (name + ".png");
     const char* regen = std::getenv("GRANFLOW_REGENERATE_GOLDEN");
     if (regen && std::string(regen) == "1") {
         write_png(golden.string(), actual);
@@ -130,10 +131,10 @@ inline void expect_matches_golden(const Image& actual, const std::string& name) 
         write_png((out / (name + ".actual.png")).string(), actual);
         write_png((out / (name + ".diff.png")).string(),
                   difference_image(actual, expected, k_golden_channel_tol));
-        ADD_FAILURE() << name << ": " << d.fraction_over * 100.0 << "% of pixels differ by more than "
-                      << k_golden_channel_tol << " (max " << d.max_channel_diff << ", mean "
-                      << d.mean_abs_diff << "); wrote " << (out / (name + ".actual.png")) << " and "
-                      << (out / (name + ".diff.png"));
+        ADD_FAILURE() << name << ": " << d.fraction_over * 100.0
+                      << "% of pixels differ by more than " << k_golden_channel_tol << " (max "
+                      << d.max_channel_diff << ", mean " << d.mean_abs_diff << "); wrote "
+                      << (out / (name + ".actual.png")) << " and " << (out / (name + ".diff.png"));
     }
 }
 
