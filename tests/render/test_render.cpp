@@ -165,6 +165,58 @@ TEST(RenderContactMode, CentrePixelsFollowGeometry) {
     EXPECT_EQ(img.at(399, 299), o.background);
 }
 
+TEST(RenderContactMode, CentrePixelsFollowGeometryInARandomPacking) {
+    // 400 grains placed at random, half of them just closer or just farther than touching from an
+    // earlier grain, none overlapping by more than 3%; radii of 3.5..5 px at 640x480.
+    Frame f;
+    f.domain = {0.0, 0.0, 0.16, 0.12};
+    std::uint32_t seed = 12345u;
+    auto uniform = [&seed] {  // a small LCG (Numerical Recipes constants), reproducible anywhere
+        seed = seed * 1664525u + 1013904223u;
+        return static_cast<double>(seed >> 8) / static_cast<double>(1u << 24);
+    };
+    while (f.x.size() < 400) {
+        const double r = 0.0014 + 0.0006 * uniform();
+        double x = r + (0.16 - 2 * r) * uniform(), y = r + (0.12 - 2 * r) * uniform();
+        if (!f.x.empty() && uniform() < 0.5) {  // half of them next to an earlier grain
+            const auto j = static_cast<std::size_t>(uniform() * static_cast<double>(f.x.size()));
+            const double a = 2.0 * std::numbers::pi * uniform();
+            const double dist = (0.975 + 0.05 * uniform()) * (r + f.radius[j]);  // either side
+            x = f.x[j] + dist * std::cos(a);
+            y = f.y[j] + dist * std::sin(a);
+            if (x < r || x > 0.16 - r || y < r || y > 0.12 - r) continue;
+        }
+        bool ok = true;
+        for (std::size_t j = 0; j < f.x.size() && ok; ++j)
+            ok = std::hypot(f.x[j] - x, f.y[j] - y) > 0.97 * (r + f.radius[j]);
+        if (ok) test::add_grain(f, x, y, r);
+    }
+    test::fill_contacts(f);
+    RenderOptions o;
+    o.mode = ColourMode::contact;
+    o.width = 640;
+    o.height = 480;
+    o.show_legend = false;
+    const Image img = shared_renderer().render(f, o);
+    const TestCamera cam(f.domain, 640, 480);
+    int touching = 0;
+    for (std::size_t i = 0; i < f.x.size(); ++i) {
+        bool touches = false;
+        for (std::size_t j = 0; j < f.x.size(); ++j)
+            if (j != i && std::hypot(f.x[j] - f.x[i], f.y[j] - f.y[i]) < f.radius[i] + f.radius[j])
+                touches = true;
+        touching += touches;
+        const Rgb c = img.at(cam.px(f.x[i]), cam.py(f.y[i]));
+        const bool black = c.r < 30 && c.g < 30 && c.b < 30;
+        const bool white = c.r > 225 && c.g > 225 && c.b > 225;
+        EXPECT_TRUE(touches ? black : white)
+            << "grain " << i << (touches ? " touches" : " is free") << " but its centre pixel is "
+            << int{c.r} << "," << int{c.g} << "," << int{c.b};
+    }
+    EXPECT_GT(touching, 20);
+    EXPECT_LT(touching, 380);
+}
+
 TEST(RenderCamera, MatchesDocumentedRule) {
     const Frame f = sample_frame();
     const Camera c = make_camera(f, std::nullopt, 400, 300);
