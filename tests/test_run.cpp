@@ -136,3 +136,40 @@ TEST(Run, TimeseriesHasTheDocumentedColumns) {
         EXPECT_NE(summary.find(key), std::string::npos) << key;
     fs::remove_all(dir);
 }
+
+TEST(Run, InitialFillPlacesNonOverlappingGrainsInside) {
+    struct Case {
+        std::vector<std::string> sets;
+        std::size_t want;  // 0: as many as fit below the height
+    };
+    for (const auto& c : {Case{{"fill.kind=lattice", "fill.count=500"}, 500},
+                          Case{{"fill.kind=random", "fill.count=400", "grains.polydispersity=0.2"}, 400},
+                          Case{{"fill.kind=lattice", "fill.height=0.02"}, 0},
+                          Case{{"fill.kind=random", "fill.height=0.02"}, 0}}) {
+        auto s = test::paper_scene(c.sets);
+        auto cfg = physics::configure(s);
+        physics::World w(cfg);
+        physics::Sources src(s, w);
+        const auto& g = w.grains;
+        if (c.want) {
+            EXPECT_EQ(g.size(), c.want);
+        } else {
+            EXPECT_GT(g.size(), 100u);
+        }
+        for (std::size_t i = 0; i < g.size(); ++i) {
+            EXPECT_GE(g.x[i] - g.r[i], -1e-12);
+            EXPECT_LE(g.x[i] + g.r[i], s.channel.width + 1e-12);
+            EXPECT_GE(g.y[i] - g.r[i], -1e-12);
+            if (!c.want) {
+                EXPECT_LE(g.y[i], 0.02);
+            }
+            for (std::size_t j = i + 1; j < g.size(); ++j)
+                EXPECT_GE(std::hypot(g.x[i] - g.x[j], g.y[i] - g.y[j]), g.r[i] + g.r[j] - 1e-12);
+        }
+    }
+    // A fill that cannot fit is a scene error naming fill.count.
+    auto s = test::paper_scene({"fill.kind=lattice", "fill.count=100000"});
+    auto cfg = physics::configure(s);
+    physics::World w(cfg);
+    EXPECT_THROW(physics::Sources(s, w), scene::SceneError);
+}
