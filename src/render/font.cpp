@@ -84,7 +84,8 @@ FontAtlas::FontAtlas(const std::string& path, int pixel_size) : pixel_size_(pixe
 
     std::vector<char32_t> cps;
     for (char32_t c = 32; c < 127; ++c) cps.push_back(c);
-    for (char32_t c : {U'\u00B0', U'\u00B2', U'\u03B8', U'\u2212', U'\u00B7'}) cps.push_back(c);
+    for (char32_t c : {U'\u00B0', U'\u00B2', U'\u03B8', U'\u2212', U'\u00B7', U'\u221A'})
+        cps.push_back(c);
 
     // First pass: render each glyph into its own buffer, then pack.
     struct Raster {

@@ -1,7 +1,7 @@
 // A glyph atlas made with FreeType: one pixel size of one font, rasterised once into a single
 // 8-bit coverage bitmap, plus the metrics to lay out UTF-8 text into glyph quads. CPU only (the
 // renderer uploads the bitmap as a texture). Covers printable ASCII and a few symbols (degree,
-// superscript two, theta, minus, middle dot); other code points are drawn as '?'.
+// superscript two, theta, minus, middle dot, square root); other code points are drawn as '?'.
 // Invariant: every glyph's atlas rectangle lies inside the bitmap; the bitmap is top row first.
 #pragma once
 #include <cstdint>

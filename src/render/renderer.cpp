@@ -539,8 +539,12 @@ void Renderer::Impl::build_legend(const Frame& /*frame*/, const RenderOptions& o
     const double tick_h = std::round(std::max(2.0, 4.0 * ui));
     const double half_tick =
         0.5 * static_cast<double>(std::max(font.text_width(ticks[0]), font.text_width(ticks[2])));
-    const double w = std::ceil(bar_w + 2.0 * pad + 2.0 * half_tick);
-    const double h = std::ceil(2.0 * lh + bar_h + tick_h + 2.0 * pad);
+    // In chain mode a last line says what the grain tint is: the colour of the angle whose sin^2
+    // is the grain's mean sin^2, at 45% over white.
+    const std::string note = chain ? "grains tinted by mean sin\u00B2\u03B8" : "";
+    const double w = std::ceil(
+        std::max(bar_w + 2.0 * half_tick, static_cast<double>(font.text_width(note))) + 2.0 * pad);
+    const double h = std::ceil((chain ? 3.0 : 2.0) * lh + bar_h + tick_h + 2.0 * pad);
     const double x0 = right - w;
     out.panel(x0, top, right, top + h);
     const double bx = std::round(x0 + pad + half_tick);
@@ -560,6 +564,9 @@ void Renderer::Impl::build_legend(const Frame& /*frame*/, const RenderOptions& o
         font.layout(ticks[static_cast<std::size_t>(k)], static_cast<float>(tx - 0.5 * tw),
                     static_cast<float>(by + bar_h + tick_h + asc), out.glyphs);
     }
+    if (chain)
+        font.layout(note, static_cast<float>(x0 + pad),
+                    static_cast<float>(by + bar_h + tick_h + lh + asc), out.glyphs);
 }
 
 void Renderer::Impl::build_overlay(const Frame& frame, const FontAtlas& font, double ui,
