@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "helpers.hpp"
+#include "measure/logs.hpp"
 #include "measure/run.hpp"
 #include "physics/sources.hpp"
 
@@ -172,4 +173,40 @@ TEST(Run, InitialFillPlacesNonOverlappingGrainsInside) {
     auto cfg = physics::configure(s);
     physics::World w(cfg);
     EXPECT_THROW(physics::Sources(s, w), scene::SceneError);
+}
+
+TEST(Run, StateFileRoundTripsThroughFillFile) {
+    auto dir = fresh_dir("state");
+    measure::RunOptions opt;
+    opt.out_dir = dir;
+    measure::run_scene(short_scene(0.1, 3), opt);
+    // Start a scene from that state: the same grains, bit for bit (shortest round-trip text).
+    auto s = test::paper_scene({"fill.kind=file", "fill.file=\"" + dir + "/state.csv\""});
+    auto cfg = physics::configure(s);
+    physics::World w(cfg);
+    physics::Sources src(s, w);
+    std::ifstream in(dir + "/state.csv");
+    std::string line;
+    std::getline(in, line);
+    std::size_t n = 0;
+    while (std::getline(in, line)) ++n;
+    ASSERT_GT(n, 100u);
+    ASSERT_EQ(w.grains.size(), n);
+    std::ostringstream again;
+    physics::write_state(again, w.grains, measure::format_double);
+    EXPECT_EQ(again.str(), slurp(dir + "/state.csv"));
+    // A damaged file is a scene error naming the file and line.
+    {
+        std::ofstream bad(dir + "/bad.csv");
+        bad << physics::kStateHeader << "\n1,0.01,0.02,0,0,0,0.001,1e-6\n2,0.01,zz\n";
+    }
+    auto sb = test::paper_scene({"fill.kind=file", "fill.file=\"" + dir + "/bad.csv\""});
+    physics::World wb(physics::configure(sb));
+    try {
+        physics::Sources bad_src(sb, wb);
+        FAIL() << "expected an error";
+    } catch (const scene::SceneError& e) {
+        EXPECT_NE(std::string(e.what()).find("bad.csv:3"), std::string::npos) << e.what();
+    }
+    fs::remove_all(dir);
 }

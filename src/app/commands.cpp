@@ -66,7 +66,7 @@ int cmd_run(const RunArgs& a) {
         std::cout << "granflow run: " << res.steps << " steps, " << res.wall_seconds << " s wall, "
                   << res.grain_steps / res.wall_seconds << " grain-steps/s; inserted " << res.inserted
                   << ", dropped " << res.dropped << ", exited " << res.exited << "; wrote " << a.out
-                  << "/{timeseries.csv,exits.csv,summary.json}\n";
+                  << "/{timeseries.csv,exits.csv,state.csv,summary.json}\n";
     } catch (const physics::PhysicsError& e) {
         std::cerr << "granflow: run failed: " << e.what() << "\n";
         return 1;

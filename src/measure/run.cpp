@@ -164,6 +164,12 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& opt) {
         f.commit();
     }
 
+    {
+        AtomicFile f(opt.out_dir + "/state.csv");
+        physics::write_state(f.out(), world.grains, format_double);
+        f.commit();
+    }
+
     toml::table means;
     for (std::size_t c = 0; c < kColumns.size(); ++c) {
         if (std::isnan(res.means[c])) means.insert(kColumns[c], "nan");

@@ -1,7 +1,10 @@
 #include "physics/sources.hpp"
 
 #include <cmath>
+#include <cstdio>
+#include <fstream>
 #include <limits>
+#include <set>
 #include <sstream>
 
 namespace granflow::physics {
@@ -63,6 +66,7 @@ bool Sources::free_at(const World& w, double x, double y, double r, double y_min
 
 void Sources::fill(World& world) {
     if (s_.fill.kind == scene::FillKind::none) return;
+    if (s_.fill.kind == scene::FillKind::file) return fill_from_file(world);
     const double W = s_.channel.width;
     const double top = s_.fill.height > 0 ? s_.fill.height : s_.channel.length - s_.inflow.band;
     const std::size_t want = s_.fill.count > 0 ? static_cast<std::size_t>(s_.fill.count)
@@ -102,6 +106,44 @@ void Sources::fill(World& world) {
         m << "does not fit: placed " << placed << " grains below " << top << " m";
         s_.fail("fill.count", std::to_string(s_.fill.count), m.str());
     }
+}
+
+// A state.csv (written by every run): header "id,x,y,vx,vy,w,r,m", SI, one grain a line.
+void Sources::fill_from_file(World& world) {
+    std::ifstream in(s_.fill.file);
+    if (!in) s_.fail("fill.file", s_.fill.file, "cannot be read");
+    std::string line;
+    std::getline(in, line);
+    if (line != kStateHeader)
+        s_.fail("fill.file", s_.fill.file, "line 1 must be the header " + std::string(kStateHeader));
+    std::set<std::uint64_t> ids;
+    const double I_factor = s_.grains.shape == scene::Shape::bead ? 0.4 : 0.5;
+    for (long lineno = 2; std::getline(in, line); ++lineno) {
+        if (line.empty()) continue;
+        double v[8];
+        unsigned long long id = 0;
+        char tail = 0;
+        const int got = std::sscanf(line.c_str(), "%llu,%lf,%lf,%lf,%lf,%lf,%lf,%lf %c", &id, &v[1], &v[2], &v[3],
+                                    &v[4], &v[5], &v[6], &v[7], &tail);
+        bool ok = got == 8;
+        for (int k = 1; k < 8 && ok; ++k) ok = std::isfinite(v[k]);
+        ok = ok && v[6] > 0 && v[7] > 0;
+        if (!ok)
+            s_.fail("fill.file", s_.fill.file + ":" + std::to_string(lineno),
+                    "each line must be id,x,y,vx,vy,w,r,m with finite numbers and r, m > 0");
+        if (!ids.insert(id).second)
+            s_.fail("fill.file", s_.fill.file + ":" + std::to_string(lineno), "grain id " + std::to_string(id) + " repeats");
+        world.grains.add(id, v[1], v[2], v[3], v[4], v[6], v[7], I_factor * v[7] * v[6] * v[6], world.time);
+        world.grains.w.back() = v[5];
+        next_id_ = std::max<std::uint64_t>(next_id_, id + 1);
+    }
+}
+
+void write_state(std::ostream& out, const Grains& g, const std::function<std::string(double)>& fmt) {
+    out << kStateHeader << "\n";
+    for (std::size_t i = 0; i < g.size(); ++i)
+        out << g.id[i] << ',' << fmt(g.x[i]) << ',' << fmt(g.y[i]) << ',' << fmt(g.vx[i]) << ',' << fmt(g.vy[i])
+            << ',' << fmt(g.w[i]) << ',' << fmt(g.r[i]) << ',' << fmt(g.m[i]) << '\n';
 }
 
 void Sources::insert_arrival(World& world) {

@@ -3,6 +3,9 @@
 // scene and seed give the same grains on every run of the same build.
 #pragma once
 #include <cstdint>
+#include <functional>
+#include <ostream>
+#include <string>
 #include <vector>
 
 #include "physics/world.hpp"
@@ -29,6 +32,10 @@ struct Exit {
     double t_insert, t_exit, x;
 };
 
+// The per-grain state file every run writes (state.csv) and fill.kind = "file" reads.
+inline constexpr const char* kStateHeader = "id,x,y,vx,vy,w,r,m";
+void write_state(std::ostream& out, const Grains& g, const std::function<std::string(double)>& fmt);
+
 class Sources {
 public:
     // Places the initial fill (if any) into the world. Throws SceneError if it does not fit.
@@ -46,6 +53,7 @@ private:
     double draw_diameter(Rng& rng) const;
     bool free_at(const World& w, double x, double y, double r, double y_min) const;
     void fill(World& world);
+    void fill_from_file(World& world);
     void insert_arrival(World& world);
 
     const scene::Scene& s_;

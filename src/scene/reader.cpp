@@ -26,6 +26,7 @@ const char* to_string(FillKind k) {
         case FillKind::none: return "none";
         case FillKind::lattice: return "lattice";
         case FillKind::random: return "random";
+        case FillKind::file: return "file";
     }
     return "?";
 }
@@ -156,6 +157,17 @@ public:
         for (auto& [name, e] : options)
             if (v == name) return e;
         fail(key, n, "must be " + allowed);
+    }
+
+    std::string text(Scene& s, const std::string& key, const std::string& fallback) {
+        const toml::node* n = find(key);
+        if (!n) {
+            s.where[key] = source_ + " (default)";
+            return fallback;
+        }
+        record(s, key, n);
+        if (!n->is_string()) fail(key, n, "expected a string");
+        return n->as_string()->get();
     }
 
     bool present(const std::string& key) {
@@ -290,12 +302,26 @@ Scene read(toml::table& root, const std::string& source,
     s.inflow.max_attempts = static_cast<int>(r.integer(s, "inflow.max_attempts", 1, 100000, 20));
 
     s.fill.kind = r.choice<FillKind>(
-        s, "fill.kind", {{"none", FillKind::none}, {"lattice", FillKind::lattice}, {"random", FillKind::random}},
+        s, "fill.kind", {{"none", FillKind::none}, {"lattice", FillKind::lattice}, {"random", FillKind::random},
+                        {"file", FillKind::file}},
         FillKind::none);
     s.fill.count = static_cast<int>(r.integer(s, "fill.count", 0, 10000000, 0));
     s.fill.height = r.number(s, "fill.height", kLength, within(0, s.channel.length, false), 0.0);
     s.fill.gap = r.number(s, "fill.gap", kLength, nonnegative(), 0.01 * s.grains.diameter, "0.01 d");
-    if (s.fill.kind != FillKind::none && s.fill.count == 0 && s.fill.height == 0)
+    s.fill.file = r.text(s, "fill.file", "");
+    if (s.fill.kind == FillKind::file) {
+        if (s.fill.file.empty())
+            r.fail("fill.kind", root.at_path("fill.kind").node(), "\"file\" needs fill.file (a state.csv)");
+        // A relative path is relative to the scene file's folder.
+        if (s.fill.file[0] != '/') {
+            auto slash = source.rfind('/');
+            if (slash != std::string::npos) s.fill.file = source.substr(0, slash + 1) + s.fill.file;
+        }
+    } else if (!s.fill.file.empty()) {
+        r.fail("fill.file", root.at_path("fill.file").node(), "only used with fill.kind = \"file\"");
+    }
+    if ((s.fill.kind == FillKind::lattice || s.fill.kind == FillKind::random) && s.fill.count == 0 &&
+        s.fill.height == 0)
         r.fail("fill.kind", root.at_path("fill.kind").node(), "needs fill.count > 0 or fill.height > 0");
 
     s.sink.depth = r.number(s, "sink.depth", kLength, positive(), 2 * s.grains.diameter, "2 d");
@@ -426,7 +452,7 @@ toml::table to_table(const Scene& s) {
         {"inflow", toml::table{{"rate", s.inflow.rate}, {"speed", s.inflow.speed},
                                {"band", s.inflow.band}, {"max_attempts", s.inflow.max_attempts}}},
         {"fill", toml::table{{"kind", to_string(s.fill.kind)}, {"count", s.fill.count},
-                             {"height", s.fill.height}, {"gap", s.fill.gap}}},
+                             {"height", s.fill.height}, {"gap", s.fill.gap}, {"file", s.fill.file}}},
         {"sink", toml::table{{"depth", s.sink.depth}}},
         {"window", toml::table{{"width", s.window.width}, {"height", s.window.height},
                                {"x_center", s.window.x_center}, {"y_bottom", s.window.y_bottom}}},

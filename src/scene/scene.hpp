@@ -17,7 +17,7 @@ public:
 
 enum class NormalLaw { hertz, hertz_literal, linear };
 enum class Shape { bead, disk };
-enum class FillKind { none, lattice, random };
+enum class FillKind { none, lattice, random, file };
 
 const char* to_string(NormalLaw);
 const char* to_string(Shape);
@@ -68,6 +68,7 @@ struct Fill {
     int count = 0;        // fill.count: grains (0: fill up to fill.height)
     double height = 0;    // fill.height, m
     double gap = 0;       // fill.gap, m: lattice spacing beyond the largest diameter
+    std::string file;     // fill.file: state.csv of an earlier run (kind "file"), resolved path
 };
 
 struct Sink {
