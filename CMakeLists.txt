@@ -46,3 +46,7 @@ if(GRANFLOW_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+
+# Benchmarks (not tests): bench/throughput.cpp measures grain-steps per second on a fixed state.
+add_executable(bench_throughput bench/throughput.cpp)
+target_link_libraries(bench_throughput PRIVATE granflow_core granflow_warnings)

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -148,7 +149,12 @@ void write_dump(const std::string& path, const Frame& f) {
                 << num(get(f.vx, i)) << " " << num(get(f.vy, i)) << " " << get(f.contacts, i) << " "
                 << num(get(f.mean_sin2, i)) << "\n";
         out.flush();
-        if (!out) throw std::runtime_error("write_dump: error writing " + part);
+        if (!out) {
+            out.close();
+            std::error_code ec;
+            std::filesystem::remove(part, ec);
+            throw std::runtime_error("write_dump: error writing " + part);
+        }
     }
     rename_part(part, path);
 }

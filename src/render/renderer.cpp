@@ -292,6 +292,9 @@ struct Renderer::Impl {
 Image Renderer::Impl::render(const Frame& frame, const RenderOptions& opt) {
     validate(frame);
     ctx.make_current();
+    if (opt.width < 0 || opt.height < 0)
+        throw std::invalid_argument("render: negative image size " + std::to_string(opt.width) +
+                                    "x" + std::to_string(opt.height));
     resize(opt.width > 0 ? opt.width : fb_w, opt.height > 0 ? opt.height : fb_h);
     const int W = fb_w, H = fb_h;
     const Camera cam = make_camera(frame, opt.camera, W, H);

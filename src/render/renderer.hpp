@@ -19,7 +19,7 @@ namespace granflow::render {
 
 struct RenderOptions {
     ColourMode mode = ColourMode::contact;
-    int width = 0, height = 0;      // pixels; 0 = the Renderer's size
+    int width = 0, height = 0;      // pixels; 0 = the Renderer's size, < 0 throws
     Rgb background{245, 245, 240};  // light, as in Figure 5 of the paper
     std::optional<Rect> camera;     // zoom region in metres; unset = whole domain + margin
     bool show_contacts = false;     // contact lines (always drawn in chain mode)

@@ -9,6 +9,7 @@
 
 #include "render/camera.hpp"
 #include "render/colour.hpp"
+#include "render/font.hpp"
 #include "render/renderer.hpp"
 #include "render/shader.hpp"
 #include "test_util.hpp"
@@ -278,6 +279,45 @@ TEST(RenderOptions, TopRowFirst) {
     EXPECT_LT(cam.py(0.9), 50);
     EXPECT_EQ(img.at(cam.px(0.5), cam.py(0.9)), (Rgb{255, 255, 255}));
     EXPECT_EQ(img.at(cam.px(0.5), 100 - 1 - cam.py(0.9)), o.background);
+}
+
+TEST(RenderOptions, ZeroSizeMeansTheRenderersSize) {
+    Renderer r(96, 64);
+    RenderOptions o;  // width = height = 0
+    const Image a = r.render(sample_frame(), o);
+    EXPECT_EQ(a.width, 96);
+    EXPECT_EQ(a.height, 64);
+    o.width = 50;
+    o.height = 40;
+    const Image b = r.render(sample_frame(), o);
+    EXPECT_EQ(b.width, 50);
+    EXPECT_EQ(b.height, 40);
+    o.width = -1;
+    EXPECT_THROW(r.render(sample_frame(), o), std::invalid_argument);
+}
+
+TEST(Font, AtlasFromTheDefaultFont) {
+    const FontAtlas f(k_default_font, 20);
+    EXPECT_GT(f.ascender(), 10);
+    EXPECT_GE(f.line_height(), f.ascender() + f.descender() - 1);
+    EXPECT_GT(f.text_width("t = 1.0 s"), 40.0f);
+    EXPECT_EQ(f.text_width("\u00B0"), f.text_width("\u00B0"));
+    std::vector<GlyphQuad> quads;
+    const float end = f.layout("Ab", 10.0f, 30.0f, quads);
+    ASSERT_EQ(quads.size(), 2u);
+    EXPECT_FLOAT_EQ(end, 10.0f + f.text_width("Ab"));
+    for (const GlyphQuad& q : quads) {
+        EXPECT_LT(q.y0, 30.0f);  // above the baseline, y down
+        EXPECT_GE(q.u0, 0.0f);
+        EXPECT_LE(q.u1, 1.0f);
+        EXPECT_LE(q.v1, 1.0f);
+    }
+    try {
+        FontAtlas missing("/nonexistent/font.ttf", 20);
+        FAIL();
+    } catch (const std::runtime_error& e) {
+        EXPECT_NE(std::string(e.what()).find("fonts-dejavu-core"), std::string::npos) << e.what();
+    }
 }
 
 TEST(RenderErrors, MissingFontNamesPath) {

@@ -1,0 +1,53 @@
+// Throughput of the engine on a fixed state: grain-steps per second over a fixed number of steps
+// after a warm-up, the steps including the sources (inflow, sink) as in a run, no logging.
+// Usage: bench_throughput SCENE.toml [--steps N] [--warmup W] [--repeat R]
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+
+#include "physics/sources.hpp"
+#include "physics/world.hpp"
+#include "scene/reader.hpp"
+
+using namespace granflow;
+
+int main(int argc, char** argv) {
+    if (argc < 2) {
+        std::fprintf(stderr, "usage: %s SCENE.toml [--steps N] [--warmup W] [--repeat R]\n", argv[0]);
+        return 2;
+    }
+    long steps = 5000, warmup = 500, repeat = 1;
+    for (int i = 2; i + 1 < argc; i += 2) {
+        if (!std::strcmp(argv[i], "--steps")) steps = std::atol(argv[i + 1]);
+        else if (!std::strcmp(argv[i], "--warmup")) warmup = std::atol(argv[i + 1]);
+        else if (!std::strcmp(argv[i], "--repeat")) repeat = std::atol(argv[i + 1]);
+    }
+    try {
+        const scene::Scene s = scene::load_scene(argv[1]);
+        for (long r = 0; r < repeat; ++r) {
+            physics::World w(physics::configure(s));
+            physics::Sources src(s, w);
+            w.compute_forces();
+            for (long k = 0; k < warmup; ++k) {
+                w.step();
+                src.after_step(w);
+            }
+            double gs = 0;
+            const auto t0 = std::chrono::steady_clock::now();
+            for (long k = 0; k < steps; ++k) {
+                gs += static_cast<double>(w.grains.size());
+                w.step();
+                src.after_step(w);
+            }
+            const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+            std::printf("grains %zu  steps %ld  seconds %.4f  grain_steps_per_second %.4g  ns_per_grain_step %.2f\n",
+                        w.grains.size(), steps, sec, gs / sec, 1e9 * sec / gs);
+        }
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "bench_throughput: %s\n", e.what());
+        return 2;
+    }
+    return 0;
+}
