@@ -247,6 +247,7 @@ struct Renderer::Impl {
             throw std::invalid_argument("renderer: image size " + std::to_string(w) + "x" +
                                         std::to_string(h) + " exceeds the GL limit " +
                                         std::to_string(max_size));
+        fb_w = fb_h = 0;  // until the new storage is complete
         if (colour_rb) glDeleteRenderbuffers(1, &colour_rb);
         glGenRenderbuffers(1, &colour_rb);
         glBindRenderbuffer(GL_RENDERBUFFER, colour_rb);
@@ -284,8 +285,8 @@ struct Renderer::Impl {
     }
 
     Image render(const Frame& frame, const RenderOptions& opt);
-    void build_legend(const Frame& frame, const RenderOptions& opt, const std::vector<int>& counts,
-                      double vmax, const FontAtlas& font, double ui, Ui& out) const;
+    void build_legend(const RenderOptions& opt, double vmax, const FontAtlas& font, double ui,
+                      Ui& out) const;
     void build_overlay(const Frame& frame, const FontAtlas& font, double ui, Ui& out) const;
 };
 
@@ -419,7 +420,7 @@ Image Renderer::Impl::render(const Frame& frame, const RenderOptions& opt) {
     if (legend || opt.show_overlay) {
         const int px = std::max(10, static_cast<int>(std::lround(19.0 * ui)));
         const FontAtlas& f = *font(px).atlas;
-        if (legend) build_legend(frame, opt, counts, vmax, f, ui, ui_items);
+        if (legend) build_legend(opt, vmax, f, ui, ui_items);
         if (opt.show_overlay) build_overlay(frame, f, ui, ui_items);
     }
 
@@ -474,9 +475,8 @@ Image Renderer::Impl::render(const Frame& frame, const RenderOptions& opt) {
     return img;
 }
 
-void Renderer::Impl::build_legend(const Frame& /*frame*/, const RenderOptions& opt,
-                                  const std::vector<int>& /*counts*/, double vmax,
-                                  const FontAtlas& font, double ui, Ui& out) const {
+void Renderer::Impl::build_legend(const RenderOptions& opt, double vmax, const FontAtlas& font,
+                                  double ui, Ui& out) const {
     const double pad = std::round(std::max(5.0, 10.0 * ui));
     const double lh = font.line_height();
     const double asc = font.ascender();
