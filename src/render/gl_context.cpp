@@ -33,8 +33,8 @@ GlContext::GlContext() : buffer_(k_buffer_side * k_buffer_side * 4) {
     if (!ctx_)
         throw std::runtime_error(
             "renderer: OSMesaCreateContextAttribs could not create an OpenGL 3.3 core-profile "
-            "context (needs Mesa's OSMesa with llvmpipe, Debian package libosmesa6; a "
-            "MESA_GL_VERSION_OVERRIDE or LIBGL_ALWAYS_SOFTWARE setting may also interfere)");
+            "context (it needs Mesa's OSMesa with llvmpipe, Debian package libosmesa6, and no "
+            "MESA_GL_VERSION_OVERRIDE below 3.3 in the environment)");
     if (!OSMesaMakeCurrent(ctx_, buffer_.data(), GL_UNSIGNED_BYTE, k_buffer_side, k_buffer_side)) {
         OSMesaDestroyContext(ctx_);
         ctx_ = nullptr;

@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdio>
+#include <cstdlib>
 #include <memory>
 #include <stdexcept>
 
@@ -318,6 +320,25 @@ TEST(Font, AtlasFromTheDefaultFont) {
     } catch (const std::runtime_error& e) {
         EXPECT_NE(std::string(e.what()).find("fonts-dejavu-core"), std::string::npos) << e.what();
     }
+}
+
+TEST(RenderErrors, NoCoreContextIsAClearError) {
+    // Mesa reads MESA_GL_VERSION_OVERRIDE when the context is made; capping it below 3.3 makes
+    // the core-profile request fail. Run in a child process so this process's contexts are not
+    // affected.
+    GTEST_FLAG_SET(death_test_style, "threadsafe");
+    EXPECT_EXIT(
+        {
+            setenv("MESA_GL_VERSION_OVERRIDE", "3.0", 1);
+            try {
+                Renderer r(8, 8);
+            } catch (const std::runtime_error& e) {
+                std::fprintf(stderr, "%s\n", e.what());
+                std::exit(3);
+            }
+            std::exit(0);
+        },
+        ::testing::ExitedWithCode(3), "could not create an OpenGL 3.3 core-profile context");
 }
 
 TEST(RenderErrors, MissingFontNamesPath) {
