@@ -12,7 +12,7 @@ endif()
 option(GRANFLOW_WERROR "Treat compiler warnings as errors" OFF)
 option(GRANFLOW_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
 option(GRANFLOW_TESTS "Build the test suite" ON)
-option(GRANFLOW_RENDER "Build the OSMesa renderer" OFF)
+option(GRANFLOW_RENDER "Build the OSMesa renderer" ON)
 
 add_library(granflow_warnings INTERFACE)
 target_compile_options(granflow_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
@@ -40,6 +40,7 @@ find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(OpenMP REQUIRED)
 
 add_subdirectory(src)
 if(GRANFLOW_TESTS)

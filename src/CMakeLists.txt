@@ -4,6 +4,7 @@ add_library(granflow_core
   scene/reader.cpp
   physics/laws.cpp
   physics/world.cpp
+  physics/neighbours.cpp
   physics/sources.cpp
   physics/restitution.cpp
   measure/observables.cpp
@@ -11,7 +12,7 @@ add_library(granflow_core
   measure/run.cpp
 )
 target_include_directories(granflow_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(granflow_core PUBLIC Eigen3::Eigen tomlplusplus::tomlplusplus
+target_link_libraries(granflow_core PUBLIC Eigen3::Eigen tomlplusplus::tomlplusplus OpenMP::OpenMP_CXX
                                     PRIVATE granflow_warnings)
 target_compile_definitions(granflow_core PRIVATE GRANFLOW_BUILD_ID="${GRANFLOW_BUILD_ID}")
 

@@ -13,3 +13,7 @@ gtest_discover_tests(test_core DISCOVERY_TIMEOUT 60)
 add_test(NAME cli_bad_scene_exits_2
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_bad_input.sh $<TARGET_FILE:granflow>
                  ${CMAKE_SOURCE_DIR}/examples/paper_24d.toml)
+
+if(GRANFLOW_RENDER)
+  add_subdirectory(render)
+endif()

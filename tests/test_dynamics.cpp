@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <array>
+#include <map>
 
 #include "helpers.hpp"
 #include "physics/sources.hpp"
@@ -220,16 +222,76 @@ TEST(Dynamics, CellListGivesTheBruteForceForces) {
         double fmax = 0;
         for (double f : brute.grains.fx) fmax = std::max(fmax, std::abs(f));
         ASSERT_GT(fmax, 0);
+        // The cell-list world sorts its grains by cell: match grains by id.
+        std::map<std::uint64_t, std::size_t> at;
+        for (std::size_t i = 0; i < cell.grains.size(); ++i) at[cell.grains.id[i]] = i;
+        ASSERT_EQ(at.size(), brute.grains.size());
         int touching = 0;
-        for (std::size_t i = 0; i < cell.grains.size(); ++i) {
+        for (std::size_t b = 0; b < brute.grains.size(); ++b) {
+            const std::size_t i = at.at(brute.grains.id[b]);
             // Same contacts summed in another order: equal to rounding, ~1e-15 of the largest force
             // times the few contacts per grain.
-            EXPECT_NEAR(cell.grains.fx[i], brute.grains.fx[i], 1e-12 * fmax) << i;
-            EXPECT_NEAR(cell.grains.fy[i], brute.grains.fy[i], 1e-12 * fmax) << i;
-            EXPECT_NEAR(cell.grains.tq[i], brute.grains.tq[i], 1e-12 * fmax * s.grains.diameter) << i;
-            touching += brute.grains.fx[i] != 0;
+            EXPECT_NEAR(cell.grains.fx[i], brute.grains.fx[b], 1e-12 * fmax) << b;
+            EXPECT_NEAR(cell.grains.fy[i], brute.grains.fy[b], 1e-12 * fmax) << b;
+            EXPECT_NEAR(cell.grains.tq[i], brute.grains.tq[b], 1e-12 * fmax * s.grains.diameter) << b;
+            touching += brute.grains.fx[b] != 0;
         }
         EXPECT_GT(touching, 300);
-        EXPECT_NE(cell.grains.fx[cell.grains.size() - 1], 0);  // the pair outside the grid found
+        EXPECT_NE(cell.grains.fx[at.at(901)], 0);  // the pair outside the grid found
+    }
+}
+
+namespace {
+// A falling, colliding polydisperse pile in the channel: lattice fill released under gravity with
+// random initial velocities, stepped n times with the given neighbour mode and thread count.
+physics::World pile(bool brute, int threads, int steps, double skin_d = 0.1) {
+    auto s = test::paper_scene({"fill.kind=lattice", "fill.count=600", "grains.polydispersity=0.2",
+                                "neighbours.skin={reduced=" + std::to_string(skin_d) + "}"});
+    physics::Config c = physics::configure(s);
+    c.brute_force = brute;
+    c.threads = threads;
+    physics::World w(c);
+    physics::Sources src(s, w);
+    physics::Rng rng(5);
+    for (std::size_t i = 0; i < w.grains.size(); ++i) {
+        w.grains.vx[i] = rng.uniform(-0.5, 0.5);
+        w.grains.vy[i] = rng.uniform(-0.5, 0.5);
+    }
+    w.compute_forces();
+    for (int k = 0; k < steps; ++k) w.step();
+    return w;
+}
+std::map<std::uint64_t, std::array<double, 3>> by_id(const physics::World& w) {
+    std::map<std::uint64_t, std::array<double, 3>> m;
+    for (std::size_t i = 0; i < w.grains.size(); ++i) m[w.grains.id[i]] = {w.grains.x[i], w.grains.y[i], w.grains.w[i]};
+    return m;
+}
+}  // namespace
+
+TEST(Dynamics, VerletListFollowsBruteForceOverManySteps) {
+    // 3000 steps at 0.5 m/s move grains ~1.5e-3 m = 0.75 d, so the list is rebuilt many times.
+    // The two runs sum forces in different orders, so they part by rounding (1e-16) amplified by
+    // the collisions' sensitivity; over this short window that stays below 1e-9 m (measured: see the test's worst_position_difference_m property),
+    // while a missed contact (a stale list) would shift a grain by ~1e-6 m or more.
+    const auto a = by_id(pile(true, 1, 3000)), b = by_id(pile(false, 1, 3000, 0.05));
+    ASSERT_EQ(a.size(), b.size());
+    double worst = 0;
+    for (const auto& [id, p] : a) worst = std::max({worst, std::abs(p[0] - b.at(id)[0]), std::abs(p[1] - b.at(id)[1])});
+    EXPECT_LT(worst, 1e-9);
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.3g", worst);
+    RecordProperty("worst_position_difference_m", buf);
+}
+
+TEST(Dynamics, BitIdenticalForAnyThreadCount) {
+    const auto one = pile(false, 1, 2000);
+    for (int t : {2, 3}) {
+        const auto many = pile(false, t, 2000);
+        ASSERT_EQ(one.grains.size(), many.grains.size());
+        // Same grain order (the sort does not depend on threads) and the same bits.
+        EXPECT_EQ(one.grains.id, many.grains.id);
+        EXPECT_EQ(one.grains.x, many.grains.x) << t << " threads";
+        EXPECT_EQ(one.grains.vy, many.grains.vy) << t << " threads";
+        EXPECT_EQ(one.grains.w, many.grains.w) << t << " threads";
     }
 }

@@ -18,6 +18,9 @@ struct Grains {
     std::vector<std::uint64_t> id;
     std::vector<double> t_insert;
 
+    // Changes whenever a grain is added or removed (indices move): neighbour lists check it.
+    std::uint64_t generation = 0;
+
     std::size_t size() const { return x.size(); }
 
     void add(std::uint64_t gid, double xi, double yi, double vxi, double vyi, double radius,
@@ -27,6 +30,7 @@ struct Grains {
         px.push_back(vxi); py.push_back(vyi); pw.push_back(0);
         r.push_back(radius); inv_m.push_back(1 / mass); inv_I.push_back(1 / inertia);
         m.push_back(mass); id.push_back(gid); t_insert.push_back(t);
+        ++generation;
     }
 
     void swap_remove(std::size_t i) {
@@ -36,6 +40,17 @@ struct Grains {
         };
         sr(x); sr(y); sr(vx); sr(vy); sr(w); sr(fx); sr(fy); sr(tq); sr(px); sr(py); sr(pw);
         sr(r); sr(inv_m); sr(inv_I); sr(m); sr(id); sr(t_insert);
+        ++generation;
+    }
+
+    // Reorders every array: grain k of the result is grain order[k] of the input.
+    void permute(const std::vector<int>& order) {
+        auto p = [&](auto& v) {
+            auto old = v;
+            for (std::size_t k = 0; k < order.size(); ++k) v[k] = old[order[k]];
+        };
+        p(x); p(y); p(vx); p(vy); p(w); p(fx); p(fy); p(tq); p(px); p(py); p(pw);
+        p(r); p(inv_m); p(inv_I); p(m); p(id); p(t_insert);
     }
 };
 

@@ -1,10 +1,16 @@
-// Neighbour search. The cell list bins grains into square cells no smaller than the largest
-// contact distance (2 r_max), rebuilt by a counting sort every step, so it is valid however far
-// grains moved since the last step (no skin, no stale list). Pairs are visited with a half
-// stencil (own cell, E, NW, N, NE), each unordered pair exactly once, in an order fixed by the
-// grain order: deterministic. Grains outside the grid's rectangle are clamped into its edge
-// cells, which keeps every pair within reach (a clamped cell only holds more grains).
-// brute_force_pairs is the O(N^2) reference the tests compare against.
+// Neighbour search.
+//
+// CellList bins grains into cells no smaller than a given reach by a counting sort and visits
+// pairs with a half stencil (own cell, E, NW, N, NE): each unordered pair once, in an order fixed
+// by the grain order, so deterministic. Grains outside the grid's rectangle are clamped into its
+// edge cells, which keeps every pair within reach (a clamped cell only holds more grains).
+//
+// NeighbourList is a Verlet list on top of it: every pair closer than r_i + r_j + skin, stored as
+// a half list in CSR form (row i holds the j > i ... in list order) plus its transpose, so each
+// grain can sum the forces of its pairs in a fixed order whatever thread computed them. It stays
+// valid until some grain has moved more than skin / 2 since the build (then no pair outside the
+// list can touch) or the set of grains changes. At each build the grains are sorted by cell, for
+// memory locality. brute_force_pairs is the O(N^2) reference the tests compare against.
 #pragma once
 #include <algorithm>
 #include <cmath>
@@ -37,6 +43,9 @@ public:
         fill_ = start_;
         for (std::size_t i = 0; i < n; ++i) items_[fill_[cell_[i]]++] = static_cast<int>(i);
     }
+
+    // Grain indices in cell order (row by row, then by index within a cell).
+    const std::vector<int>& order() const { return items_; }
 
     // f(i, j) for each unordered pair of grains in the same or adjacent cells.
     template <class F>
@@ -76,6 +85,33 @@ private:
     double x0_ = 0, y0_ = 0, inv_hx_ = 1, inv_hy_ = 1;
     int nx_ = 1, ny_ = 1;
     std::vector<int> start_, fill_, items_, cell_;
+};
+
+class NeighbourList {
+public:
+    // Sorts the grains by cell (unless brute force) and lists every pair within r_i + r_j + skin.
+    void build(Grains& g, const Rect& bounds, double r_max, double skin, bool brute_force);
+
+    bool valid_for(const Grains& g, double max_disp2) const {
+        return g.generation == generation_ && g.size() == x0_.size() && max_disp2 <= 0.25 * skin_ * skin_;
+    }
+    // Largest squared displacement since the build.
+    double max_displacement2(const Grains& g) const;
+
+    std::size_t pairs() const { return nbr_.size(); }
+    std::uint64_t builds() const { return builds_; }
+
+    // Half list: row i is nbr_[row_[i] .. row_[i+1]), all j != i; each pair once.
+    std::vector<int> row_, nbr_;
+    // Transpose: for grain j, in_pair_[in_row_[j] .. in_row_[j+1]) are the pair indices k with
+    // nbr_[k] == j, ascending.
+    std::vector<int> in_row_, in_pair_;
+
+private:
+    CellList cells_;
+    std::vector<double> x0_, y0_;
+    double skin_ = 0;
+    std::uint64_t generation_ = ~0ULL, builds_ = 0;
 };
 
 template <class F>

@@ -33,13 +33,19 @@ void World::compute_forces() {
         g.py[i] = g.vy[i];
         g.pw[i] = g.w[i];
     }
+    ensure_neighbours();
     (this->*forces_fn_)();
+}
+
+void World::ensure_neighbours() {
+    if (cfg_.brute_force || !list_.valid_for(grains, list_.max_displacement2(grains)))
+        list_.build(grains, cfg_.bounds, cfg_.r_max, cfg_.brute_force ? 0.0 : cfg_.skin, cfg_.brute_force);
 }
 
 template <class Normal, bool Friction>
 void World::forces_impl() {
     Grains& g = grains;
-    const std::size_t n = g.size();
+    const int n = static_cast<int>(g.size());
     double* __restrict fx = g.fx.data();
     double* __restrict fy = g.fy.data();
     double* __restrict tq = g.tq.data();
@@ -49,92 +55,144 @@ void World::forces_impl() {
     const double* py = g.py.data();
     const double* pw = g.pw.data();
     const double* r = g.r.data();
-    for (std::size_t i = 0; i < n; ++i) fx[i] = fy[i] = tq[i] = 0;
+    const int* row = list_.row_.data();
+    const int* nbr = list_.nbr_.data();
+    const int* in_row = list_.in_row_.data();
+    const int* in_pair = list_.in_pair_.data();
+    const std::size_t np = list_.nbr_.size();
+    pfx_.resize(np);
+    pfy_.resize(np);
+    if (Friction) ptq_.resize(np);
+    double* __restrict pfx = pfx_.data();
+    double* __restrict pfy = pfy_.data();
+    double* __restrict ptq = ptq_.data();
 
     const Normal law{cfg_.laws.k_n, cfg_.laws.gamma_n};
     const double gs = cfg_.laws.gamma_s, mu = cfg_.laws.mu;
+    int coincident = -1;
 
-    auto pair = [&](int i, int j) {
-        const double dx = x[i] - x[j], dy = y[i] - y[j];
-        const double rs = r[i] + r[j];
-        const double d2 = dx * dx + dy * dy;
-        if (d2 >= rs * rs) return;
-        if (d2 == 0) {
-            std::ostringstream m;
-            m << "grains " << g.id[i] << " and " << g.id[j] << " are at the same position ("
-              << x[i] << ", " << y[i] << ") m: the contact normal is undefined";
-            throw PhysicsError(m.str());
+    // Pass 1: pairs, row by row.
+#pragma omp parallel for schedule(static) num_threads(cfg_.threads) reduction(max : coincident)
+    for (int i = 0; i < n; ++i) {
+        const double xi = x[i], yi = y[i], ri = r[i], vxi = px[i], vyi = py[i];
+        double wi = 0;
+        if constexpr (Friction) wi = pw[i];
+        double fxi = 0, fyi = 0, tqi = 0;
+        for (int k = row[i]; k < row[i + 1]; ++k) {
+            const int j = nbr[k];
+            const double dx = xi - x[j], dy = yi - y[j];
+            const double rs = ri + r[j];
+            const double d2 = dx * dx + dy * dy;
+            if (d2 >= rs * rs) {
+                pfx[k] = 0;
+                pfy[k] = 0;
+                if constexpr (Friction) ptq[k] = 0;
+                continue;
+            }
+            if (d2 == 0) {
+                coincident = std::max(coincident, i);
+                pfx[k] = pfy[k] = 0;
+                if constexpr (Friction) ptq[k] = 0;
+                continue;
+            }
+            const double dist = std::sqrt(d2), inv = 1 / dist;
+            const double nx = dx * inv, ny = dy * inv;
+            const double dvx = vxi - px[j], dvy = vyi - py[j];
+            const double delta = rs - dist;
+            const double fn = law(delta, dvx * nx + dvy * ny);
+            double fxx = fn * nx, fyy = fn * ny;
+            if constexpr (Friction) {
+                // The contact point is the middle of the overlap: lever arms a_i = r_i - delta/2
+                // and a_j = r_j - delta/2 add up to the distance of the centres, so the pair's
+                // torques cancel its orbital torque and angular momentum is conserved exactly.
+                const double ai = ri - 0.5 * delta, aj = r[j] - 0.5 * delta;
+                const double tx = -ny, ty = nx;
+                const double vs = dvx * tx + dvy * ty - (ai * wi + aj * pw[j]);
+                const double ft = tangential(vs, gs, mu, fn);
+                fxx += ft * tx;
+                fyy += ft * ty;
+                // Torque of f t applied at -a_i n on i and of -f t at +a_j n on j: -a f on both.
+                tqi -= ai * ft;
+                ptq[k] = -aj * ft;
+            }
+            fxi += fxx;
+            fyi += fyy;
+            pfx[k] = fxx;
+            pfy[k] = fyy;
         }
-        const double dist = std::sqrt(d2);
-        const double nx = dx / dist, ny = dy / dist;
-        const double dvx = px[i] - px[j], dvy = py[i] - py[j];
-        const double delta = rs - dist;
-        const double fn = law(delta, dvx * nx + dvy * ny);
-        double fxx = fn * nx, fyy = fn * ny;
-        if constexpr (Friction) {
-            // The contact point is the middle of the overlap: lever arms a_i = r_i - delta/2 and
-            // a_j = r_j - delta/2 add up to the distance of the centres, so the pair's torques
-            // cancel its orbital torque and angular momentum is conserved exactly.
-            const double ai = r[i] - 0.5 * delta, aj = r[j] - 0.5 * delta;
-            const double tx = -ny, ty = nx;
-            const double vs = dvx * tx + dvy * ty - (ai * pw[i] + aj * pw[j]);
-            const double ft = tangential(vs, gs, mu, fn);
-            fxx += ft * tx;
-            fyy += ft * ty;
-            // Torque of f t applied at -a_i n on i and of -f t at +a_j n on j: -a f on both.
-            tq[i] -= ai * ft;
-            tq[j] -= aj * ft;
-        }
-        fx[i] += fxx;
-        fy[i] += fyy;
-        fx[j] -= fxx;
-        fy[j] -= fyy;
-    };
-    if (cfg_.brute_force) {
-        brute_force_pairs(g, pair);
-    } else {
-        cells_.build(g, cfg_.bounds, 2 * cfg_.r_max);
-        cells_.for_each_pair(pair);
+        fx[i] = fxi;
+        fy[i] = fyi;
+        if constexpr (Friction) tq[i] = tqi;
+    }
+    if (coincident >= 0) {
+        std::ostringstream m;
+        m << "grain " << g.id[coincident] << " and another grain are at the same position ("
+          << x[coincident] << ", " << y[coincident] << ") m: the contact normal is undefined";
+        throw PhysicsError(m.str());
     }
 
+    // Pass 2: each grain takes the pairs where it is second, then its walls.
     const Linear wall{cfg_.laws.wall_k, cfg_.laws.wall_gamma};
-    for (const Segment& s : cfg_.walls) {
-        for (std::size_t i = 0; i < n; ++i) {
+    const Segment* walls = cfg_.walls.data();
+    const int nw = static_cast<int>(cfg_.walls.size());
+    const double r_max = cfg_.r_max;
+#pragma omp parallel for schedule(static) num_threads(cfg_.threads)
+    for (int j = 0; j < n; ++j) {
+        double fxj = fx[j], fyj = fy[j], tqj = 0;
+        if constexpr (Friction) tqj = tq[j];
+        for (int e = in_row[j]; e < in_row[j + 1]; ++e) {
+            const int k = in_pair[e];
+            fxj -= pfx[k];
+            fyj -= pfy[k];
+            if constexpr (Friction) tqj += ptq[k];
+        }
+        const double xj = x[j], yj = y[j], rj = r[j];
+        for (int s = 0; s < nw; ++s) {
+            const Segment& sg = walls[s];
+            // Cheap reject: outside the segment's box grown by the largest radius.
+            if (xj < std::min(sg.x0, sg.x1) - r_max || xj > std::max(sg.x0, sg.x1) + r_max ||
+                yj < std::min(sg.y0, sg.y1) - r_max || yj > std::max(sg.y0, sg.y1) + r_max)
+                continue;
             double dx, dy;
-            const double d2 = nearest_on_segment(s, x[i], y[i], dx, dy);
-            if (d2 >= r[i] * r[i]) continue;
-            double dist = std::sqrt(d2), nx, ny;
+            const double d2 = nearest_on_segment(sg, xj, yj, dx, dy);
+            if (d2 >= rj * rj) continue;
+            const double dist = std::sqrt(d2);
+            double nx, ny;
             if (dist > 0) {
                 nx = dx / dist;
                 ny = dy / dist;
             } else {  // centre exactly on the wall line: push along the segment's left normal
-                const double ex = s.x1 - s.x0, ey = s.y1 - s.y0, l = std::hypot(ex, ey);
+                const double ex = sg.x1 - sg.x0, ey = sg.y1 - sg.y0, l = std::hypot(ex, ey);
                 nx = -ey / l;
                 ny = ex / l;
             }
-            const double fn = wall(r[i] - dist, px[i] * nx + py[i] * ny);
+            const double fn = wall(rj - dist, px[j] * nx + py[j] * ny);
             double fxx = fn * nx, fyy = fn * ny;
             if constexpr (Friction) {
                 const double tx = -ny, ty = nx;
                 // Lever arm: centre to the touched wall point.
-                const double vs = px[i] * tx + py[i] * ty - dist * pw[i];
+                const double vs = px[j] * tx + py[j] * ty - dist * pw[j];
                 const double ft = tangential(vs, gs, mu, fn);
                 fxx += ft * tx;
                 fyy += ft * ty;
-                tq[i] -= dist * ft;
+                tqj -= dist * ft;
             }
-            fx[i] += fxx;
-            fy[i] += fyy;
+            fxj += fxx;
+            fyj += fyy;
         }
+        fx[j] = fxj;
+        fy[j] = fyj;
+        if constexpr (Friction) tq[j] = tqj;
     }
 }
 
 template <class Normal, bool Friction>
 void World::step_impl() {
     Grains& g = grains;
-    const std::size_t n = g.size();
+    const int n = static_cast<int>(g.size());
     const double dt = cfg_.dt, h = 0.5 * dt, grav = cfg_.gravity;
-    for (std::size_t i = 0; i < n; ++i) {
+#pragma omp parallel for schedule(static) num_threads(cfg_.threads)
+    for (int i = 0; i < n; ++i) {
         const double ax = g.fx[i] * g.inv_m[i], ay = g.fy[i] * g.inv_m[i] - grav;
         g.vx[i] += h * ax;
         g.vy[i] += h * ay;
@@ -148,8 +206,10 @@ void World::step_impl() {
             g.pw[i] = g.w[i] + h * al;
         }
     }
+    ensure_neighbours();
     forces_impl<Normal, Friction>();
-    for (std::size_t i = 0; i < n; ++i) {
+#pragma omp parallel for schedule(static) num_threads(cfg_.threads)
+    for (int i = 0; i < n; ++i) {
         g.vx[i] += h * g.fx[i] * g.inv_m[i];
         g.vy[i] += h * (g.fy[i] * g.inv_m[i] - grav);
         if constexpr (Friction) g.w[i] += h * g.tq[i] * g.inv_I[i];
@@ -232,6 +292,7 @@ Config configure(const scene::Scene& s) {
     c.dt = s.dt;
     c.friction = s.contact.mu > 0 && s.contact.gamma_s > 0;
     c.r_max = s.grains.diameter * (1 + s.grains.polydispersity) / 2;
+    c.skin = s.neighbours.skin;
 
     if (s.wall.damping_from_restitution) {
         try {

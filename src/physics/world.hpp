@@ -11,6 +11,12 @@
 //
 // The force loop is a template over the normal law and over friction (spin) on/off, chosen once
 // when the world is built; with friction off no torque is computed and spins are not integrated.
+//
+// Forces are computed in two passes so that every grain sums its contacts in one fixed order
+// whatever the number of threads: (1) for each row i of the half neighbour list, each pair's force
+// is computed once, added to grain i in list order and stored by pair; (2) each grain j then
+// subtracts the stored forces of the pairs where it is the second grain, in ascending pair order,
+// and adds its wall contacts. f_ij = -f_ji holds exactly (one computation, two signs).
 #pragma once
 #include <cstdint>
 #include <stdexcept>
@@ -34,7 +40,9 @@ struct Config {
     double gravity = 0;  // m/s^2 along -y
     double dt = 0;
     bool friction = true;  // tangential force and spin; off when mu = 0 or gamma_s = 0
-    bool brute_force = false;  // O(N^2) neighbour reference (tests)
+    bool brute_force = false;  // O(N^2) neighbour search, rebuilt every step (test reference)
+    double skin = 0;           // Verlet-list skin, m
+    int threads = 1;           // OpenMP threads; results are the same bits for any count
     std::vector<Segment> walls;
     Rect bounds{};  // area the cell grid covers (grains outside are clamped into edge cells)
     double r_max = 0;
@@ -60,15 +68,18 @@ public:
     // start a run and by the tests.
     void compute_forces();
     const Config& config() const { return cfg_; }
+    const NeighbourList& neighbours() const { return list_; }
 
 private:
     template <class Normal, bool Friction>
     void step_impl();
     template <class Normal, bool Friction>
     void forces_impl();
+    void ensure_neighbours();
 
     Config cfg_;
-    CellList cells_;
+    NeighbourList list_;
+    std::vector<double> pfx_, pfy_, ptq_;  // per listed pair: force on the row grain, torque on the other
     void (World::*step_fn_)() = nullptr;
     void (World::*forces_fn_)() = nullptr;
 };

@@ -335,6 +335,8 @@ Scene read(toml::table& root, const std::string& source,
         r.fail("window.width", root.at_path("window.width").node(),
                "the window must lie within the channel's width " + fmt(s.channel.width) + " m");
 
+    s.neighbours.skin = r.number(s, "neighbours.skin", kLength, positive(), 0.1 * s.grains.diameter, "0.1 d");
+
     s.dt = r.number(s, "time.dt", kTime, positive(), std::nullopt);
     s.until = r.number(s, "time.until", kTime, positive(), std::nullopt);
     if (s.until < s.dt)
@@ -456,6 +458,7 @@ toml::table to_table(const Scene& s) {
         {"sink", toml::table{{"depth", s.sink.depth}}},
         {"window", toml::table{{"width", s.window.width}, {"height", s.window.height},
                                {"x_center", s.window.x_center}, {"y_bottom", s.window.y_bottom}}},
+        {"neighbours", toml::table{{"skin", s.neighbours.skin}}},
         {"time", toml::table{{"dt", s.dt}, {"until", s.until}}},
         {"run", toml::table{{"seed", static_cast<std::int64_t>(s.seed)}}},
         {"output", toml::table{{"interval", s.output.interval},

@@ -82,6 +82,12 @@ struct Window {
     double y_bottom = 0;           // window.y_bottom, m
 };
 
+// Neighbour search: a Verlet list of pairs within r_i + r_j + skin, rebuilt when a grain has moved
+// skin / 2. Exact for any skin (only speed changes).
+struct Neighbours {
+    double skin = 0;  // neighbours.skin, m
+};
+
 struct Output {
     double interval = 0;        // output.interval, s: timeseries sampling
     double outflow_window = 0;  // output.outflow_window, s: sliding window of outflow_rate
@@ -98,6 +104,7 @@ struct Scene {
     Fill fill;
     Sink sink;
     Window window;
+    Neighbours neighbours;
     Output output;
     double dt = 0;     // time.dt, s
     double until = 0;  // time.until, s

@@ -1,0 +1,63 @@
+#include "physics/neighbours.hpp"
+
+#include <limits>
+
+namespace granflow::physics {
+
+void NeighbourList::build(Grains& g, const Rect& bounds, double r_max, double skin, bool brute_force) {
+    const double reach = 2 * r_max + skin;
+    const int n = static_cast<int>(g.size());
+    row_.assign(n + 1, 0);
+    nbr_.clear();
+    auto near = [&](int i, int j) {
+        const double dx = g.x[i] - g.x[j], dy = g.y[i] - g.y[j], c = g.r[i] + g.r[j] + skin;
+        return dx * dx + dy * dy < c * c;
+    };
+    if (brute_force) {
+        for (int i = 0; i < n; ++i) {
+            for (int j = i + 1; j < n; ++j)
+                if (near(i, j)) nbr_.push_back(j);
+            row_[i + 1] = static_cast<int>(nbr_.size());
+        }
+    } else {
+        cells_.build(g, bounds, reach);
+        g.permute(cells_.order());
+        cells_.build(g, bounds, reach);  // indices now equal cell order
+        // Count, then fill: pairs (i, j) with i the smaller index.
+        std::vector<int> count(n, 0);
+        cells_.for_each_pair([&](int i, int j) {
+            if (near(i, j)) ++count[std::min(i, j)];
+        });
+        for (int i = 0; i < n; ++i) row_[i + 1] = row_[i] + count[i];
+        nbr_.resize(row_[n]);
+        std::vector<int> fill(row_.begin(), row_.end() - 1);
+        cells_.for_each_pair([&](int i, int j) {
+            if (near(i, j)) nbr_[fill[std::min(i, j)]++] = std::max(i, j);
+        });
+    }
+    // Transpose by counting sort: pair indices ascending within each j.
+    in_row_.assign(n + 1, 0);
+    for (int j : nbr_) ++in_row_[j + 1];
+    for (int j = 0; j < n; ++j) in_row_[j + 1] += in_row_[j];
+    in_pair_.resize(nbr_.size());
+    std::vector<int> fill(in_row_.begin(), in_row_.end() - 1);
+    for (int k = 0; k < static_cast<int>(nbr_.size()); ++k) in_pair_[fill[nbr_[k]]++] = k;
+
+    x0_ = g.x;
+    y0_ = g.y;
+    skin_ = skin;
+    generation_ = g.generation;
+    ++builds_;
+}
+
+double NeighbourList::max_displacement2(const Grains& g) const {
+    if (g.size() != x0_.size() || g.generation != generation_) return std::numeric_limits<double>::infinity();
+    double worst = 0;
+    for (std::size_t i = 0; i < g.size(); ++i) {
+        const double dx = g.x[i] - x0_[i], dy = g.y[i] - y0_[i];
+        worst = std::max(worst, dx * dx + dy * dy);
+    }
+    return worst;
+}
+
+}  // namespace granflow::physics
