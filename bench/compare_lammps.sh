@@ -1,0 +1,109 @@
+#!/usr/bin/env bash
+# Throughput of granflow against LAMMPS (Debian's lmp, GRANULAR package) on the fixed benchmark
+# states bench/states/A.csv (dense) and B.csv (dilute), both single-threaded (issue 7).
+#
+# Usage: bench/compare_lammps.sh [REPEATS] [STEPS] [WARMUP]      (defaults 5, 5000, 500)
+#
+# Each repeat runs, in turn, granflow's bench_throughput and LAMMPS's bench/lammps/in.granflow_state
+# on A, then both on B, so that the two codes see the same machine load. Each run is WARMUP steps
+# untimed, then STEPS steps timed. Printed: the median over the repeats of granflow's ns per
+# grain-step, of LAMMPS's loop time and of each row of its timing breakdown in ns per atom-step
+# (atoms: the mean of the counts before and after the timed run), and the ratios LAMMPS / granflow.
+# bench/lammps/README.md says how the LAMMPS deck maps granflow's model and what differs.
+# Installs lammps with apt-get (as root) when lmp is missing. Needs python3 (standard library).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+repeats=${1:-5}
+steps=${2:-5000}
+warmup=${3:-500}
+ncpu="$(nproc) (nproc --all $(nproc --all))"   # before OMP_NUM_THREADS, which nproc obeys
+export OMP_NUM_THREADS=1   # both codes single-threaded
+
+if ! command -v lmp >/dev/null 2>&1; then
+    echo "lmp not found: installing Debian's lammps" >&2
+    if [ "$(id -u)" -ne 0 ]; then
+        echo "compare_lammps.sh: need root to apt-get install lammps (or install it yourself)" >&2
+        exit 2
+    fi
+    export DEBIAN_FRONTEND=noninteractive
+    apt-get install -y lammps >/dev/null 2>&1 || { apt-get update >/dev/null && apt-get install -y lammps >/dev/null; }
+fi
+if [ ! -x build/bench_throughput ]; then
+    echo "build/bench_throughput not found: building" >&2
+    bash scripts/build.sh >/dev/null
+fi
+
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+for s in A B; do
+    python3 bench/lammps/state_to_data.py "bench/states/$s.csv" "$tmp/$s.data" 2>/dev/null
+done
+
+echo "== granflow vs LAMMPS throughput, $(date -u '+%Y-%m-%d %H:%M UTC')"
+echo "nproc: $ncpu"
+echo "cpu: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2- | sed 's/^ *//')"
+echo "granflow: build/bench_throughput built $(date -u -r build/bench_throughput '+%Y-%m-%d %H:%M UTC'), working tree $(git describe --always --dirty --abbrev=12 2>/dev/null || echo unknown)"
+echo "lammps: $(lmp -h 2>/dev/null | grep -m1 'Simulator - ' | sed 's/.*Simulator - //') (Debian lammps $(dpkg-query -W -f='${Version}' lammps 2>/dev/null || echo '?')), plain lmp, 1 MPI task"
+echo "runs: $repeats repeats x {A, B} x {granflow, LAMMPS}, $warmup warm-up + $steps timed steps each, OMP_NUM_THREADS=1"
+echo
+
+for ((r = 1; r <= repeats; r++)); do
+    for s in A B; do
+        ./build/bench_throughput "bench/bench_$s.toml" --steps "$steps" --warmup "$warmup" \
+            >"$tmp/gf_${s}_$r.txt"
+        lmp -in bench/lammps/in.granflow_state -var here bench/lammps -var data "$tmp/$s.data" \
+            -var steps "$steps" -var warmup "$warmup" -log "$tmp/lmp_${s}_$r.log" -screen none \
+            -nocite >/dev/null
+    done
+    echo "repeat $r/$repeats done" >&2
+done
+
+python3 - "$tmp" "$repeats" "$steps" <<'PY'
+import re, statistics, sys
+tmp, repeats, steps = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])
+med = statistics.median
+rows = ["Pair", "Neigh", "Comm", "Output", "Modify", "Other"]
+
+def granflow(path):
+    m = re.search(r"grains (\d+).*ns_per_grain_step ([0-9.eE+-]+)", open(path).read())
+    if not m:
+        sys.exit(f"cannot read granflow's result in {path}")
+    return float(m.group(2)), int(m.group(1))
+
+def lammps(path):
+    text = open(path).read()
+    before = int(re.findall(r"^GF atoms_before (\d+)", text, re.M)[-1])
+    after = int(re.findall(r"^GF atoms_after (\d+)", text, re.M)[-1])
+    loop = float(re.findall(r"^Loop time of ([0-9.eE+-]+) on", text, re.M)[-1])
+    table = text[text.rindex("MPI task timing breakdown"):]
+    sec = {}
+    for name in rows:
+        # Section |  min time  |  avg time  |  max time  |%varavg| %total  ("Other" has avg only)
+        m = re.search(rf"^{name}\s*\|([^\n]*)", table, re.M)
+        cols = [c.strip() for c in m.group(1).split("|")]
+        sec[name] = float(cols[1])
+    builds = int(re.findall(r"^Neighbor list builds = (\d+)", text, re.M)[-1])
+    atom_steps = steps * (before + after) / 2
+    return {"loop": 1e9 * loop / atom_steps, "atoms": after, "builds": builds,
+            **{k: 1e9 * v / atom_steps for k, v in sec.items()}}
+
+summary = []
+for s in "AB":
+    gf = [granflow(f"{tmp}/gf_{s}_{r}.txt") for r in range(1, repeats + 1)]
+    lm = [lammps(f"{tmp}/lmp_{s}_{r}.log") for r in range(1, repeats + 1)]
+    g = med(x[0] for x in gf)
+    lt = med(x["loop"] for x in lm)
+    lp = med(x["Pair"] for x in lm)
+    print(f"state {s}: granflow {gf[-1][1]} grains, LAMMPS {lm[-1]['atoms']} atoms at the end")
+    print(f"  granflow ns/grain-step, each run: " + " ".join(f"{x[0]:.1f}" for x in gf))
+    print(f"  LAMMPS   ns/atom-step (loop), each run: " + " ".join(f"{x['loop']:.1f}" for x in lm))
+    print(f"  LAMMPS timing breakdown, median ns/atom-step: " +
+          "  ".join(f"{k} {med(x[k] for x in lm):.1f}" for k in rows) +
+          f"  (neighbour builds {lm[-1]['builds']})")
+    summary.append((s, g, lt, lp))
+    print()
+
+print("median ns per grain-step (atom-step)      granflow   LAMMPS total   LAMMPS pair   total/granflow   pair/granflow")
+for s, g, lt, lp in summary:
+    print(f"state {s}                                    {g:8.1f}   {lt:12.1f}   {lp:11.1f}   {lt / g:14.2f}   {lp / g:13.2f}")
+PY
