@@ -13,12 +13,20 @@ option(GRANFLOW_WERROR "Treat compiler warnings as errors" OFF)
 option(GRANFLOW_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
 option(GRANFLOW_TESTS "Build the test suite" ON)
 option(GRANFLOW_RENDER "Build the OSMesa renderer" ON)
+option(GRANFLOW_NATIVE "Optimise for this machine's CPU (-march=native)" ON)
 
 add_library(granflow_warnings INTERFACE)
 target_compile_options(granflow_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
                                                    -Wno-sign-conversion)
 if(GRANFLOW_WERROR)
   target_compile_options(granflow_warnings INTERFACE -Werror)
+endif()
+# Vectorised sqrt needs -fno-math-errno (nothing here reads errno after maths). Floating-point
+# contraction into FMA is off: GCC would contract vector lanes and scalar remainders differently,
+# and then the bits would depend on how a loop is split between threads.
+add_compile_options(-fno-math-errno -ffp-contract=off)
+if(GRANFLOW_NATIVE)
+  add_compile_options(-march=native)
 endif()
 if(GRANFLOW_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)

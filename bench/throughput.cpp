@@ -35,6 +35,7 @@ int main(int argc, char** argv) {
                 src.after_step(w);
             }
             double gs = 0;
+            const auto builds0 = w.neighbours().builds();
             const auto t0 = std::chrono::steady_clock::now();
             for (long k = 0; k < steps; ++k) {
                 gs += static_cast<double>(w.grains.size());
@@ -42,8 +43,10 @@ int main(int argc, char** argv) {
                 src.after_step(w);
             }
             const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-            std::printf("grains %zu  steps %ld  seconds %.4f  grain_steps_per_second %.4g  ns_per_grain_step %.2f\n",
-                        w.grains.size(), steps, sec, gs / sec, 1e9 * sec / gs);
+            std::printf("grains %zu  steps %ld  seconds %.4f  grain_steps_per_second %.4g  ns_per_grain_step %.2f"
+                        "  list_builds %llu  listed_pairs %zu\n",
+                        w.grains.size(), steps, sec, gs / sec, 1e9 * sec / gs,
+                        static_cast<unsigned long long>(w.neighbours().builds() - builds0), w.neighbours().pairs());
         }
     } catch (const std::exception& e) {
         std::fprintf(stderr, "bench_throughput: %s\n", e.what());

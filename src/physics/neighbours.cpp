@@ -35,6 +35,9 @@ void NeighbourList::build(Grains& g, const Rect& bounds, double r_max, double sk
             if (near(i, j)) nbr_[fill[std::min(i, j)]++] = std::max(i, j);
         });
     }
+    first_.resize(nbr_.size());
+    for (int i = 0; i < n; ++i)
+        for (int k = row_[i]; k < row_[i + 1]; ++k) first_[k] = i;
     // Transpose by counting sort: pair indices ascending within each j.
     in_row_.assign(n + 1, 0);
     for (int j : nbr_) ++in_row_[j + 1];

@@ -95,14 +95,19 @@ public:
     bool valid_for(const Grains& g, double max_disp2) const {
         return g.generation == generation_ && g.size() == x0_.size() && max_disp2 <= 0.25 * skin_ * skin_;
     }
+    // Reference positions of the build (for the displacement check fused into the integrator).
+    const double* x0() const { return x0_.data(); }
+    const double* y0() const { return y0_.data(); }
+    bool matches(const Grains& g) const { return g.generation == generation_ && g.size() == x0_.size(); }
     // Largest squared displacement since the build.
     double max_displacement2(const Grains& g) const;
 
     std::size_t pairs() const { return nbr_.size(); }
     std::uint64_t builds() const { return builds_; }
 
-    // Half list: row i is nbr_[row_[i] .. row_[i+1]), all j != i; each pair once.
-    std::vector<int> row_, nbr_;
+    // Half list: row i is nbr_[row_[i] .. row_[i+1]), all j > i; each pair once. first_[k] is
+    // the row of pair k (so pairs can be processed as one flat, vectorisable loop).
+    std::vector<int> row_, nbr_, first_;
     // Transpose: for grain j, in_pair_[in_row_[j] .. in_row_[j+1]) are the pair indices k with
     // nbr_[k] == j, ascending.
     std::vector<int> in_row_, in_pair_;

@@ -166,7 +166,7 @@ void Sources::insert_arrival(World& world) {
 void Sources::after_step(World& world) {
     Grains& g = world.grains;
     const double y_exit = -s_.sink.depth;
-    for (std::size_t i = 0; i < g.size();) {
+    for (std::size_t i = 0; world.min_y() < y_exit && i < g.size();) {
         if (g.y[i] < y_exit) {
             exits_.push_back({g.id[i], g.t_insert[i], world.time, g.x[i]});
             g.swap_remove(i);

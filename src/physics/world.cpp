@@ -1,9 +1,11 @@
 #include "physics/world.hpp"
 
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "physics/laws.hpp"
+#include "physics/parallel.hpp"
 
 namespace granflow::physics {
 
@@ -33,14 +35,81 @@ void World::compute_forces() {
         g.py[i] = g.vy[i];
         g.pw[i] = g.w[i];
     }
-    ensure_neighbours();
+    ensure_neighbours(list_.max_displacement2(grains));
     (this->*forces_fn_)();
 }
 
-void World::ensure_neighbours() {
-    if (cfg_.brute_force || !list_.valid_for(grains, list_.max_displacement2(grains)))
-        list_.build(grains, cfg_.bounds, cfg_.r_max, cfg_.brute_force ? 0.0 : cfg_.skin, cfg_.brute_force);
+void World::ensure_neighbours(double max_disp2) {
+    if (cfg_.brute_force || !list_.valid_for(grains, max_disp2))
+        list_.build(grains, cfg_.bounds, cfg_.r_max, cfg_.brute_force ? 0.0 : cfg_.skin,
+                    cfg_.brute_force);
 }
+
+namespace {
+
+template <class Normal>
+struct PairArrays {
+    const double *x, *y, *px, *py, *pw, *r;
+    const int *first, *nbr;
+    double *pfx, *pfy, *pti, *ptj;
+    Normal law;
+    double gs, mu;
+};
+
+// Forces of pairs [k0, k1) of the list; returns 1 if two touching grains share a centre.
+template <class Normal, bool Friction>
+int pair_kernel(const PairArrays<Normal>& a, int k0, int k1) {
+    const double* __restrict x = a.x;
+    const double* __restrict y = a.y;
+    const double* __restrict px = a.px;
+    const double* __restrict py = a.py;
+    const double* __restrict pw = a.pw;
+    const double* __restrict r = a.r;
+    const int* __restrict first = a.first;
+    const int* __restrict nbr = a.nbr;
+    double* __restrict pfx = a.pfx;
+    double* __restrict pfy = a.pfy;
+    double* __restrict pti = a.pti;
+    double* __restrict ptj = a.ptj;
+    const Normal law = a.law;
+    const double gs = a.gs, mu = a.mu;
+    int coincident = 0;
+#pragma omp simd reduction(| : coincident)
+    for (int k = k0; k < k1; ++k) {
+        const int i = first[k], j = nbr[k];
+        const double dx = x[i] - x[j], dy = y[i] - y[j];
+        const double rs = r[i] + r[j];
+        const double d2 = dx * dx + dy * dy;
+        const bool touch = d2 < rs * rs;
+        coincident |= (touch && d2 == 0) ? 1 : 0;
+        const double dist = std::sqrt(d2);
+        const double inv = 1 / (dist > 0 ? dist : 1.0);
+        const double nx = dx * inv, ny = dy * inv;
+        const double dvx = px[i] - px[j], dvy = py[i] - py[j];
+        const double delta = touch ? rs - dist : 0.0;
+        const double fn = touch ? law(delta, dvx * nx + dvy * ny) : 0.0;
+        double fxx = fn * nx, fyy = fn * ny;
+        if constexpr (Friction) {
+            // The contact point is the middle of the overlap: lever arms a_i = r_i - delta/2 and
+            // a_j = r_j - delta/2 add up to the distance of the centres, so the pair's torques
+            // cancel its orbital torque and angular momentum is conserved exactly.
+            const double ai = r[i] - 0.5 * delta, aj = r[j] - 0.5 * delta;
+            const double tx = -ny, ty = nx;
+            const double vs = dvx * tx + dvy * ty - (ai * pw[i] + aj * pw[j]);
+            const double ft = tangential(vs, gs, mu, fn);  // 0 when fn = 0 (cap mu fn)
+            fxx += ft * tx;
+            fyy += ft * ty;
+            // Torque of f t applied at -a_i n on i and of -f t at +a_j n on j: -a f on both.
+            pti[k] = -ai * ft;
+            ptj[k] = -aj * ft;
+        }
+        pfx[k] = fxx;
+        pfy[k] = fyy;
+    }
+    return coincident;
+}
+
+}  // namespace
 
 template <class Normal, bool Friction>
 void World::forces_impl() {
@@ -49,141 +118,112 @@ void World::forces_impl() {
     double* __restrict fx = g.fx.data();
     double* __restrict fy = g.fy.data();
     double* __restrict tq = g.tq.data();
-    const double* x = g.x.data();
-    const double* y = g.y.data();
-    const double* px = g.px.data();
-    const double* py = g.py.data();
-    const double* pw = g.pw.data();
-    const double* r = g.r.data();
-    const int* row = list_.row_.data();
+    const double* __restrict x = g.x.data();
+    const double* __restrict y = g.y.data();
+    const double* __restrict px = g.px.data();
+    const double* __restrict py = g.py.data();
+    const double* __restrict pw = g.pw.data();
+    const double* __restrict r = g.r.data();
+    const int* first = list_.first_.data();
     const int* nbr = list_.nbr_.data();
-    const int* in_row = list_.in_row_.data();
-    const int* in_pair = list_.in_pair_.data();
-    const std::size_t np = list_.nbr_.size();
+    const int* __restrict row = list_.row_.data();
+    const int* __restrict in_row = list_.in_row_.data();
+    const int* __restrict in_pair = list_.in_pair_.data();
+    const int np = static_cast<int>(list_.nbr_.size());
     pfx_.resize(np);
     pfy_.resize(np);
-    if (Friction) ptq_.resize(np);
+    if (Friction) {
+        pti_.resize(np);
+        ptj_.resize(np);
+    }
     double* __restrict pfx = pfx_.data();
     double* __restrict pfy = pfy_.data();
-    double* __restrict ptq = ptq_.data();
+    double* __restrict pti = pti_.data();
+    double* __restrict ptj = ptj_.data();
 
     const Normal law{cfg_.laws.k_n, cfg_.laws.gamma_n};
     const double gs = cfg_.laws.gamma_s, mu = cfg_.laws.mu;
-    int coincident = -1;
 
-    // Pass 1: pairs, row by row.
-#pragma omp parallel for schedule(static) num_threads(cfg_.threads) reduction(max : coincident)
-    for (int i = 0; i < n; ++i) {
-        const double xi = x[i], yi = y[i], ri = r[i], vxi = px[i], vyi = py[i];
-        double wi = 0;
-        if constexpr (Friction) wi = pw[i];
-        double fxi = 0, fyi = 0, tqi = 0;
-        for (int k = row[i]; k < row[i + 1]; ++k) {
-            const int j = nbr[k];
-            const double dx = xi - x[j], dy = yi - y[j];
-            const double rs = ri + r[j];
-            const double d2 = dx * dx + dy * dy;
-            if (d2 >= rs * rs) {
-                pfx[k] = 0;
-                pfy[k] = 0;
-                if constexpr (Friction) ptq[k] = 0;
-                continue;
+    // Pass 1: every listed pair, one flat loop without branches (non-contacts give exact zeros),
+    // so that the compiler can vectorise it; each pair's force on its first grain and the torques
+    // on both are stored by pair. Same arithmetic in every lane and in the scalar remainder, so
+    // how the pairs are split between threads and lanes does not change any bit.
+    const PairArrays<Normal> pa{x, y, px, py, pw, r, first, nbr, pfx, pfy, pti, ptj, law, gs, mu};
+    const int coincident = parallel_reduce(
+        np, cfg_.threads, 0,
+        [&](int k0, int k1) { return pair_kernel<Normal, Friction>(pa, k0, k1); },
+        [](int a, int b) { return a | b; });
+    if (coincident) {
+        for (int k = 0; k < np; ++k) {
+            const int i = first[k], j = nbr[k];
+            if (g.x[i] == g.x[j] && g.y[i] == g.y[j]) {
+                std::ostringstream m;
+                m << "grains " << g.id[i] << " and " << g.id[j] << " are at the same position ("
+                  << x[i] << ", " << y[i] << ") m: the contact normal is undefined";
+                throw PhysicsError(m.str());
             }
-            if (d2 == 0) {
-                coincident = std::max(coincident, i);
-                pfx[k] = pfy[k] = 0;
-                if constexpr (Friction) ptq[k] = 0;
-                continue;
-            }
-            const double dist = std::sqrt(d2), inv = 1 / dist;
-            const double nx = dx * inv, ny = dy * inv;
-            const double dvx = vxi - px[j], dvy = vyi - py[j];
-            const double delta = rs - dist;
-            const double fn = law(delta, dvx * nx + dvy * ny);
-            double fxx = fn * nx, fyy = fn * ny;
-            if constexpr (Friction) {
-                // The contact point is the middle of the overlap: lever arms a_i = r_i - delta/2
-                // and a_j = r_j - delta/2 add up to the distance of the centres, so the pair's
-                // torques cancel its orbital torque and angular momentum is conserved exactly.
-                const double ai = ri - 0.5 * delta, aj = r[j] - 0.5 * delta;
-                const double tx = -ny, ty = nx;
-                const double vs = dvx * tx + dvy * ty - (ai * wi + aj * pw[j]);
-                const double ft = tangential(vs, gs, mu, fn);
-                fxx += ft * tx;
-                fyy += ft * ty;
-                // Torque of f t applied at -a_i n on i and of -f t at +a_j n on j: -a f on both.
-                tqi -= ai * ft;
-                ptq[k] = -aj * ft;
-            }
-            fxi += fxx;
-            fyi += fyy;
-            pfx[k] = fxx;
-            pfy[k] = fyy;
         }
-        fx[i] = fxi;
-        fy[i] = fyi;
-        if constexpr (Friction) tq[i] = tqi;
-    }
-    if (coincident >= 0) {
-        std::ostringstream m;
-        m << "grain " << g.id[coincident] << " and another grain are at the same position ("
-          << x[coincident] << ", " << y[coincident] << ") m: the contact normal is undefined";
-        throw PhysicsError(m.str());
     }
 
-    // Pass 2: each grain takes the pairs where it is second, then its walls.
+    // Pass 2: each grain sums its pairs as first grain (its row, in order), then as second grain
+    // (ascending pair index), then its walls.
     const Linear wall{cfg_.laws.wall_k, cfg_.laws.wall_gamma};
     const Segment* walls = cfg_.walls.data();
     const int nw = static_cast<int>(cfg_.walls.size());
     const double r_max = cfg_.r_max;
-#pragma omp parallel for schedule(static) num_threads(cfg_.threads)
-    for (int j = 0; j < n; ++j) {
-        double fxj = fx[j], fyj = fy[j], tqj = 0;
-        if constexpr (Friction) tqj = tq[j];
-        for (int e = in_row[j]; e < in_row[j + 1]; ++e) {
-            const int k = in_pair[e];
-            fxj -= pfx[k];
-            fyj -= pfy[k];
-            if constexpr (Friction) tqj += ptq[k];
-        }
-        const double xj = x[j], yj = y[j], rj = r[j];
-        for (int s = 0; s < nw; ++s) {
-            const Segment& sg = walls[s];
-            // Cheap reject: outside the segment's box grown by the largest radius.
-            if (xj < std::min(sg.x0, sg.x1) - r_max || xj > std::max(sg.x0, sg.x1) + r_max ||
-                yj < std::min(sg.y0, sg.y1) - r_max || yj > std::max(sg.y0, sg.y1) + r_max)
-                continue;
-            double dx, dy;
-            const double d2 = nearest_on_segment(sg, xj, yj, dx, dy);
-            if (d2 >= rj * rj) continue;
-            const double dist = std::sqrt(d2);
-            double nx, ny;
-            if (dist > 0) {
-                nx = dx / dist;
-                ny = dy / dist;
-            } else {  // centre exactly on the wall line: push along the segment's left normal
-                const double ex = sg.x1 - sg.x0, ey = sg.y1 - sg.y0, l = std::hypot(ex, ey);
-                nx = -ey / l;
-                ny = ex / l;
+    parallel_for(n, cfg_.threads, [&](int b, int e) {
+        for (int j = b; j < e; ++j) {
+            double fxj = 0, fyj = 0, tqj = 0;
+            for (int k = row[j]; k < row[j + 1]; ++k) {
+                fxj += pfx[k];
+                fyj += pfy[k];
+                if constexpr (Friction) tqj += pti[k];
             }
-            const double fn = wall(rj - dist, px[j] * nx + py[j] * ny);
-            double fxx = fn * nx, fyy = fn * ny;
-            if constexpr (Friction) {
-                const double tx = -ny, ty = nx;
-                // Lever arm: centre to the touched wall point.
-                const double vs = px[j] * tx + py[j] * ty - dist * pw[j];
-                const double ft = tangential(vs, gs, mu, fn);
-                fxx += ft * tx;
-                fyy += ft * ty;
-                tqj -= dist * ft;
+            for (int q = in_row[j]; q < in_row[j + 1]; ++q) {
+                const int k = in_pair[q];
+                fxj -= pfx[k];
+                fyj -= pfy[k];
+                if constexpr (Friction) tqj += ptj[k];
             }
-            fxj += fxx;
-            fyj += fyy;
+            const double xj = x[j], yj = y[j], rj = r[j];
+            for (int s = 0; s < nw; ++s) {
+                const Segment& sg = walls[s];
+                // Cheap reject: outside the segment's box grown by the largest radius.
+                if (xj < std::min(sg.x0, sg.x1) - r_max || xj > std::max(sg.x0, sg.x1) + r_max ||
+                    yj < std::min(sg.y0, sg.y1) - r_max || yj > std::max(sg.y0, sg.y1) + r_max)
+                    continue;
+                double dx, dy;
+                const double d2 = nearest_on_segment(sg, xj, yj, dx, dy);
+                if (d2 >= rj * rj) continue;
+                const double dist = std::sqrt(d2);
+                double nx, ny;
+                if (dist > 0) {
+                    nx = dx / dist;
+                    ny = dy / dist;
+                } else {  // centre exactly on the wall line: push along the segment's left normal
+                    const double ex = sg.x1 - sg.x0, ey = sg.y1 - sg.y0, l = std::hypot(ex, ey);
+                    nx = -ey / l;
+                    ny = ex / l;
+                }
+                const double fn = wall(rj - dist, px[j] * nx + py[j] * ny);
+                double fxx = fn * nx, fyy = fn * ny;
+                if constexpr (Friction) {
+                    const double tx = -ny, ty = nx;
+                    // Lever arm: centre to the touched wall point.
+                    const double vs = px[j] * tx + py[j] * ty - dist * pw[j];
+                    const double ft = tangential(vs, gs, mu, fn);
+                    fxx += ft * tx;
+                    fyy += ft * ty;
+                    tqj -= dist * ft;
+                }
+                fxj += fxx;
+                fyj += fyy;
+            }
+            fx[j] = fxj;
+            fy[j] = fyj;
+            if constexpr (Friction) tq[j] = tqj;
         }
-        fx[j] = fxj;
-        fy[j] = fyj;
-        if constexpr (Friction) tq[j] = tqj;
-    }
+    });
 }
 
 template <class Normal, bool Friction>
@@ -191,29 +231,50 @@ void World::step_impl() {
     Grains& g = grains;
     const int n = static_cast<int>(g.size());
     const double dt = cfg_.dt, h = 0.5 * dt, grav = cfg_.gravity;
-#pragma omp parallel for schedule(static) num_threads(cfg_.threads)
-    for (int i = 0; i < n; ++i) {
-        const double ax = g.fx[i] * g.inv_m[i], ay = g.fy[i] * g.inv_m[i] - grav;
-        g.vx[i] += h * ax;
-        g.vy[i] += h * ay;
-        g.x[i] += dt * g.vx[i];
-        g.y[i] += dt * g.vy[i];
-        g.px[i] = g.vx[i] + h * ax;  // predicted v(t+dt), see the header
-        g.py[i] = g.vy[i] + h * ay;
-        if constexpr (Friction) {
-            const double al = g.tq[i] * g.inv_I[i];
-            g.w[i] += h * al;
-            g.pw[i] = g.w[i] + h * al;
+    // The neighbour list's displacement check is fused into the drift (max is exact, so the
+    // reduction order does not matter).
+    const bool listed = list_.matches(g);
+    const double* x0 = list_.x0();
+    const double* y0 = list_.y0();
+    const double unlisted = listed ? 0.0 : std::numeric_limits<double>::infinity();
+    auto drift = [&](int b, int e) {
+        double disp2 = 0;
+        for (int i = b; i < e; ++i) {
+            const double ax = g.fx[i] * g.inv_m[i], ay = g.fy[i] * g.inv_m[i] - grav;
+            g.vx[i] += h * ax;
+            g.vy[i] += h * ay;
+            g.x[i] += dt * g.vx[i];
+            g.y[i] += dt * g.vy[i];
+            g.px[i] = g.vx[i] + h * ax;  // predicted v(t+dt), see the header
+            g.py[i] = g.vy[i] + h * ay;
+            if constexpr (Friction) {
+                const double al = g.tq[i] * g.inv_I[i];
+                g.w[i] += h * al;
+                g.pw[i] = g.w[i] + h * al;
+            }
+            if (listed) {
+                const double ddx = g.x[i] - x0[i], ddy = g.y[i] - y0[i];
+                disp2 = std::max(disp2, ddx * ddx + ddy * ddy);
+            }
         }
-    }
-    ensure_neighbours();
+        return disp2;
+    };
+    auto dmax = [](double a, double b) { return std::max(a, b); };
+    ensure_neighbours(std::max(unlisted, parallel_reduce(n, cfg_.threads, 0.0, drift, dmax)));
     forces_impl<Normal, Friction>();
-#pragma omp parallel for schedule(static) num_threads(cfg_.threads)
-    for (int i = 0; i < n; ++i) {
-        g.vx[i] += h * g.fx[i] * g.inv_m[i];
-        g.vy[i] += h * (g.fy[i] * g.inv_m[i] - grav);
-        if constexpr (Friction) g.w[i] += h * g.tq[i] * g.inv_I[i];
-    }
+    const double inf = std::numeric_limits<double>::infinity();
+    auto kick = [&](int b, int e) {
+        double ymin = inf;
+        for (int i = b; i < e; ++i) {
+            g.vx[i] += h * g.fx[i] * g.inv_m[i];
+            g.vy[i] += h * (g.fy[i] * g.inv_m[i] - grav);
+            if constexpr (Friction) g.w[i] += h * g.tq[i] * g.inv_I[i];
+            ymin = std::min(ymin, g.y[i]);
+        }
+        return ymin;
+    };
+    min_y_ = parallel_reduce(n, cfg_.threads, inf, kick,
+                             [](double a, double b) { return std::min(a, b); });
     time = static_cast<double>(++steps) * dt;
 }
 
@@ -222,10 +283,10 @@ GrainProps grain_props(const scene::Scene& s, double diameter) {
     const double r = diameter / 2;
     if (s.grains.shape == scene::Shape::bead) {
         const double m = s.grains.mass * ratio * ratio * ratio;  // a sphere's mass ~ d^3
-        return {r, m, 0.4 * m * r * r};                         // I = (2/5) m r^2
+        return {r, m, 0.4 * m * r * r};                          // I = (2/5) m r^2
     }
     const double m = s.grains.mass * ratio * ratio;  // a flat disk's mass ~ d^2
-    return {r, m, 0.5 * m * r * r};                   // I = (1/2) m r^2
+    return {r, m, 0.5 * m * r * r};                  // I = (1/2) m r^2
 }
 
 namespace {
@@ -266,7 +327,8 @@ Derived derive(const scene::Scene& s, const Config& cfg) {
     d.steps_per_collision = std::min(d.collision_time, d.wall_collision_time) / s.dt;
     if (s.inflow.rate > 0) {
         const double r_mean = s.grains.diameter / 2;
-        const double n_band = s.inflow.rate * mean_band_time(s.inflow.band, s.inflow.speed, s.gravity);
+        const double n_band =
+            s.inflow.rate * mean_band_time(s.inflow.band, s.inflow.speed, s.gravity);
         d.inflow_packing = n_band * M_PI * r_mean * r_mean /
                            ((s.channel.width - s.grains.diameter) * s.inflow.band);
     }
@@ -296,8 +358,8 @@ Config configure(const scene::Scene& s) {
 
     if (s.wall.damping_from_restitution) {
         try {
-            c.laws.wall_gamma = solve_wall_gamma(s.wall.k_n, s.grains.mass, s.wall.restitution_speed,
-                                                 s.wall.restitution);
+            c.laws.wall_gamma = solve_wall_gamma(s.wall.k_n, s.grains.mass,
+                                                 s.wall.restitution_speed, s.wall.restitution);
         } catch (const std::invalid_argument&) {
             s.fail("wall.restitution", fmt(s.wall.restitution),
                    "not reachable with a linear dashpot on wall.k_n = " + fmt(s.wall.k_n) + " N/m");
@@ -325,16 +387,19 @@ Config configure(const scene::Scene& s) {
                    fmt(d.collision_time) + " s, grain-wall " + fmt(d.wall_collision_time) +
                    " s at the largest expected impact speed " + fmt(d.impact_speed) +
                    " m/s) needs at least " + fmt(kMinStepsPerCollision) + " steps, so dt <= " +
-                   fmt(std::min(d.collision_time, d.wall_collision_time) / kMinStepsPerCollision) + " s");
+                   fmt(std::min(d.collision_time, d.wall_collision_time) / kMinStepsPerCollision) +
+                   " s");
     // Explicit integration of a dashpot gamma on mass m is stable only for dt gamma / m < 2; keep a
     // factor 2 margin. The wall dashpot acts on the grain's full mass.
     const double m_min = grain_props(s, s.grains.diameter * (1 - s.grains.polydispersity)).m;
     if (s.dt * c.laws.wall_gamma / m_min > 1)
         s.fail("time.dt", fmt(s.dt),
                "too large for the wall damping gamma = " + fmt(c.laws.wall_gamma) +
-                   " kg/s: explicit damping needs dt < m / gamma = " + fmt(m_min / c.laws.wall_gamma) + " s");
+                   " kg/s: explicit damping needs dt < m / gamma = " +
+                   fmt(m_min / c.laws.wall_gamma) + " s");
     if (s.inflow.rate > 0 && s.inflow.speed == 0 && s.gravity == 0)
-        s.fail("inflow.speed", "0", "must be > 0 when gravity.g is 0, or inserted grains never leave the band");
+        s.fail("inflow.speed", "0",
+               "must be > 0 when gravity.g is 0, or inserted grains never leave the band");
     if (d.inflow_packing > kMaxInflowPacking)
         s.fail("inflow.rate", fmt(s.inflow.rate),
                "faster than the top can take: the insertion band would hold an area fraction of " +

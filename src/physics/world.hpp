@@ -13,12 +13,13 @@
 // when the world is built; with friction off no torque is computed and spins are not integrated.
 //
 // Forces are computed in two passes so that every grain sums its contacts in one fixed order
-// whatever the number of threads: (1) for each row i of the half neighbour list, each pair's force
-// is computed once, added to grain i in list order and stored by pair; (2) each grain j then
-// subtracts the stored forces of the pairs where it is the second grain, in ascending pair order,
-// and adds its wall contacts. f_ij = -f_ji holds exactly (one computation, two signs).
+// whatever the number of threads: (1) each listed pair's force is computed once and stored by
+// pair (one flat loop, vectorised); (2) each grain adds the pairs where it is first (its row, in
+// order), subtracts those where it is second (ascending pair order), and adds its wall contacts.
+// f_ij = -f_ji holds exactly (one computation, two signs).
 #pragma once
 #include <cstdint>
+#include <limits>
 #include <stdexcept>
 #include <vector>
 
@@ -69,17 +70,20 @@ public:
     void compute_forces();
     const Config& config() const { return cfg_; }
     const NeighbourList& neighbours() const { return list_; }
+    // Lowest grain centre after the last step (the sink skips its scan when nothing is low).
+    double min_y() const { return min_y_; }
 
 private:
     template <class Normal, bool Friction>
     void step_impl();
     template <class Normal, bool Friction>
     void forces_impl();
-    void ensure_neighbours();
+    void ensure_neighbours(double max_disp2);
 
     Config cfg_;
     NeighbourList list_;
-    std::vector<double> pfx_, pfy_, ptq_;  // per listed pair: force on the row grain, torque on the other
+    std::vector<double> pfx_, pfy_, pti_, ptj_;  // per listed pair: force on its first grain, torques
+    double min_y_ = -std::numeric_limits<double>::infinity();
     void (World::*step_fn_)() = nullptr;
     void (World::*forces_fn_)() = nullptr;
 };
