@@ -1,7 +1,9 @@
 #include "scene/reader.hpp"
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <limits>
 #include <optional>
@@ -20,6 +22,26 @@ const char* to_string(NormalLaw law) {
     }
     return "?";
 }
+const char* to_string(ColourBy c) {
+    switch (c) {
+        case ColourBy::contact: return "contact";
+        case ColourBy::contacts: return "contacts";
+        case ColourBy::chain: return "chain";
+        case ColourBy::speed: return "speed";
+        case ColourBy::none: return "none";
+    }
+    return "?";
+}
+
+bool parse_hex_colour(const std::string& text, std::array<int, 3>& out) {
+    std::string h = !text.empty() && text[0] == '#' ? text.substr(1) : text;
+    if (h.size() != 6) return false;
+    for (char c : h)
+        if (!std::isxdigit(static_cast<unsigned char>(c))) return false;
+    for (int k = 0; k < 3; ++k) out[k] = std::stoi(h.substr(2 * k, 2), nullptr, 16);
+    return true;
+}
+
 const char* to_string(Shape s) { return s == Shape::bead ? "bead" : "disk"; }
 const char* to_string(FillKind k) {
     switch (k) {
@@ -170,6 +192,45 @@ public:
         return n->as_string()->get();
     }
 
+    bool boolean(Scene& s, const std::string& key, bool fallback) {
+        const toml::node* n = find(key);
+        if (!n) {
+            s.where[key] = source_ + " (default)";
+            return fallback;
+        }
+        record(s, key, n);
+        if (!n->is_boolean()) fail(key, n, "expected true or false");
+        return n->as_boolean()->get();
+    }
+
+    // A list of numbers in SI (each may also be { reduced = X }), each passing check.
+    std::vector<double> numbers(Scene& s, const std::string& key, const Dim& dim, const Check& check) {
+        const toml::node* n = find(key);
+        if (!n) {
+            s.where[key] = source_ + " (default: none)";
+            return {};
+        }
+        record(s, key, n);
+        const toml::array* a = n->as_array();
+        if (!a) fail(key, n, "expected a list of numbers, e.g. [1.0, 1.5]");
+        std::vector<double> out;
+        for (const toml::node& e : *a) {
+            double v = 0;
+            if (e.is_number()) {
+                v = e.value<double>().value();
+            } else if (const toml::table* t = e.as_table(); t && t->size() == 1 && t->get("reduced") &&
+                                                            t->get("reduced")->is_number() && units.g > 0) {
+                v = t->get("reduced")->value<double>().value() * units.factor(dim);
+            } else {
+                fail(key, n, "every entry must be a number in " + dim.si_unit() + " or { reduced = X }");
+            }
+            if (!std::isfinite(v) || !check.ok(v))
+                fail(key, n, "every entry " + check.allowed + " (" + dim.si_unit() + "); " + fmt(v) + " is not");
+            out.push_back(v);
+        }
+        return out;
+    }
+
     bool present(const std::string& key) {
         known_.insert(key);
         return root_.at_path(key).node() != nullptr;
@@ -220,6 +281,84 @@ void law_exponents(NormalLaw law, double& p, double& q) {
         case NormalLaw::hertz_literal: p = 2.0; q = 1.0; return;
         case NormalLaw::linear: p = 1.0; q = 0.0; return;
     }
+}
+
+// [render], [movie], [snapshots], [frames], [dump]: pictures, movies and per-grain dumps.
+void read_outputs(Reader& r, toml::table& root, Scene& s) {
+    auto at = [&](const std::string& key) { return root.at_path(key).node(); };
+    Render& rd = s.render;
+    rd.width = static_cast<int>(r.integer(s, "render.width", 0, 8192, 0));
+    if (rd.width != 0 && rd.width < 16)
+        r.fail("render.width", at("render.width"), "must be 0 (from the camera's aspect) or in [16, 8192]");
+    rd.height = static_cast<int>(r.integer(s, "render.height", 16, 8192, 1280));
+    const std::string bg = r.text(s, "render.background", "#f5f5f0");
+    if (!parse_hex_colour(bg, rd.background))
+        r.fail("render.background", at("render.background"), "expected a colour \"#rrggbb\" (six hex digits)");
+    rd.color = r.choice<ColourBy>(s, "render.color",
+                                  {{"contact", ColourBy::contact}, {"contacts", ColourBy::contacts},
+                                   {"chain", ColourBy::chain}, {"speed", ColourBy::speed}, {"none", ColourBy::none}},
+                                  ColourBy::contact);
+    // render.camera: "channel", or a region { x0, y0, x1, y1 } (each in m or { reduced = X }).
+    const std::string cam_form =
+        "expected \"channel\" or a region { x0 = .., y0 = .., x1 = .., y1 = .. } (m or { reduced = X })";
+    if (const toml::node* cam = r.find("render.camera")) {
+        r.record(s, "render.camera", cam);
+        if (cam->is_string()) {
+            if (cam->as_string()->get() != "channel") r.fail("render.camera", cam, cam_form);
+            rd.camera_channel = true;
+        } else if (const toml::table* t = cam->as_table()) {
+            for (auto&& [k, v] : *t) {
+                const std::string name(k.str());
+                if (name != "x0" && name != "y0" && name != "x1" && name != "y1")
+                    r.fail("render.camera", cam, "unknown key '" + name + "'; " + cam_form);
+                (void)v;
+            }
+            auto coord = [&](const char* c) {
+                const std::string key = std::string("render.camera.") + c;
+                if (!at(key)) r.fail("render.camera", cam, std::string("missing ") + c + "; " + cam_form);
+                return r.number(s, key, kLength, {[](double) { return true; }, ""}, std::nullopt);
+            };
+            rd.camera_channel = false;
+            rd.camera_x0 = coord("x0");
+            rd.camera_y0 = coord("y0");
+            rd.camera_x1 = coord("x1");
+            rd.camera_y1 = coord("y1");
+            if (!(rd.camera_x1 > rd.camera_x0) || !(rd.camera_y1 > rd.camera_y0))
+                r.fail("render.camera", cam, "the region needs x1 > x0 and y1 > y0");
+        } else {
+            r.fail("render.camera", cam, cam_form);
+        }
+    } else {
+        s.where["render.camera"] = r.source() + " (default)";
+    }
+    rd.contacts = r.boolean(s, "render.contacts", false);
+    rd.window = r.boolean(s, "render.window", true);
+    rd.overlay = r.boolean(s, "render.overlay", true);
+    rd.legend = r.boolean(s, "render.legend", true);
+    rd.speed_max = r.number(s, "render.speed_max", kSpeed, nonnegative(), 0.0, "each frame's largest speed");
+
+    const Check interval{[&](double v) { return v >= s.dt; }, "must be >= time.dt = " + fmt(s.dt) + " s"};
+    s.movie.enabled = r.boolean(s, "movie.enabled", false);
+    s.movie.interval = r.number(s, "movie.interval", kTime, interval, 0.01);
+    s.movie.fps = r.number(s, "movie.fps", kDimless, {[](double v) { return v > 0 && v <= 1000; }, "must be in (0, 1000]"},
+                           30.0);
+    s.movie.crf = static_cast<int>(r.integer(s, "movie.crf", 0, 51, 20));
+    s.movie.preset = r.choice<std::string>(
+        s, "movie.preset",
+        {{"ultrafast", "ultrafast"}, {"superfast", "superfast"}, {"veryfast", "veryfast"}, {"faster", "faster"},
+         {"fast", "fast"}, {"medium", "medium"}, {"slow", "slow"}, {"slower", "slower"}, {"veryslow", "veryslow"}},
+        "veryfast");
+
+    s.snapshots.times = r.numbers(s, "snapshots.times", kTime, nonnegative());
+    std::sort(s.snapshots.times.begin(), s.snapshots.times.end());
+    for (std::size_t i = 1; i < s.snapshots.times.size(); ++i)
+        if (s.snapshots.times[i] == s.snapshots.times[i - 1])
+            r.fail("snapshots.times", at("snapshots.times"), "lists " + fmt(s.snapshots.times[i]) + " s twice");
+
+    s.frames.enabled = r.boolean(s, "frames.enabled", false);
+    s.frames.interval = r.number(s, "frames.interval", kTime, interval, 0.01);
+    s.dump.enabled = r.boolean(s, "dump.enabled", false);
+    s.dump.interval = r.number(s, "dump.interval", kTime, interval, 0.01);
 }
 
 Scene read(toml::table& root, const std::string& source,
@@ -351,6 +490,8 @@ Scene read(toml::table& root, const std::string& source,
     s.output.mean_from = r.number(s, "output.mean_from", kTime, within(0, s.until, true), s.until / 2,
                                   "half of time.until");
     (void)inf;
+
+    read_outputs(r, root, s);
     r.reject_unknown();
     return s;
 }
@@ -436,7 +577,25 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
     return finish(root, path, overrides);
 }
 
+namespace {
+toml::table render_table(const Render& r) {
+    char bg[8];
+    std::snprintf(bg, sizeof bg, "#%02x%02x%02x", r.background[0], r.background[1], r.background[2]);
+    toml::table t{{"width", r.width}, {"height", r.height}, {"background", std::string(bg)},
+                  {"color", to_string(r.color)}, {"contacts", r.contacts}, {"window", r.window},
+                  {"overlay", r.overlay}, {"legend", r.legend}, {"speed_max", r.speed_max}};
+    if (r.camera_channel)
+        t.insert("camera", "channel");
+    else
+        t.insert("camera", toml::table{{"x0", r.camera_x0}, {"y0", r.camera_y0}, {"x1", r.camera_x1},
+                                       {"y1", r.camera_y1}});
+    return t;
+}
+}  // namespace
+
 toml::table to_table(const Scene& s) {
+    toml::array times;
+    for (double t : s.snapshots.times) times.push_back(t);
     return toml::table{
         {"grains", toml::table{{"diameter", s.grains.diameter}, {"mass", s.grains.mass},
                                {"shape", to_string(s.grains.shape)},
@@ -464,6 +623,12 @@ toml::table to_table(const Scene& s) {
         {"output", toml::table{{"interval", s.output.interval},
                                {"outflow_window", s.output.outflow_window},
                                {"mean_from", s.output.mean_from}}},
+        {"render", render_table(s.render)},
+        {"movie", toml::table{{"enabled", s.movie.enabled}, {"interval", s.movie.interval},
+                              {"fps", s.movie.fps}, {"crf", s.movie.crf}, {"preset", s.movie.preset}}},
+        {"snapshots", toml::table{{"times", times}}},
+        {"frames", toml::table{{"enabled", s.frames.enabled}, {"interval", s.frames.interval}}},
+        {"dump", toml::table{{"enabled", s.dump.enabled}, {"interval", s.dump.interval}}},
     };
 }
 

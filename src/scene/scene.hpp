@@ -2,10 +2,12 @@
 // a TOML file and `--set` overrides, validating every key; nothing downstream reads the file again.
 // Keys are documented in docs/SCENE.md; each struct member below names its key.
 #pragma once
+#include <array>
 #include <cstdint>
 #include <map>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace granflow::scene {
 
@@ -18,10 +20,14 @@ public:
 enum class NormalLaw { hertz, hertz_literal, linear };
 enum class Shape { bead, disk };
 enum class FillKind { none, lattice, random, file };
+// How the renderer colours grains (render.color); the app maps it onto render::ColourMode, since
+// the scene part must not depend on the renderer.
+enum class ColourBy { contact, contacts, chain, speed, none };
 
 const char* to_string(NormalLaw);
 const char* to_string(Shape);
 const char* to_string(FillKind);
+const char* to_string(ColourBy);
 
 struct Grains {
     double diameter = 0.002;      // grains.diameter, m: the reference diameter d
@@ -94,6 +100,47 @@ struct Output {
     double mean_from = 0;       // output.mean_from, s: summary means over [mean_from, end]
 };
 
+// How a picture looks (snapshots, movie frames, PNG sequences): [render].
+struct Render {
+    int width = 0;      // render.width, pixels; 0: from the camera region's aspect at this height
+    int height = 1280;  // render.height, pixels
+    std::array<int, 3> background{245, 245, 240};  // render.background, "#rrggbb"
+    ColourBy color = ColourBy::contact;             // render.color
+    bool camera_channel = true;  // render.camera = "channel": the whole channel plus a 5% margin
+    double camera_x0 = 0, camera_y0 = 0, camera_x1 = 0, camera_y1 = 0;  // render.camera = { x0, .. }, m
+    bool contacts = false;  // render.contacts: lines between the centres of touching grains
+    bool window = true;     // render.window: outline of the observation window
+    bool overlay = true;    // render.overlay: time, width, counts, outflow, window contact number
+    bool legend = true;     // render.legend: palette or colour bar of the colour mode
+    double speed_max = 0;   // render.speed_max, m/s at the top of the speed bar; 0: each frame's max
+};
+
+// DIR/movie.mp4: H.264, one frame per movie.interval of simulated time ([movie]).
+struct Movie {
+    bool enabled = false;         // movie.enabled
+    double interval = 0.01;       // movie.interval, s of simulated time between frames
+    double fps = 30;              // movie.fps
+    int crf = 20;                 // movie.crf, x264 quality 0 (lossless) .. 51
+    std::string preset = "veryfast";  // movie.preset, x264 speed/size trade-off
+};
+
+// DIR/snapshot_t<time>.png at listed times ([snapshots]).
+struct Snapshots {
+    std::vector<double> times;  // snapshots.times, s, ascending
+};
+
+// DIR/frames/frame_NNNNNN.png, one per frames.interval ([frames]).
+struct Frames {
+    bool enabled = false;    // frames.enabled
+    double interval = 0.01;  // frames.interval, s
+};
+
+// DIR/dumps/dump_<step>.xyz, per-grain extended XYZ ([dump]).
+struct Dump {
+    bool enabled = false;    // dump.enabled
+    double interval = 0.01;  // dump.interval, s
+};
+
 struct Scene {
     Grains grains;
     double gravity = 4.9;  // gravity.g, m/s^2 along -y
@@ -106,6 +153,11 @@ struct Scene {
     Window window;
     Neighbours neighbours;
     Output output;
+    Render render;
+    Movie movie;
+    Snapshots snapshots;
+    Frames frames;
+    Dump dump;
     double dt = 0;     // time.dt, s
     double until = 0;  // time.until, s
     std::uint64_t seed = 1;  // run.seed
@@ -116,6 +168,12 @@ struct Scene {
     // An error about key, with the place it was set, its value and what is allowed.
     [[noreturn]] void fail(const std::string& key, const std::string& value,
                            const std::string& allowed) const;
+
+    // Whether any output needs pictures (and so a renderer): movie, snapshots or PNG frames.
+    bool renders() const { return movie.enabled || frames.enabled || !snapshots.times.empty(); }
 };
+
+// "#rrggbb" (or "rrggbb") -> {r, g, b}; false when the text is not six hex digits.
+bool parse_hex_colour(const std::string& text, std::array<int, 3>& out);
 
 }  // namespace granflow::scene
