@@ -2,9 +2,11 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <sstream>
 
 #include <toml++/toml.h>
@@ -122,16 +124,68 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& opt) {
     auto slot = [&](std::uint64_t k) {
         return static_cast<std::uint64_t>(std::floor(static_cast<double>(k) * s.dt / s.output.interval + 1e-9));
     };
+    // Each capture's due steps, in order: the step nearest each multiple and each listed time.
+    struct Due {
+        const Capture* c;
+        std::uint64_t next_multiple = 0;  // k of the next k * interval
+        std::vector<std::uint64_t> steps;  // of the listed times, ascending
+        std::size_t next_time = 0;
+    };
+    std::vector<Due> dues;
+    auto step_of = [&](double t) { return static_cast<std::uint64_t>(std::llround(t / s.dt)); };
+    for (const auto& c : opt.captures) {
+        Due d{&c, 0, {}, 0};
+        for (double t : c.times)
+            if (t >= 0) d.steps.push_back(step_of(t));
+        std::sort(d.steps.begin(), d.steps.end());
+        dues.push_back(std::move(d));
+    }
+    // Called at every step: cheap unless something is due.
+    auto capture = [&](std::uint64_t k, const Sample* sample) {
+        std::optional<Sample> taken;
+        for (auto& d : dues) {
+            bool due = false;
+            if (d.c->interval > 0)
+                while (step_of(static_cast<double>(d.next_multiple) * d.c->interval) <= k) {
+                    due = true;
+                    ++d.next_multiple;
+                }
+            while (d.next_time < d.steps.size() && d.steps[d.next_time] <= k) {
+                due = true;
+                ++d.next_time;
+            }
+            if (!due || !d.c->fn) continue;
+            if (!sample) {
+                if (!taken) taken = sampler.take(world, sources);
+                sample = &*taken;
+            }
+            const auto c0 = std::chrono::steady_clock::now();
+            d.c->fn(world, *sample);
+            res.capture_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - c0).count();
+        }
+    };
+
     using clock = std::chrono::steady_clock;
     const auto t0 = clock::now();
     auto last_report = t0;
-    record(sampler.take(world, sources));
+    {
+        const Sample first = sampler.take(world, sources);
+        record(first);
+        capture(0, &first);
+    }
     for (std::uint64_t k = 1; k <= total; ++k) {
         res.grain_steps += static_cast<double>(world.grains.size());
         world.step();
         sources.after_step(world);
-        if (slot(k) != slot(k - 1) || k == total) {
-            record(sampler.take(world, sources));
+        const bool sampling = slot(k) != slot(k - 1) || k == total;
+        if (!sampling) {
+            if (!dues.empty()) capture(k, nullptr);
+            continue;
+        }
+        {
+            const Sample smp = sampler.take(world, sources);
+            record(smp);
+            if (!dues.empty()) capture(k, &smp);
             if (opt.progress) {
                 const auto now = clock::now();
                 if (now - last_report > std::chrono::seconds(1) || k == total) {
@@ -139,7 +193,8 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& opt) {
                     const double el = std::chrono::duration<double>(now - t0).count();
                     const double eta = el / static_cast<double>(k) * static_cast<double>(total - k);
                     std::fprintf(stderr, "\rt = %.3f / %.3f s  grains %zu  %.3g grain-steps/s  ETA %.0f s   ",
-                                 world.time, s.until, world.grains.size(), res.grain_steps / el, eta);
+                                 world.time, s.until, world.grains.size(),
+                                 res.grain_steps / std::max(1e-9, el - res.capture_seconds), eta);
                     if (k == total) std::fprintf(stderr, "\n");
                 }
             }
@@ -191,7 +246,8 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& opt) {
         {"simulated_seconds", world.time},
         {"wall_seconds", res.wall_seconds},
         {"grain_steps", res.grain_steps},
-        {"grain_steps_per_second", res.wall_seconds > 0 ? res.grain_steps / res.wall_seconds : 0.0},
+        {"capture_seconds", res.capture_seconds},
+        {"grain_steps_per_second", res.physics_seconds() > 0 ? res.grain_steps / res.physics_seconds() : 0.0},
         {"inserted", static_cast<std::int64_t>(res.inserted)},
         {"dropped", static_cast<std::int64_t>(res.dropped)},
         {"exited", static_cast<std::int64_t>(res.exited)},

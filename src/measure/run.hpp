@@ -29,17 +29,33 @@ inline const std::vector<std::string> kColumns = {
 
 std::vector<double> values(const Sample& s);  // in kColumns order
 
+// A callback on its own simulated-time schedule, independent of the timeseries (movie frames,
+// snapshots, dumps hook in here; measure knows nothing of what they draw or write). It is called
+// with the world and a Sample taken at that step, at the step nearest each multiple
+// k * interval (k = 0, 1, ...; t = 0 is the initial state) and at the step nearest each of
+// `times`. "Nearest" (not "first at or past") so that a multiple equal to time.until is reached
+// at the last step although until / dt is rounded to whole steps. A time beyond the end is never
+// reached. A step due twice (an interval multiple and a listed time) calls once.
+struct Capture {
+    double interval = 0;        // s; <= 0: no periodic calls
+    std::vector<double> times;  // s
+    std::function<void(const physics::World&, const Sample&)> fn;
+};
+
 struct RunOptions {
     std::string out_dir;
     bool progress = false;
-    // Called after each sample with the world and the sample (the renderer hooks in here).
+    // Called after each timeseries sample with the world and the sample.
     std::function<void(const physics::World&, const Sample&)> on_sample;
+    std::vector<Capture> captures;
 };
 
 struct RunResult {
     std::uint64_t steps = 0;
     double grain_steps = 0;
-    double wall_seconds = 0;
+    double wall_seconds = 0;     // the whole loop, captures included
+    double capture_seconds = 0;  // inside Capture callbacks (rendering, encoding, dumps)
+    double physics_seconds() const { return wall_seconds - capture_seconds; }
     std::uint64_t inserted = 0, dropped = 0, exited = 0;
     std::vector<std::string> columns;
     std::vector<double> means;  // over samples with t >= output.mean_from (NaN values skipped)
