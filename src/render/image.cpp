@@ -131,21 +131,26 @@ Image difference_image(const Image& a, const Image& b, int channel_tol) {
 }
 
 int imgdiff_main(const std::string& a, const std::string& b, int tol, double max_fraction) {
+    Image ia, ib;
     try {
-        const Image ia = read_png(a);
-        const Image ib = read_png(b);
-        const ImageDiff d = compare(ia, ib, tol);
-        const bool pass = d.fraction_over <= max_fraction;
-        std::printf(
-            "size %dx%d\nmax_channel_diff %d\nfraction_over_tol %.6g (tol %d, max %.6g)\n"
-            "mean_abs_diff %.6g\n%s\n",
-            ia.width, ia.height, d.max_channel_diff, d.fraction_over, tol, max_fraction,
-            d.mean_abs_diff, pass ? "same" : "different");
-        return pass ? 0 : 1;
+        ia = read_png(a);
+        ib = read_png(b);
     } catch (const std::exception& e) {
         std::cerr << "imgdiff: " << e.what() << "\n";
+        return 2;
+    }
+    if (ia.width != ib.width || ia.height != ib.height) {
+        std::printf("size %dx%d vs %dx%d\ndifferent\n", ia.width, ia.height, ib.width, ib.height);
         return 1;
     }
+    const ImageDiff d = compare(ia, ib, tol);
+    const bool pass = d.fraction_over <= max_fraction;
+    std::printf(
+        "size %dx%d\nmax_channel_diff %d\nfraction_over_tol %.6g (tol %d, max %.6g)\n"
+        "mean_abs_diff %.6g\n%s\n",
+        ia.width, ia.height, d.max_channel_diff, d.fraction_over, tol, max_fraction, d.mean_abs_diff,
+        pass ? "same" : "different");
+    return pass ? 0 : 1;
 }
 
 }  // namespace granflow::render

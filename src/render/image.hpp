@@ -44,8 +44,9 @@ ImageDiff compare(const Image& a, const Image& b, int channel_tol);
 Image difference_image(const Image& a, const Image& b, int channel_tol);
 
 // For `granflow imgdiff A B`: reads both PNGs, prints the metrics to stdout, returns 0 when the
-// fraction of pixels differing by more than tol is <= max_fraction, 1 otherwise (also 1, with a
-// message on stderr, when a file cannot be read or the sizes differ).
+// fraction of pixels differing by more than tol is <= max_fraction, 1 otherwise (also 1 when the
+// sizes differ), 2 with a message on stderr when a file cannot be read (as the program's other
+// commands exit 2 on bad input).
 int imgdiff_main(const std::string& a, const std::string& b, int tol, double max_fraction);
 
 }  // namespace granflow::render

@@ -301,7 +301,9 @@ Image Renderer::Impl::render(const Frame& frame, const RenderOptions& opt) {
     const Camera cam = make_camera(frame, opt.camera, W, H);
     const std::vector<int> counts = contact_counts(frame);
     const std::size_t n = frame.x.size();
-    const double ui = H / 720.0;  // UI scale: sizes below are in pixels at 720p
+    // UI scale: sizes below are in pixels at 720p; a narrow portrait picture (a tall channel)
+    // scales by its width instead, so that the text still fits across it.
+    const double ui = std::min(H / 720.0, W / 540.0);
 
     // Speed range for the speed mode.
     double vmax = opt.speed_max;
@@ -420,8 +422,24 @@ Image Renderer::Impl::render(const Frame& frame, const RenderOptions& opt) {
     if (legend || opt.show_overlay) {
         const int px = std::max(10, static_cast<int>(std::lround(19.0 * ui)));
         const FontAtlas& f = *font(px).atlas;
-        if (legend) build_legend(opt, vmax, f, ui, ui_items);
         if (opt.show_overlay) build_overlay(frame, f, ui, ui_items);
+        if (legend) {
+            Ui leg;
+            build_legend(opt, vmax, f, ui, leg);
+            // The legend sits top right; where it would cover the overlay (a narrow portrait
+            // picture of a tall channel) it moves to the bottom right instead.
+            if (opt.show_overlay && !ui_items.rects.empty() && !leg.rects.empty() &&
+                leg.rects.front().x0 < ui_items.rects.front().x1 + 2.0f) {
+                const float pad = static_cast<float>(std::round(std::max(5.0, 10.0 * ui)));
+                const float dy = static_cast<float>(fb_h) - pad - leg.rects.front().y1;
+                for (auto& r : leg.rects) r.y0 += dy, r.y1 += dy;
+                for (auto& d : leg.discs) d.cy += dy;
+                for (auto& g : leg.glyphs) g.y0 += dy, g.y1 += dy;
+            }
+            ui_items.rects.insert(ui_items.rects.end(), leg.rects.begin(), leg.rects.end());
+            ui_items.discs.insert(ui_items.discs.end(), leg.discs.begin(), leg.discs.end());
+            ui_items.glyphs.insert(ui_items.glyphs.end(), leg.glyphs.begin(), leg.glyphs.end());
+        }
     }
 
     // Draw.

@@ -115,7 +115,7 @@ TEST(ImageCompare, ImgdiffMain) {
     EXPECT_EQ(imgdiff_main((dir / "a.png").string(), (dir / "a.png").string(), 0, 0.0), 0);
     EXPECT_EQ(imgdiff_main((dir / "a.png").string(), (dir / "b.png").string(), 0, 0.0), 1);
     EXPECT_EQ(imgdiff_main((dir / "a.png").string(), (dir / "b.png").string(), 0, 0.02), 0);
-    EXPECT_EQ(imgdiff_main((dir / "a.png").string(), (dir / "nope.png").string(), 0, 1.0), 1);
+    EXPECT_EQ(imgdiff_main((dir / "a.png").string(), (dir / "nope.png").string(), 0, 1.0), 2);
 }
 
 TEST(PngSequence, WritesNumberedFiles) {
