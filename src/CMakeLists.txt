@@ -20,9 +20,14 @@ if(GRANFLOW_RENDER)
   add_subdirectory(render)
 endif()
 
-add_executable(granflow app/main.cpp app/commands.cpp)
-target_link_libraries(granflow PRIVATE granflow_core CLI11::CLI11 Threads::Threads granflow_warnings)
+# The app: the commands as a library (so tests can run them in-process) and the CLI on top.
+add_library(granflow_app STATIC app/commands.cpp)
+target_link_libraries(granflow_app PUBLIC granflow_core PRIVATE granflow_warnings)
 if(GRANFLOW_RENDER)
-  target_link_libraries(granflow PRIVATE granflow_render)
-  target_compile_definitions(granflow PRIVATE GRANFLOW_HAVE_RENDER=1)
+  target_sources(granflow_app PRIVATE app/outputs.cpp)
+  target_link_libraries(granflow_app PUBLIC granflow_render)
+  target_compile_definitions(granflow_app PUBLIC GRANFLOW_HAVE_RENDER=1)
 endif()
+
+add_executable(granflow app/main.cpp)
+target_link_libraries(granflow PRIVATE granflow_app CLI11::CLI11 Threads::Threads granflow_warnings)

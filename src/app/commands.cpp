@@ -2,10 +2,19 @@
 
 #include <unistd.h>
 
+#include <array>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <memory>
 
+#ifdef GRANFLOW_HAVE_RENDER
+#include "app/outputs.hpp"
+#include "render/dump.hpp"
+#include "render/image.hpp"
+#include "render/renderer.hpp"
+#endif
 #include "measure/logs.hpp"
 #include "measure/run.hpp"
 #include "physics/restitution.hpp"
@@ -57,28 +66,145 @@ int cmd_run(const RunArgs& a) {
         std::cerr << "granflow: " << e.what() << "\n";
         return 2;
     }
+#ifndef GRANFLOW_HAVE_RENDER
+    if (s.renders() || s.dump.enabled) {
+        std::cerr << "granflow: " << s.source
+                  << ": [movie], [snapshots], [frames] and [dump] need the renderer, and this build has none "
+                     "(configured with -DGRANFLOW_RENDER=OFF)\n";
+        return 2;
+    }
+#endif
     if (!prepare_out(a.out, a.force)) return 2;
     measure::RunOptions opt;
     opt.out_dir = a.out;
     opt.progress = a.progress || isatty(STDERR_FILENO);
+#ifdef GRANFLOW_HAVE_RENDER
+    std::unique_ptr<RunOutputs> outputs;
+#endif
+    // Whatever goes wrong, a movie begun is closed so that it plays up to its last frame.
+    auto failed = [&](const std::string& what, int code) {
+        std::cerr << "granflow: " << what << "\n";
+#ifdef GRANFLOW_HAVE_RENDER
+        if (outputs)
+            if (const std::string m = outputs->abandon(); !m.empty()) std::cerr << "granflow: " << m << "\n";
+#endif
+        return code;
+    };
     try {
+        std::string files = "timeseries.csv, exits.csv, state.csv, summary.json";
+#ifdef GRANFLOW_HAVE_RENDER
+        outputs = std::make_unique<RunOutputs>(s, a.out);
+        outputs->attach(opt);
+        for (double t : outputs->unreachable_snapshots())
+            std::cerr << "granflow: snapshot at t = " << t << " s is after the end of the run (" << s.until
+                      << " s): not written\n";
+#endif
         const auto res = measure::run_scene(s, opt);
-        std::cout << "granflow run: " << res.steps << " steps, " << res.wall_seconds << " s wall, "
-                  << res.grain_steps / res.wall_seconds << " grain-steps/s; inserted " << res.inserted
-                  << ", dropped " << res.dropped << ", exited " << res.exited << "; wrote " << a.out
-                  << "/{timeseries.csv,exits.csv,state.csv,summary.json}\n";
+#ifdef GRANFLOW_HAVE_RENDER
+        outputs->finish();
+        for (const auto& w : outputs->written()) files += ", " + w;
+#endif
+        std::cout << "granflow run: " << res.steps << " steps, " << res.wall_seconds << " s wall";
+        if (!opt.captures.empty()) std::cout << " (" << res.capture_seconds << " s of it pictures and dumps)";
+        std::cout << ", " << res.grain_steps / res.physics_seconds() << " grain-steps/s; inserted "
+                  << res.inserted << ", dropped " << res.dropped << ", exited " << res.exited << "; wrote "
+                  << a.out << "/: " << files << "\n";
     } catch (const physics::PhysicsError& e) {
-        std::cerr << "granflow: run failed: " << e.what() << "\n";
-        return 1;
+        return failed(std::string("run failed: ") + e.what(), 1);
     } catch (const scene::SceneError& e) {
-        std::cerr << "granflow: " << e.what() << "\n";
-        return 2;
+        return failed(e.what(), 2);
     } catch (const std::exception& e) {
-        std::cerr << "granflow: run failed: " << e.what() << "\n";
-        return 1;
+        return failed(std::string("run failed: ") + e.what(), 1);
     }
     return 0;
 }
+
+#ifdef GRANFLOW_HAVE_RENDER
+namespace {
+// "x0,y0,x1,y1" in metres.
+bool parse_region(const std::string& text, render::Rect& r) {
+    double v[4];
+    char tail = 0;
+    if (std::sscanf(text.c_str(), "%lf,%lf,%lf,%lf%c", &v[0], &v[1], &v[2], &v[3], &tail) != 4) return false;
+    for (double x : v)
+        if (!std::isfinite(x)) return false;
+    r = {v[0], v[1], v[2], v[3]};
+    return r.x1 > r.x0 && r.y1 > r.y0;
+}
+}  // namespace
+
+int cmd_render(const RenderArgs& a) {
+    render::RenderOptions o;
+    try {
+        o.mode = render::parse_colour_mode(a.color);
+    } catch (const std::invalid_argument& e) {
+        std::cerr << "granflow render: --color " << a.color << ": " << e.what() << "\n";
+        return 2;
+    }
+    if (!a.camera.empty()) {
+        render::Rect r{};
+        if (!parse_region(a.camera, r)) {
+            std::cerr << "granflow render: --camera " << a.camera
+                      << ": expected x0,y0,x1,y1 in metres with x1 > x0 and y1 > y0\n";
+            return 2;
+        }
+        o.camera = r;
+    }
+    std::array<int, 3> bg{};
+    if (!scene::parse_hex_colour(a.background, bg)) {
+        std::cerr << "granflow render: --background " << a.background << ": expected #rrggbb\n";
+        return 2;
+    }
+    o.background = {static_cast<std::uint8_t>(bg[0]), static_cast<std::uint8_t>(bg[1]),
+                    static_cast<std::uint8_t>(bg[2])};
+    if (a.width < 0 || a.width > 8192 || a.height < 0 || a.height > 8192 || (a.width > 0 && a.width < 16) ||
+        (a.height > 0 && a.height < 16)) {
+        std::cerr << "granflow render: --width/--height must be in [16, 8192] (0: from the camera's aspect)\n";
+        return 2;
+    }
+    render::Frame f;
+    try {
+        f = render::read_dump(a.dump);
+    } catch (const std::exception& e) {
+        std::cerr << "granflow render: " << e.what() << "\n";
+        return 2;
+    }
+    o.width = a.width;
+    o.height = a.height;
+    fit_size(view_region(f.domain, o.camera), o.width, o.height);
+    o.show_contacts = a.contacts;
+    o.show_overlay = a.overlay;
+    o.show_legend = !a.no_legend;
+    o.show_window = !a.no_window;
+    try {
+        render::Renderer r(o.width, o.height);
+        render::write_png(a.out, r.render(f, o));
+    } catch (const std::exception& e) {
+        std::cerr << "granflow render: " << e.what() << "\n";
+        return 1;
+    }
+    std::cout << "granflow render: " << f.x.size() << " grains at t = " << f.time << " s, " << o.width << "x"
+              << o.height << ", " << render::to_string(o.mode) << " -> " << a.out << "\n";
+    return 0;
+}
+
+int cmd_imgdiff(const ImgdiffArgs& a) {
+    if (a.tol < 0 || a.tol > 255 || !(a.max_fraction >= 0 && a.max_fraction <= 1)) {
+        std::cerr << "granflow imgdiff: --tol must be in [0, 255] and --max-fraction in [0, 1]\n";
+        return 2;
+    }
+    const int rc = render::imgdiff_main(a.a, a.b, a.tol, a.max_fraction);
+    if (rc == 1 && !a.diff.empty()) {
+        try {
+            render::write_png(a.diff, render::difference_image(render::read_png(a.a), render::read_png(a.b), a.tol));
+            std::cout << "difference image: " << a.diff << "\n";
+        } catch (const std::exception& e) {  // sizes differ: there is no per-pixel picture
+            std::cerr << "granflow imgdiff: no difference image: " << e.what() << "\n";
+        }
+    }
+    return rc;
+}
+#endif
 
 // The paper's laws when no scene is given: the channel and time values are only there because a
 // scene needs them; a collision uses the laws, the grain and dt.

@@ -21,4 +21,23 @@ struct RestitutionArgs {
 };
 int cmd_restitution(const RestitutionArgs& a);
 
+// `granflow render DUMP --out FILE.png`: draws a per-grain dump (render::read_dump).
+struct RenderArgs {
+    std::string dump, out;
+    std::string color = "contact";
+    int width = 0, height = 0;  // 0: from the camera region's aspect (height 1280 when both are 0)
+    std::string camera;         // "x0,y0,x1,y1" in metres; empty: the whole domain
+    std::string background = "#f5f5f0";
+    bool contacts = false, overlay = false, no_legend = false, no_window = false;
+};
+int cmd_render(const RenderArgs& a);
+
+// `granflow imgdiff A.png B.png`: 0 within tolerance, 1 beyond it (or sizes differ), 2 unreadable.
+struct ImgdiffArgs {
+    std::string a, b, diff;
+    int tol = 0;              // per-channel difference a pixel may have and still count as equal
+    double max_fraction = 0;  // fraction of pixels allowed beyond tol
+};
+int cmd_imgdiff(const ImgdiffArgs& a);
+
 }  // namespace granflow::app

@@ -8,7 +8,7 @@ int main(int argc, char** argv) {
     app.require_subcommand(1);
 
     granflow::app::RunArgs run;
-    auto* r = app.add_subcommand("run", "Run a scene, writing timeseries.csv, exits.csv and summary.json");
+    auto* r = app.add_subcommand("run", "Run a scene, writing its logs and the pictures, movie and dumps it asks for");
     r->add_option("scene", run.scene, "Scene file (TOML)")->required();
     r->add_option("--out", run.out, "Output folder (new or empty, unless --force)")->required();
     r->add_option("--until", run.until, "Simulated seconds (overrides time.until)");
@@ -22,6 +22,31 @@ int main(int argc, char** argv) {
     re->add_option("--speed", rest.speed, "Impact speed, m/s")->capture_default_str();
     re->add_option("--set", rest.sets, "Override a scene key (repeatable)");
 
+#ifdef GRANFLOW_HAVE_RENDER
+    granflow::app::RenderArgs ren;
+    auto* rd = app.add_subcommand("render", "Draw a per-grain dump (extended XYZ, dumps/dump_*.xyz) into a PNG");
+    rd->add_option("dump", ren.dump, "Dump file")->required();
+    rd->add_option("--out", ren.out, "PNG to write")->required();
+    rd->add_option("--color", ren.color, "contact | contacts | chain | speed | none")->capture_default_str();
+    rd->add_option("--width", ren.width, "Pixels (default: from the camera's aspect)");
+    rd->add_option("--height", ren.height, "Pixels (default: 1280, or from the aspect when --width is given)");
+    rd->add_option("--camera", ren.camera, "Region x0,y0,x1,y1 in metres (default: the whole domain)");
+    rd->add_option("--background", ren.background, "Background colour #rrggbb")->capture_default_str();
+    rd->add_flag("--contacts", ren.contacts, "Draw lines between the centres of touching grains");
+    rd->add_flag("--overlay", ren.overlay, "Text overlay: time, channel width, counts, outflow, contact number");
+    rd->add_flag("--no-legend", ren.no_legend, "No palette or colour bar");
+    rd->add_flag("--no-window", ren.no_window, "No outline of the observation window");
+
+    granflow::app::ImgdiffArgs idf;
+    auto* id = app.add_subcommand("imgdiff", "Compare two PNGs: exit 0 same within tolerance, 1 different, 2 unreadable");
+    id->add_option("a", idf.a, "First PNG")->required();
+    id->add_option("b", idf.b, "Second PNG")->required();
+    id->add_option("--tol", idf.tol, "Per-channel difference (0..255) still counted as equal")->capture_default_str();
+    id->add_option("--max-fraction", idf.max_fraction, "Fraction of pixels allowed beyond --tol")
+        ->capture_default_str();
+    id->add_option("--diff", idf.diff, "Write a difference image here when they differ");
+#endif
+
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
@@ -30,5 +55,9 @@ int main(int argc, char** argv) {
     }
     if (*r) return granflow::app::cmd_run(run);
     if (*re) return granflow::app::cmd_restitution(rest);
+#ifdef GRANFLOW_HAVE_RENDER
+    if (*rd) return granflow::app::cmd_render(ren);
+    if (*id) return granflow::app::cmd_imgdiff(idf);
+#endif
     return 2;
 }

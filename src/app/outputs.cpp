@@ -1,0 +1,206 @@
+#include "app/outputs.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include "measure/logs.hpp"
+#include "measure/observables.hpp"
+#include "render/camera.hpp"
+#include "render/dump.hpp"
+#include "render/image.hpp"
+
+namespace granflow::app {
+
+namespace fs = std::filesystem;
+
+render::Frame make_frame(const physics::World& w, const scene::Scene& s, const measure::Sample& smp) {
+    const auto& g = w.grains;
+    const auto& cfg = w.config();
+    render::Frame f;
+    f.time = w.time;
+    f.x = g.x;
+    f.y = g.y;
+    f.radius = g.r;
+    f.vx = g.vx;
+    f.vy = g.vy;
+    // Contacts by geometry (overlap > 0), as the observables count them.
+    f.contact_pairs = measure::contact_pairs(g, cfg.bounds, cfg.r_max);
+    f.contacts.assign(g.size(), 0);
+    f.mean_sin2.assign(g.size(), 0.0);
+    for (const auto& p : f.contact_pairs) {
+        const double dx = g.x[p[1]] - g.x[p[0]], dy = g.y[p[1]] - g.y[p[0]];
+        const double d2 = dx * dx + dy * dy;
+        const double s2 = d2 > 0 ? dy * dy / d2 : 0.0;
+        for (int e : p) {
+            ++f.contacts[e];
+            f.mean_sin2[e] += s2;
+        }
+    }
+    for (std::size_t i = 0; i < g.size(); ++i)
+        if (f.contacts[i] > 0) f.mean_sin2[i] /= f.contacts[i];
+    for (const auto& seg : cfg.walls) f.walls.push_back({seg.x0, seg.y0, seg.x1, seg.y1});
+    f.domain = {0.0, 0.0, s.channel.width, s.channel.length};
+    f.has_window = true;
+    f.window = {s.window.x_center - s.window.width / 2, s.window.y_bottom, s.window.x_center + s.window.width / 2,
+                s.window.y_bottom + s.window.height};
+    f.channel_width = s.channel.width;
+    f.grain_diameter = s.grains.diameter;
+    f.n_channel = smp.n_channel;
+    f.outflow_rate = smp.outflow_rate;
+    f.window_contacts = smp.window.contacts;
+    return f;
+}
+
+render::Rect view_region(const render::Rect& domain, const std::optional<render::Rect>& camera) {
+    if (camera) return *camera;
+    const double m = render::k_domain_margin * std::max(domain.x1 - domain.x0, domain.y1 - domain.y0);
+    return {domain.x0 - m, domain.y0 - m, domain.x1 + m, domain.y1 + m};
+}
+
+void fit_size(const render::Rect& region, int& width, int& height, int default_height) {
+    const double rw = region.x1 - region.x0, rh = region.y1 - region.y0;
+    const double aspect = rw > 0 && rh > 0 ? rw / rh : 1.0;
+    auto even = [](double v) { return std::clamp(2 * static_cast<int>(std::lround(v / 2)), 16, 8192); };
+    if (width <= 0 && height <= 0) height = default_height;
+    if (width <= 0) width = even(height * aspect);
+    if (height <= 0) height = even(width / aspect);
+}
+
+render::RenderOptions render_options(const scene::Scene& s) {
+    const auto& r = s.render;
+    render::RenderOptions o;
+    o.mode = render::parse_colour_mode(scene::to_string(r.color));
+    o.background = {static_cast<std::uint8_t>(r.background[0]), static_cast<std::uint8_t>(r.background[1]),
+                    static_cast<std::uint8_t>(r.background[2])};
+    if (!r.camera_channel) o.camera = render::Rect{r.camera_x0, r.camera_y0, r.camera_x1, r.camera_y1};
+    o.show_contacts = r.contacts;
+    o.show_window = r.window;
+    o.show_overlay = r.overlay;
+    o.show_legend = r.legend;
+    o.speed_max = r.speed_max;
+    o.width = r.width;
+    o.height = r.height;
+    fit_size(view_region({0.0, 0.0, s.channel.width, s.channel.length}, o.camera), o.width, o.height);
+    return o;
+}
+
+RunOutputs::RunOutputs(const scene::Scene& s, std::string dir) : s_(s), dir_(std::move(dir)) {
+    if (s_.dump.enabled) fs::create_directories(fs::path(dir_) / "dumps");
+    if (!s_.renders()) return;  // no OSMesa context unless a picture is asked for
+    ropt_ = render_options(s_);
+    renderer_ = std::make_unique<render::Renderer>(ropt_.width, ropt_.height);
+    if (s_.movie.enabled) {
+        render::Mp4Options mo;
+        mo.fps = s_.movie.fps;
+        mo.crf = s_.movie.crf;
+        mo.preset = s_.movie.preset;
+        movie_ = std::make_unique<render::Mp4Sink>(dir_ + "/movie.mp4", mo);
+    }
+    if (s_.frames.enabled) frames_ = std::make_unique<render::PngSequenceSink>(dir_ + "/frames", "frame");
+}
+
+RunOutputs::~RunOutputs() { abandon(); }
+
+const render::Frame& RunOutputs::frame(const physics::World& w, const measure::Sample& smp) {
+    if (frame_step_ != w.steps) {
+        frame_ = make_frame(w, s_, smp);
+        frame_step_ = w.steps;
+    }
+    return frame_;
+}
+
+const render::Image& RunOutputs::picture(const physics::World& w, const measure::Sample& smp) {
+    if (picture_step_ != w.steps) {
+        picture_ = renderer_->render(frame(w, smp), ropt_);
+        picture_step_ = w.steps;
+    }
+    return picture_;
+}
+
+void RunOutputs::movie_frame(const physics::World& w, const measure::Sample& smp) {
+    const render::Image& img = picture(w, smp);
+    if (!movie_begun_) {
+        movie_->begin(img.width, img.height);
+        movie_begun_ = true;
+    }
+    movie_->frame(img, w.time);
+    movie_last_t_ = w.time;
+}
+
+void RunOutputs::attach(measure::RunOptions& opt) {
+    if (movie_)
+        opt.captures.push_back({s_.movie.interval, {}, [this](const physics::World& w, const measure::Sample& smp) {
+                                    movie_frame(w, smp);
+                                }});
+    if (frames_)
+        opt.captures.push_back({s_.frames.interval, {}, [this](const physics::World& w, const measure::Sample& smp) {
+                                    const render::Image& img = picture(w, smp);
+                                    if (!frames_begun_) {
+                                        frames_->begin(img.width, img.height);
+                                        frames_begun_ = true;
+                                    }
+                                    frames_->frame(img, w.time);
+                                }});
+    // One capture per snapshot time, so that each knows the name it writes.
+    for (double t : s_.snapshots.times) {
+        const std::string path = dir_ + "/snapshot_t" + measure::format_double(t) + ".png";
+        opt.captures.push_back({0.0, {t}, [this, path](const physics::World& w, const measure::Sample& smp) {
+                                    render::write_png(path, picture(w, smp));
+                                    ++snapshots_;
+                                }});
+    }
+    if (s_.dump.enabled)
+        opt.captures.push_back({s_.dump.interval, {}, [this](const physics::World& w, const measure::Sample& smp) {
+                                    char name[64];
+                                    std::snprintf(name, sizeof name, "/dumps/dump_%09llu.xyz",
+                                                  static_cast<unsigned long long>(w.steps));
+                                    render::write_dump(dir_ + name, frame(w, smp));
+                                    ++dumps_;
+                                }});
+}
+
+void RunOutputs::finish() {
+    if (movie_ && movie_begun_) movie_->end();
+    movie_.reset();
+}
+
+std::string RunOutputs::abandon() {
+    if (!movie_) return {};
+    std::string msg;
+    const std::string part = dir_ + "/movie.mp4.part";
+    if (movie_begun_) {
+        try {
+            const int n = movie_->frames_written();
+            movie_->end();
+            char b[160];
+            std::snprintf(b, sizeof b, "movie.mp4 closed after %d frames, up to t = %.4g s", n, movie_last_t_);
+            msg = b;
+        } catch (const std::exception& e) {
+            msg = std::string("movie.mp4 could not be closed (") + e.what() + "); removed the partial file";
+        }
+    }
+    movie_.reset();  // an unbegun sink writes nothing
+    std::error_code ec;
+    fs::remove(part, ec);
+    return msg;
+}
+
+std::vector<std::string> RunOutputs::written() const {
+    std::vector<std::string> out;
+    if (s_.movie.enabled) out.push_back("movie.mp4");
+    if (snapshots_ > 0) out.push_back(std::to_string(snapshots_) + " snapshot_t*.png");
+    if (frames_) out.push_back("frames/ (" + std::to_string(frames_->frames_written()) + " PNGs)");
+    if (dumps_ > 0) out.push_back("dumps/ (" + std::to_string(dumps_) + " .xyz)");
+    return out;
+}
+
+std::vector<double> RunOutputs::unreachable_snapshots() const {
+    std::vector<double> out;
+    for (double t : s_.snapshots.times)
+        if (std::llround(t / s_.dt) > std::llround(s_.until / s_.dt)) out.push_back(t);
+    return out;
+}
+
+}  // namespace granflow::app

@@ -1,0 +1,78 @@
+// The run's picture and dump outputs: movie.mp4, snapshot_t<time>.png, frames/, dumps/.
+// This is where the physics state becomes a render::Frame (the renderer never sees the World and
+// measure never sees the renderer): RunOutputs registers measure::Capture callbacks, each on its
+// own simulated-time schedule, and draws or dumps the state when they are called.
+#pragma once
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "measure/run.hpp"
+#include "render/frame.hpp"
+#include "render/renderer.hpp"
+#include "render/sink.hpp"
+#include "scene/scene.hpp"
+
+namespace granflow::app {
+
+// The world as the renderer and the dump see it: positions, velocities, radii, contacts (pairs,
+// count and mean sin^2 per grain), walls, the channel as the domain, the observation window, and
+// the overlay values from the sample taken at this step.
+render::Frame make_frame(const physics::World& w, const scene::Scene& s, const measure::Sample& smp);
+
+// Image size for a region: a given size is kept; with one side 0 it follows the region's aspect;
+// both 0 gives height default_height. The computed side is rounded to an even number (the MP4
+// needs even sizes) and kept within [16, 8192].
+void fit_size(const render::Rect& region, int& width, int& height, int default_height = 1280);
+
+// The region the camera shows: the given one, or the domain plus render::k_domain_margin.
+render::Rect view_region(const render::Rect& domain, const std::optional<render::Rect>& camera);
+
+// The scene's [render] section as renderer options, with the size resolved.
+render::RenderOptions render_options(const scene::Scene& s);
+
+class RunOutputs {
+public:
+    // Makes the output folders and, only when the scene asks for pictures, the Renderer (an
+    // OSMesa context) and the movie sink. Throws std::runtime_error if the renderer cannot start.
+    RunOutputs(const scene::Scene& s, std::string dir);
+    ~RunOutputs();
+
+    // Adds this object's captures to opt; it must outlive the run.
+    void attach(measure::RunOptions& opt);
+
+    // After the run: closes the movie (flush, trailer, rename). Throws on an encoder error.
+    void finish();
+    // After a failed run: closes the movie up to its last frame, so that movie.mp4 plays and no
+    // movie.mp4.part is left; if even that fails, the .part file is removed. Never throws.
+    // Returns a line for the user, empty when there was no movie.
+    std::string abandon();
+
+    // The files and folders written, relative to the output folder (for the final message).
+    std::vector<std::string> written() const;
+    // Snapshot times that lie after the end of the run (never reached; the app says so).
+    std::vector<double> unreachable_snapshots() const;
+
+private:
+    const render::Image& picture(const physics::World& w, const measure::Sample& smp);
+    const render::Frame& frame(const physics::World& w, const measure::Sample& smp);
+    void movie_frame(const physics::World& w, const measure::Sample& smp);
+
+    const scene::Scene& s_;
+    std::string dir_;
+    render::RenderOptions ropt_;
+    std::unique_ptr<render::Renderer> renderer_;
+    std::unique_ptr<render::Mp4Sink> movie_;
+    std::unique_ptr<render::PngSequenceSink> frames_;
+    bool movie_begun_ = false, frames_begun_ = false;
+    double movie_last_t_ = 0;
+    int snapshots_ = 0, dumps_ = 0;
+    // The frame and picture of the last step asked for: a step where movie, frames and a
+    // snapshot are all due is built and drawn once.
+    std::uint64_t frame_step_ = ~std::uint64_t{0}, picture_step_ = ~std::uint64_t{0};
+    render::Frame frame_;
+    render::Image picture_;
+};
+
+}  // namespace granflow::app
