@@ -4,7 +4,8 @@
 
 namespace granflow::physics {
 
-void NeighbourList::build(Grains& g, const Rect& bounds, double r_max, double skin, bool brute_force) {
+void NeighbourList::build(Grains& g, const Rect& bounds, double r_max, double skin, bool brute_force,
+                          const std::vector<Segment>& walls) {
     const double reach = 2 * r_max + skin;
     const int n = static_cast<int>(g.size());
     row_.assign(n + 1, 0);
@@ -45,6 +46,17 @@ void NeighbourList::build(Grains& g, const Rect& bounds, double r_max, double sk
     in_pair_.resize(nbr_.size());
     std::vector<int> fill(in_row_.begin(), in_row_.end() - 1);
     for (int k = 0; k < static_cast<int>(nbr_.size()); ++k) in_pair_[fill[nbr_[k]]++] = k;
+
+    wall_row_.assign(n + 1, 0);
+    wall_.clear();
+    for (int i = 0; i < n; ++i) {
+        const double c = g.r[i] + skin;
+        for (int s = 0; s < static_cast<int>(walls.size()); ++s) {
+            double dx, dy;
+            if (nearest_on_segment(walls[s], g.x[i], g.y[i], dx, dy) < c * c) wall_.push_back(s);
+        }
+        wall_row_[i + 1] = static_cast<int>(wall_.size());
+    }
 
     x0_ = g.x;
     y0_ = g.y;

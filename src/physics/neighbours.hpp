@@ -9,7 +9,8 @@
 // a half list in CSR form (row i holds the j > i ... in list order) plus its transpose, so each
 // grain can sum the forces of its pairs in a fixed order whatever thread computed them. It stays
 // valid until some grain has moved more than skin / 2 since the build (then no pair outside the
-// list can touch) or the set of grains changes. At each build the grains are sorted by cell, for
+// list can touch) or the set of grains changes. The same holds for the wall segments listed per
+// grain (segments within r_i + skin), so the force loop visits only walls a grain may touch. At each build the grains are sorted by cell, for
 // memory locality. brute_force_pairs is the O(N^2) reference the tests compare against.
 #pragma once
 #include <algorithm>
@@ -90,7 +91,8 @@ private:
 class NeighbourList {
 public:
     // Sorts the grains by cell (unless brute force) and lists every pair within r_i + r_j + skin.
-    void build(Grains& g, const Rect& bounds, double r_max, double skin, bool brute_force);
+    void build(Grains& g, const Rect& bounds, double r_max, double skin, bool brute_force,
+               const std::vector<Segment>& walls);
 
     bool valid_for(const Grains& g, double max_disp2) const {
         return g.generation == generation_ && g.size() == x0_.size() && max_disp2 <= 0.25 * skin_ * skin_;
@@ -111,6 +113,8 @@ public:
     // Transpose: for grain j, in_pair_[in_row_[j] .. in_row_[j+1]) are the pair indices k with
     // nbr_[k] == j, ascending.
     std::vector<int> in_row_, in_pair_;
+    // Walls within r_i + skin of grain i: wall_[wall_row_[i] .. wall_row_[i+1]) (segment indices).
+    std::vector<int> wall_row_, wall_;
 
 private:
     CellList cells_;

@@ -42,7 +42,7 @@ void World::compute_forces() {
 void World::ensure_neighbours(double max_disp2) {
     if (cfg_.brute_force || !list_.valid_for(grains, max_disp2))
         list_.build(grains, cfg_.bounds, cfg_.r_max, cfg_.brute_force ? 0.0 : cfg_.skin,
-                    cfg_.brute_force);
+                    cfg_.brute_force, cfg_.walls);
 }
 
 namespace {
@@ -169,8 +169,8 @@ void World::forces_impl() {
     // (ascending pair index), then its walls.
     const Linear wall{cfg_.laws.wall_k, cfg_.laws.wall_gamma};
     const Segment* walls = cfg_.walls.data();
-    const int nw = static_cast<int>(cfg_.walls.size());
-    const double r_max = cfg_.r_max;
+    const int* wall_row = list_.wall_row_.data();
+    const int* wall_seg = list_.wall_.data();
     parallel_for(n, cfg_.threads, [&](int b, int e) {
         for (int j = b; j < e; ++j) {
             double fxj = 0, fyj = 0, tqj = 0;
@@ -186,12 +186,8 @@ void World::forces_impl() {
                 if constexpr (Friction) tqj += ptj[k];
             }
             const double xj = x[j], yj = y[j], rj = r[j];
-            for (int s = 0; s < nw; ++s) {
-                const Segment& sg = walls[s];
-                // Cheap reject: outside the segment's box grown by the largest radius.
-                if (xj < std::min(sg.x0, sg.x1) - r_max || xj > std::max(sg.x0, sg.x1) + r_max ||
-                    yj < std::min(sg.y0, sg.y1) - r_max || yj > std::max(sg.y0, sg.y1) + r_max)
-                    continue;
+            for (int q = wall_row[j]; q < wall_row[j + 1]; ++q) {
+                const Segment& sg = walls[wall_seg[q]];
                 double dx, dy;
                 const double d2 = nearest_on_segment(sg, xj, yj, dx, dy);
                 if (d2 >= rj * rj) continue;
@@ -226,55 +222,116 @@ void World::forces_impl() {
     });
 }
 
+namespace {
+
+// The hot per-grain arrays of one step, as unaliased pointers so the loops vectorise.
+struct StepArrays {
+    double *x, *y, *vx, *vy, *w, *px, *py, *pw;
+    const double *fx, *fy, *tq, *inv_m, *inv_I, *x0, *y0;
+};
+
+StepArrays step_arrays(Grains& g, const NeighbourList& list) {
+    return {g.x.data(),  g.y.data(),  g.vx.data(), g.vy.data(),    g.w.data(),     g.px.data(), g.py.data(),
+            g.pw.data(), g.fx.data(), g.fy.data(), g.tq.data(), g.inv_m.data(), g.inv_I.data(), list.x0(),
+            list.y0()};
+}
+
+// First half kick and drift, with the predicted velocity v(t+dt) = v(t+dt/2) + a(t) dt/2 for
+// the velocity-dependent forces; returns the largest squared displacement since the neighbour
+// list was built (when Check) for its validity test.
+template <bool Friction, bool Check>
+double drift(const StepArrays& a, int b, int e, double dt, double grav) {
+    double* __restrict x = a.x;
+    double* __restrict y = a.y;
+    double* __restrict vx = a.vx;
+    double* __restrict vy = a.vy;
+    double* __restrict w = a.w;
+    double* __restrict px = a.px;
+    double* __restrict py = a.py;
+    double* __restrict pw = a.pw;
+    const double* __restrict fx = a.fx;
+    const double* __restrict fy = a.fy;
+    const double* __restrict tq = a.tq;
+    const double* __restrict inv_m = a.inv_m;
+    const double* __restrict inv_I = a.inv_I;
+    const double* __restrict x0 = a.x0;
+    const double* __restrict y0 = a.y0;
+    const double h = 0.5 * dt;
+    double disp2 = 0;
+#pragma omp simd reduction(max : disp2)
+    for (int i = b; i < e; ++i) {
+        const double ax = fx[i] * inv_m[i], ay = fy[i] * inv_m[i] - grav;
+        const double hvx = vx[i] + h * ax, hvy = vy[i] + h * ay;
+        vx[i] = hvx;
+        vy[i] = hvy;
+        x[i] += dt * hvx;
+        y[i] += dt * hvy;
+        px[i] = hvx + h * ax;
+        py[i] = hvy + h * ay;
+        if constexpr (Friction) {
+            const double al = tq[i] * inv_I[i];
+            const double hw = w[i] + h * al;
+            w[i] = hw;
+            pw[i] = hw + h * al;
+        }
+        if constexpr (Check) {
+            const double ddx = x[i] - x0[i], ddy = y[i] - y0[i];
+            disp2 = std::max(disp2, ddx * ddx + ddy * ddy);
+        }
+    }
+    return disp2;
+}
+
+// Second half kick; returns the lowest centre (for the sink).
+template <bool Friction>
+double kick(const StepArrays& a, int b, int e, double dt, double grav) {
+    double* __restrict vx = a.vx;
+    double* __restrict vy = a.vy;
+    double* __restrict w = a.w;
+    const double* __restrict y = a.y;
+    const double* __restrict fx = a.fx;
+    const double* __restrict fy = a.fy;
+    const double* __restrict tq = a.tq;
+    const double* __restrict inv_m = a.inv_m;
+    const double* __restrict inv_I = a.inv_I;
+    const double h = 0.5 * dt;
+    double ymin = std::numeric_limits<double>::infinity();
+#pragma omp simd reduction(min : ymin)
+    for (int i = b; i < e; ++i) {
+        vx[i] += h * fx[i] * inv_m[i];
+        vy[i] += h * (fy[i] * inv_m[i] - grav);
+        if constexpr (Friction) w[i] += h * tq[i] * inv_I[i];
+        ymin = std::min(ymin, y[i]);
+    }
+    return ymin;
+}
+
+}  // namespace
+
 template <class Normal, bool Friction>
 void World::step_impl() {
     Grains& g = grains;
     const int n = static_cast<int>(g.size());
-    const double dt = cfg_.dt, h = 0.5 * dt, grav = cfg_.gravity;
-    // The neighbour list's displacement check is fused into the drift (max is exact, so the
-    // reduction order does not matter).
-    const bool listed = list_.matches(g);
-    const double* x0 = list_.x0();
-    const double* y0 = list_.y0();
-    const double unlisted = listed ? 0.0 : std::numeric_limits<double>::infinity();
-    auto drift = [&](int b, int e) {
-        double disp2 = 0;
-        for (int i = b; i < e; ++i) {
-            const double ax = g.fx[i] * g.inv_m[i], ay = g.fy[i] * g.inv_m[i] - grav;
-            g.vx[i] += h * ax;
-            g.vy[i] += h * ay;
-            g.x[i] += dt * g.vx[i];
-            g.y[i] += dt * g.vy[i];
-            g.px[i] = g.vx[i] + h * ax;  // predicted v(t+dt), see the header
-            g.py[i] = g.vy[i] + h * ay;
-            if constexpr (Friction) {
-                const double al = g.tq[i] * g.inv_I[i];
-                g.w[i] += h * al;
-                g.pw[i] = g.w[i] + h * al;
-            }
-            if (listed) {
-                const double ddx = g.x[i] - x0[i], ddy = g.y[i] - y0[i];
-                disp2 = std::max(disp2, ddx * ddx + ddy * ddy);
-            }
-        }
-        return disp2;
-    };
-    auto dmax = [](double a, double b) { return std::max(a, b); };
-    ensure_neighbours(std::max(unlisted, parallel_reduce(n, cfg_.threads, 0.0, drift, dmax)));
-    forces_impl<Normal, Friction>();
+    const double dt = cfg_.dt, grav = cfg_.gravity;
     const double inf = std::numeric_limits<double>::infinity();
-    auto kick = [&](int b, int e) {
-        double ymin = inf;
-        for (int i = b; i < e; ++i) {
-            g.vx[i] += h * g.fx[i] * g.inv_m[i];
-            g.vy[i] += h * (g.fy[i] * g.inv_m[i] - grav);
-            if constexpr (Friction) g.w[i] += h * g.tq[i] * g.inv_I[i];
-            ymin = std::min(ymin, g.y[i]);
-        }
-        return ymin;
-    };
-    min_y_ = parallel_reduce(n, cfg_.threads, inf, kick,
-                             [](double a, double b) { return std::min(a, b); });
+    auto dmax = [](double a, double b) { return std::max(a, b); };
+    auto dmin = [](double a, double b) { return std::min(a, b); };
+    // The neighbour list's displacement check rides on the drift (max is exact, so the split
+    // between threads does not matter).
+    double disp2 = inf;
+    {
+        const StepArrays a = step_arrays(g, list_);
+        if (list_.matches(g))
+            disp2 = parallel_reduce(
+                n, cfg_.threads, 0.0, [&](int b, int e) { return drift<Friction, true>(a, b, e, dt, grav); }, dmax);
+        else
+            parallel_for(n, cfg_.threads, [&](int b, int e) { drift<Friction, false>(a, b, e, dt, grav); });
+    }
+    ensure_neighbours(disp2);  // may reorder the grains
+    forces_impl<Normal, Friction>();
+    const StepArrays a = step_arrays(g, list_);
+    min_y_ = parallel_reduce(
+        n, cfg_.threads, inf, [&](int b, int e) { return kick<Friction>(a, b, e, dt, grav); }, dmin);
     time = static_cast<double>(++steps) * dt;
 }
 
