@@ -45,6 +45,9 @@ echo "cpu: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2- | sed 's/^ *//')
 echo "granflow: build/bench_throughput built $(date -u -r build/bench_throughput '+%Y-%m-%d %H:%M UTC'), working tree $(git describe --always --dirty --abbrev=12 2>/dev/null || echo unknown)"
 echo "lammps: $(lmp -h 2>/dev/null | grep -m1 'Simulator - ' | sed 's/.*Simulator - //') (Debian lammps $(dpkg-query -W -f='${Version}' lammps 2>/dev/null || echo '?')), plain lmp, 1 MPI task"
 echo "runs: $repeats repeats x {A, B} x {granflow, LAMMPS}, $warmup warm-up + $steps timed steps each, OMP_NUM_THREADS=1"
+lmp -in bench/lammps/in.check_restitution -var here bench/lammps -log none -screen "$tmp/check.txt" \
+    -nocite >/dev/null
+sed -n 's/^CHECK /lammps model check: /p' "$tmp/check.txt"
 echo
 
 for ((r = 1; r <= repeats; r++)); do
