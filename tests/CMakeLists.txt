@@ -17,3 +17,13 @@ add_test(NAME cli_bad_scene_exits_2
 if(GRANFLOW_RENDER)
   add_subdirectory(render)
 endif()
+
+# The renderer wired into runs and the picture commands (app library in-process, then the binary).
+if(GRANFLOW_RENDER)
+  add_executable(test_app test_render_run.cpp)
+  target_link_libraries(test_app PRIVATE granflow_app GTest::gtest_main granflow_warnings)
+  gtest_discover_tests(test_app DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+  add_test(NAME cli_render_commands
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_render.sh $<TARGET_FILE:granflow>
+                   ${CMAKE_SOURCE_DIR}/examples/paper_24d.toml)
+endif()

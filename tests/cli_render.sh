@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# The picture commands as a user runs them: `granflow imgdiff` exit codes (0 same, 1 different,
+# 2 unreadable), `granflow render` on a dump and on garbage (exit 2, nothing written), and a bad
+# [render] key given to `granflow run` (exit 2 naming the key, no output folder).
+set -u
+bin=$1 scene=$2
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+fail=0
+expect() {  # expect NAME CODE ARGS...
+    local name=$1 want=$2
+    shift 2
+    "$bin" "$@" >"$tmp/out" 2>"$tmp/err"
+    local rc=$?
+    if [[ $rc -ne $want ]]; then echo "FAIL $name: exit $rc, want $want"; cat "$tmp/out" "$tmp/err"; fail=1; fi
+}
+# A dump of a tiny run, and two renderings of it that differ only in colour mode.
+"$bin" run "$scene" --out "$tmp/run" --until 0.02 --set 'time.dt={reduced=2e-4}' --set dump.enabled=true \
+    --set dump.interval=0.02 >/dev/null 2>"$tmp/err" || { echo "FAIL run with dump"; cat "$tmp/err"; exit 1; }
+dump=$(ls "$tmp"/run/dumps/*.xyz | tail -n 1)
+expect render-contact 0 render "$dump" --out "$tmp/a.png" --width 64 --height 200
+expect render-speed 0 render "$dump" --out "$tmp/b.png" --width 64 --height 200 --color speed --camera 0,0.2,0.048,0.3 --contacts --overlay
+expect render-same-again 0 render "$dump" --out "$tmp/a2.png" --width 64 --height 200
+expect imgdiff-same 0 imgdiff "$tmp/a.png" "$tmp/a2.png"
+expect imgdiff-different 1 imgdiff "$tmp/a.png" "$tmp/b.png" --tol 2 --max-fraction 0.001 --diff "$tmp/d.png"
+[[ -f $tmp/d.png ]] || { echo "FAIL imgdiff --diff wrote no difference image"; fail=1; }
+expect imgdiff-missing 2 imgdiff "$tmp/a.png" "$tmp/none.png"
+head -c 300 "$dump" >"$tmp/cut.xyz"
+expect render-truncated 2 render "$tmp/cut.xyz" --out "$tmp/c.png"
+grep -q "cut.xyz" "$tmp/err" || { echo "FAIL render-truncated: message lacks the file name"; cat "$tmp/err"; fail=1; }
+[[ ! -e $tmp/c.png && ! -e $tmp/c.png.part ]] || { echo "FAIL render-truncated wrote a file"; fail=1; }
+expect render-bad-mode 2 render "$dump" --out "$tmp/c.png" --color rainbow
+expect render-bad-camera 2 render "$dump" --out "$tmp/c.png" --camera 1,2,3
+expect run-bad-colour 2 run "$scene" --out "$tmp/o" --set render.color=rainbow
+grep -qF "render.color = 'rainbow'" "$tmp/err" || { echo "FAIL run-bad-colour: stderr lacks the key"; cat "$tmp/err"; fail=1; }
+[[ ! -e $tmp/o ]] || { echo "FAIL run-bad-colour: output folder was created"; fail=1; }
+expect run-bad-size 2 run "$scene" --out "$tmp/o" --set render.height=3
+grep -qF 'render.height = 3' "$tmp/err" || { echo "FAIL run-bad-size: stderr lacks the key"; cat "$tmp/err"; fail=1; }
+[[ $fail -eq 0 ]] && echo "cli render: all checks passed"
+exit $fail

@@ -1,0 +1,244 @@
+// The renderer wired into runs, through the app's commands in-process (app::cmd_run,
+// app::cmd_render): movie, snapshots and dumps of a short run, the movie of a failed run, contact
+// pixels from a known state, and the validation of the [render] and output keys.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <string>
+
+#include "app/commands.hpp"
+#include "app/outputs.hpp"
+#include "render/camera.hpp"
+#include "render/dump.hpp"
+#include "render/image.hpp"
+#include "scene/reader.hpp"
+
+using namespace granflow;
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path fresh_dir(const std::string& name) {
+    auto p = fs::temp_directory_path() / ("granflow_rr_" + name + "_" + std::to_string(::getpid()));
+    fs::remove_all(p);
+    fs::create_directories(p);
+    return p;
+}
+
+void write(const fs::path& p, const std::string& text) { std::ofstream(p) << text; }
+
+// The paper's laws in a 24 d channel with a coarse step (2e-4 tau, ~68 steps per collision), so
+// that a run of 0.05 s takes well under a second.
+std::string short_scene(const std::string& extra) {
+    return "[channel]\nwidth = { reduced = 24 }\nlength = { reduced = 150 }\nopening = { reduced = 9.5 }\n"
+           "[inflow]\nrate = 2000\nspeed = 0.4\n"
+           "[time]\ndt = { reduced = 2e-4 }\nuntil = 0.05\n" +
+           extra;
+}
+
+// ffprobe's key=value lines for the first video stream and the container.
+std::map<std::string, std::string> probe(const fs::path& file) {
+    const std::string cmd =
+        "ffprobe -v error -select_streams v:0 -count_frames -show_entries "
+        "stream=codec_name,nb_read_frames,pix_fmt,width,height -show_entries format=duration "
+        "-of default=nw=1 '" + file.string() + "' 2>&1";
+    std::map<std::string, std::string> kv;
+    FILE* p = popen(cmd.c_str(), "r");
+    if (!p) return kv;
+    char line[512];
+    while (std::fgets(line, sizeof line, p)) {
+        std::string s(line);
+        while (!s.empty() && (s.back() == '\n' || s.back() == '\r')) s.pop_back();
+        const auto eq = s.find('=');
+        if (eq != std::string::npos) kv[s.substr(0, eq)] = s.substr(eq + 1);
+    }
+    pclose(p);
+    return kv;
+}
+
+int count_parts(const fs::path& dir) {
+    int n = 0;
+    for (const auto& e : fs::recursive_directory_iterator(dir)) n += e.path().extension() == ".part";
+    return n;
+}
+
+app::RunArgs run_args(const fs::path& scene, const fs::path& out) {
+    app::RunArgs a;
+    a.scene = scene.string();
+    a.out = out.string();
+    return a;
+}
+
+}  // namespace
+
+TEST(RenderRun, MovieSnapshotAndDumpsOfAShortRun) {
+    const auto dir = fresh_dir("short");
+    write(dir / "s.toml", short_scene("[render]\nwidth = 96\nheight = 320\n"
+                                      "[movie]\nenabled = true\ninterval = 0.01\nfps = 10\n"
+                                      "[snapshots]\ntimes = [0.05]\n"
+                                      "[dump]\nenabled = true\ninterval = 0.025\n"));
+    ASSERT_EQ(app::cmd_run(run_args(dir / "s.toml", dir / "out")), 0);
+    const auto out = dir / "out";
+
+    // Frames at t = 0, 0.01, ..., 0.05 (the last at the last step): 6 frames, 0.6 s at 10 fps.
+    auto kv = probe(out / "movie.mp4");
+    EXPECT_EQ(kv["codec_name"], "h264");
+    EXPECT_EQ(kv["pix_fmt"], "yuv420p");
+    EXPECT_EQ(kv["width"], "96");
+    EXPECT_EQ(kv["height"], "320");
+    EXPECT_EQ(kv["nb_read_frames"], "6");
+    EXPECT_NEAR(std::stod(kv.count("duration") ? kv["duration"] : "0"), 0.6, 1e-3);
+
+    const render::Image snap = render::read_png((out / "snapshot_t0.05.png").string());
+    EXPECT_EQ(snap.width, 96);
+    EXPECT_EQ(snap.height, 320);
+
+    // Dumps at 0, 0.025 and 0.05 s, named by step; each reads back, with per-grain contacts.
+    std::vector<fs::path> dumps;
+    for (const auto& e : fs::directory_iterator(out / "dumps")) dumps.push_back(e.path());
+    std::sort(dumps.begin(), dumps.end());
+    ASSERT_EQ(dumps.size(), 3u);
+    EXPECT_EQ(dumps[0].filename(), "dump_000000000.xyz");
+    const render::Frame last = render::read_dump(dumps[2].string());
+    EXPECT_NEAR(last.time, 0.05, 1e-5);
+    EXPECT_GT(last.x.size(), 50u);  // ~100 grains inserted by 0.05 s
+    EXPECT_EQ(last.contacts.size(), last.x.size());
+    EXPECT_EQ(last.mean_sin2.size(), last.x.size());
+
+    // The dump re-renders with `granflow render`.
+    app::RenderArgs ra;
+    ra.dump = dumps[2].string();
+    ra.out = (dir / "re.png").string();
+    ra.color = "chain";
+    ra.width = 120;
+    ra.overlay = true;
+    ASSERT_EQ(app::cmd_render(ra), 0);
+    const render::Image re = render::read_png(ra.out);
+    EXPECT_EQ(re.width, 120);
+    EXPECT_EQ(re.height % 2, 0);  // from the aspect, even
+
+    EXPECT_EQ(count_parts(out), 0);
+}
+
+TEST(RenderRun, ABrokenDumpIsExit2AndWritesNothing) {
+    const auto dir = fresh_dir("baddump");
+    write(dir / "bad.xyz", "3\nTime=0 Properties=id:I:1:pos:R:2\n1 0.0 0.0\n");
+    app::RenderArgs ra;
+    ra.dump = (dir / "bad.xyz").string();
+    ra.out = (dir / "x.png").string();
+    EXPECT_EQ(app::cmd_render(ra), 2);
+    EXPECT_FALSE(fs::exists(dir / "x.png"));
+    EXPECT_FALSE(fs::exists(dir / "x.png.part"));
+}
+
+TEST(RenderRun, AFailedRunClosesTheMovieUpToItsLastFrame) {
+    const auto dir = fresh_dir("fail");
+    write(dir / "s.toml", short_scene("[render]\nheight = 128\n[movie]\nenabled = true\ninterval = 0.01\n"
+                                      "[snapshots]\ntimes = [0.02]\n"));
+    // The snapshot at 0.02 s cannot be written (its .part name is taken by a folder): the run
+    // fails there, after the movie's frames at 0, 0.01 and 0.02 s.
+    fs::create_directories(dir / "out" / "snapshot_t0.02.png.part");
+    auto a = run_args(dir / "s.toml", dir / "out");
+    a.force = true;
+    EXPECT_EQ(app::cmd_run(a), 1);
+    EXPECT_FALSE(fs::exists(dir / "out" / "movie.mp4.part"));
+    auto kv = probe(dir / "out" / "movie.mp4");
+    EXPECT_EQ(kv["codec_name"], "h264");
+    EXPECT_EQ(kv["nb_read_frames"], "3");
+}
+
+TEST(RenderRun, ContactModePixelsFromAKnownState) {
+    // Three grains on the floor of a closed 12 d x 12 d box: a touching pair (centres 0.98 d
+    // apart) and a free grain. At t = 0 the pair's centres are black and the free one's white.
+    const auto dir = fresh_dir("pixels");
+    const double d = 0.002, r = 0.001;
+    const std::vector<std::array<double, 2>> at = {{0.006, 0.006}, {0.006 + 0.98 * d, 0.006}, {0.018, 0.016}};
+    std::ofstream st(dir / "state.csv");
+    st << "id,x,y,vx,vy,w,r,m\n";
+    for (std::size_t i = 0; i < at.size(); ++i)
+        st << i << ',' << at[i][0] << ',' << at[i][1] << ",0,0,0," << r << ",1e-06\n";
+    st.close();
+    write(dir / "s.toml",
+          "[channel]\nwidth = { reduced = 12 }\nlength = { reduced = 12 }\nopening = 0\n"
+          "[fill]\nkind = \"file\"\nfile = \"state.csv\"\n"
+          "[time]\ndt = { reduced = 5e-5 }\nuntil = 1e-4\n"
+          "[render]\nheight = 400\ncolor = \"contact\"\noverlay = false\nlegend = false\nwindow = false\n"
+          "[snapshots]\ntimes = [0]\n");
+    ASSERT_EQ(app::cmd_run(run_args(dir / "s.toml", dir / "out")), 0);
+    const render::Image img = render::read_png((dir / "out" / "snapshot_t0.png").string());
+    // The camera rule (camera.hpp) on the channel as the domain.
+    render::Frame f;
+    f.domain = {0, 0, 12 * d, 12 * d};
+    const render::Camera cam = render::make_camera(f, std::nullopt, img.width, img.height);
+    auto pixel = [&](std::size_t i) {
+        return img.at(static_cast<int>(cam.px(at[i][0])), static_cast<int>(cam.py(at[i][1])));
+    };
+    EXPECT_EQ(pixel(0), (render::Rgb{0, 0, 0}));
+    EXPECT_EQ(pixel(1), (render::Rgb{0, 0, 0}));
+    EXPECT_EQ(pixel(2), (render::Rgb{255, 255, 255}));
+}
+
+namespace {
+std::string bad_key_message(const std::string& set) {
+    try {
+        scene::parse_scene(short_scene(""), "k.toml", {set});
+    } catch (const scene::SceneError& e) {
+        return e.what();
+    }
+    return "(no error)";
+}
+}  // namespace
+
+TEST(RenderKeys, BadValuesNameTheKeyAndWhatIsAllowed) {
+    struct Case {
+        std::string set, want;
+    };
+    const std::vector<Case> cases = {
+        {"render.color=rainbow", "render.color = 'rainbow': must be one of \"contact\" \"contacts\""},
+        {"render.width=7", "render.width = 7"},
+        {"render.height=100000", "render.height = 100000: must be an integer in [16, 8192]"},
+        {"render.background=\"#12345\"", "render.background = '#12345': expected a colour"},
+        {"render.camera=\"left\"", "render.camera = 'left': expected \"channel\" or a region"},
+        {"render.camera={x0=0,y0=0,x1=0.01}", "missing y1"},
+        {"render.camera={x0=0,y0=0,x1=0.01,y1=0.01,z=1}", "unknown key 'z'"},
+        {"render.camera={x0=0.01,y0=0,x1=0,y1=0.01}", "x1 > x0"},
+        {"render.overlay=1", "render.overlay = 1: expected true or false"},
+        {"render.colour=\"chain\"", "render.colour = 'chain': unknown key"},
+        {"movie.crf=99", "movie.crf = 99: must be an integer in [0, 51]"},
+        {"movie.interval=0", "movie.interval = 0: must be >= time.dt"},
+        {"movie.fps=0", "movie.fps = 0"},
+        {"movie.preset=\"quick\"", "movie.preset = 'quick': must be one of"},
+        {"snapshots.times=[-1.0]", "snapshots.times"},
+        {"snapshots.times=1.0", "snapshots.times = 1.0: expected a list"},
+        {"dump.interval=-1", "dump.interval = -1"},
+    };
+    for (const auto& c : cases) {
+        const std::string msg = bad_key_message(c.set);
+        EXPECT_NE(msg.find(c.want), std::string::npos) << c.set << " gave: " << msg;
+        EXPECT_NE(msg.find("--set"), std::string::npos) << c.set << " gave: " << msg;
+    }
+}
+
+TEST(RenderKeys, DefaultsAndConversions) {
+    const auto s = scene::parse_scene(short_scene(""), "k.toml",
+                                      {"render.camera={x0={reduced=-3},y0={reduced=-2},x1={reduced=27},y1={reduced=18}}",
+                                       "snapshots.times=[1.5,1.0]", "render.background=\"#102030\""});
+    EXPECT_FALSE(s.render.camera_channel);
+    EXPECT_NEAR(s.render.camera_x0, -0.006, 1e-15);
+    EXPECT_NEAR(s.render.camera_y1, 0.036, 1e-15);
+    EXPECT_EQ(s.snapshots.times, (std::vector<double>{1.0, 1.5}));
+    EXPECT_EQ(s.render.background, (std::array<int, 3>{0x10, 0x20, 0x30}));
+    // Nothing asks for a picture by default: no renderer is made.
+    const auto plain = scene::parse_scene(short_scene(""), "k.toml");
+    EXPECT_FALSE(plain.renders());
+    EXPECT_EQ(plain.render.height, 1280);
+    // Width from the camera region's aspect, even: a 30 d x 20 d region at 400 px high.
+    auto o = app::render_options(scene::parse_scene(
+        short_scene(""), "k.toml", {"render.height=400", "render.camera={x0=0,y0=0,x1=0.06,y1=0.04}"}));
+    EXPECT_EQ(o.width, 600);
+    EXPECT_EQ(o.height, 400);
+}
