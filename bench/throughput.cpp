@@ -1,6 +1,6 @@
 // Throughput of the engine on a fixed state: grain-steps per second over a fixed number of steps
 // after a warm-up, the steps including the sources (inflow, sink) as in a run, no logging.
-// Usage: bench_throughput SCENE.toml [--steps N] [--warmup W] [--repeat R]
+// Usage: bench_throughput SCENE.toml [--steps N] [--warmup W] [--repeat R] [--threads T]
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -15,19 +15,22 @@ using namespace granflow;
 
 int main(int argc, char** argv) {
     if (argc < 2) {
-        std::fprintf(stderr, "usage: %s SCENE.toml [--steps N] [--warmup W] [--repeat R]\n", argv[0]);
+        std::fprintf(stderr, "usage: %s SCENE.toml [--steps N] [--warmup W] [--repeat R] [--threads T]\n", argv[0]);
         return 2;
     }
-    long steps = 5000, warmup = 500, repeat = 1;
+    long steps = 5000, warmup = 500, repeat = 1, threads = 1;
     for (int i = 2; i + 1 < argc; i += 2) {
         if (!std::strcmp(argv[i], "--steps")) steps = std::atol(argv[i + 1]);
         else if (!std::strcmp(argv[i], "--warmup")) warmup = std::atol(argv[i + 1]);
         else if (!std::strcmp(argv[i], "--repeat")) repeat = std::atol(argv[i + 1]);
+        else if (!std::strcmp(argv[i], "--threads")) threads = std::atol(argv[i + 1]);
     }
     try {
         const scene::Scene s = scene::load_scene(argv[1]);
         for (long r = 0; r < repeat; ++r) {
-            physics::World w(physics::configure(s));
+            physics::Config cfg = physics::configure(s);
+            cfg.threads = static_cast<int>(threads);
+            physics::World w(cfg);
             physics::Sources src(s, w);
             w.compute_forces();
             for (long k = 0; k < warmup; ++k) {

@@ -165,29 +165,62 @@ void World::forces_impl() {
         }
     }
 
-    // Pass 2: each grain sums its pairs as first grain (its row, in order), then as second grain
-    // (ascending pair index), then its walls.
+    // Pass 2: each grain sums the forces of its pairs in ascending pair order (those where it is
+    // second all come before its own row, since rows are in grain order), then adds its walls.
+    // One thread scatters pair by pair; several threads gather per grain through the transposed
+    // list. Both perform the same additions in the same order on every grain: the same bits.
+    if (cfg_.threads <= 1 || n < kMinParallel) {
+        for (int j = 0; j < n; ++j) fx[j] = fy[j] = 0;
+        if constexpr (Friction)
+            for (int j = 0; j < n; ++j) tq[j] = 0;
+        for (int k = 0; k < np; ++k) {
+            const int i = first[k], j = nbr[k];
+            fx[i] += pfx[k];
+            fy[i] += pfy[k];
+            fx[j] -= pfx[k];
+            fy[j] -= pfy[k];
+            if constexpr (Friction) {
+                tq[i] += pti[k];
+                tq[j] += ptj[k];
+            }
+        }
+    } else {
+        parallel_for(n, cfg_.threads, [&](int b, int e) {
+            for (int j = b; j < e; ++j) {
+                double fxj = 0, fyj = 0, tqj = 0;
+                for (int q = in_row[j]; q < in_row[j + 1]; ++q) {
+                    const int k = in_pair[q];
+                    fxj -= pfx[k];
+                    fyj -= pfy[k];
+                    if constexpr (Friction) tqj += ptj[k];
+                }
+                for (int k = row[j]; k < row[j + 1]; ++k) {
+                    fxj += pfx[k];
+                    fyj += pfy[k];
+                    if constexpr (Friction) tqj += pti[k];
+                }
+                fx[j] = fxj;
+                fy[j] = fyj;
+                if constexpr (Friction) tq[j] = tqj;
+            }
+        });
+    }
+    wall_forces<Friction>(n);
+}
+
+template <bool Friction>
+void World::wall_forces(int n) {
+    Grains& g = grains;
     const Linear wall{cfg_.laws.wall_k, cfg_.laws.wall_gamma};
+    const double gs = cfg_.laws.gamma_s, mu = cfg_.laws.mu;
     const Segment* walls = cfg_.walls.data();
     const int* wall_row = list_.wall_row_.data();
     const int* wall_seg = list_.wall_.data();
     parallel_for(n, cfg_.threads, [&](int b, int e) {
         for (int j = b; j < e; ++j) {
-            double fxj = 0, fyj = 0, tqj = 0;
-            for (int k = row[j]; k < row[j + 1]; ++k) {
-                fxj += pfx[k];
-                fyj += pfy[k];
-                if constexpr (Friction) tqj += pti[k];
-            }
-            for (int q = in_row[j]; q < in_row[j + 1]; ++q) {
-                const int k = in_pair[q];
-                fxj -= pfx[k];
-                fyj -= pfy[k];
-                if constexpr (Friction) tqj += ptj[k];
-            }
-            const double xj = x[j], yj = y[j], rj = r[j];
             for (int q = wall_row[j]; q < wall_row[j + 1]; ++q) {
                 const Segment& sg = walls[wall_seg[q]];
+                const double xj = g.x[j], yj = g.y[j], rj = g.r[j];
                 double dx, dy;
                 const double d2 = nearest_on_segment(sg, xj, yj, dx, dy);
                 if (d2 >= rj * rj) continue;
@@ -201,23 +234,21 @@ void World::forces_impl() {
                     nx = -ey / l;
                     ny = ex / l;
                 }
-                const double fn = wall(rj - dist, px[j] * nx + py[j] * ny);
+                const double vx = g.px[j], vy = g.py[j];
+                const double fn = wall(rj - dist, vx * nx + vy * ny);
                 double fxx = fn * nx, fyy = fn * ny;
                 if constexpr (Friction) {
                     const double tx = -ny, ty = nx;
                     // Lever arm: centre to the touched wall point.
-                    const double vs = px[j] * tx + py[j] * ty - dist * pw[j];
+                    const double vs = vx * tx + vy * ty - dist * g.pw[j];
                     const double ft = tangential(vs, gs, mu, fn);
                     fxx += ft * tx;
                     fyy += ft * ty;
-                    tqj -= dist * ft;
+                    g.tq[j] -= dist * ft;
                 }
-                fxj += fxx;
-                fyj += fyy;
+                g.fx[j] += fxx;
+                g.fy[j] += fyy;
             }
-            fx[j] = fxj;
-            fy[j] = fyj;
-            if constexpr (Friction) tq[j] = tqj;
         }
     });
 }

@@ -14,8 +14,8 @@
 //
 // Forces are computed in two passes so that every grain sums its contacts in one fixed order
 // whatever the number of threads: (1) each listed pair's force is computed once and stored by
-// pair (one flat loop, vectorised); (2) each grain adds the pairs where it is first (its row, in
-// order), subtracts those where it is second (ascending pair order), and adds its wall contacts.
+// pair (one flat loop, vectorised); (2) each grain sums its pairs in ascending pair order (adding
+// those where it is first, subtracting those where it is second), then adds its wall contacts.
 // f_ij = -f_ji holds exactly (one computation, two signs).
 #pragma once
 #include <cstdint>
@@ -78,6 +78,8 @@ private:
     void step_impl();
     template <class Normal, bool Friction>
     void forces_impl();
+    template <bool Friction>
+    void wall_forces(int n);
     void ensure_neighbours(double max_disp2);
 
     Config cfg_;
