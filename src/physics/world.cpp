@@ -173,16 +173,25 @@ void World::forces_impl() {
         for (int j = 0; j < n; ++j) fx[j] = fy[j] = 0;
         if constexpr (Friction)
             for (int j = 0; j < n; ++j) tq[j] = 0;
-        for (int k = 0; k < np; ++k) {
-            const int i = first[k], j = nbr[k];
-            fx[i] += pfx[k];
-            fy[i] += pfy[k];
-            fx[j] -= pfx[k];
-            fy[j] -= pfy[k];
-            if constexpr (Friction) {
-                tq[i] += pti[k];
-                tq[j] += ptj[k];
+        // Row by row: when row i starts, grain i holds its pairs from earlier rows already, so
+        // summing its row in registers keeps the ascending pair order.
+        for (int i = 0; i < n; ++i) {
+            double fxi = fx[i], fyi = fy[i], tqi = 0;
+            if constexpr (Friction) tqi = tq[i];
+            for (int k = row[i]; k < row[i + 1]; ++k) {
+                const int j = nbr[k];
+                fxi += pfx[k];
+                fyi += pfy[k];
+                fx[j] -= pfx[k];
+                fy[j] -= pfy[k];
+                if constexpr (Friction) {
+                    tqi += pti[k];
+                    tq[j] += ptj[k];
+                }
             }
+            fx[i] = fxi;
+            fy[i] = fyi;
+            if constexpr (Friction) tq[i] = tqi;
         }
     } else {
         parallel_for(n, cfg_.threads, [&](int b, int e) {
