@@ -15,7 +15,7 @@ expect() {  # expect NAME CODE ARGS...
     if [[ $rc -ne $want ]]; then echo "FAIL $name: exit $rc, want $want"; cat "$tmp/out" "$tmp/err"; fail=1; fi
 }
 # A dump of a tiny run, and two renderings of it that differ only in colour mode.
-"$bin" run "$scene" --out "$tmp/run" --until 0.02 --set 'time.dt={reduced=2e-4}' --set dump.enabled=true \
+"$bin" run "$scene" --out "$tmp/run" --until 0.02 --set 'time.dt={reduced=2e-4}' --set movie.enabled=false --set dump.enabled=true \
     --set dump.interval=0.02 >/dev/null 2>"$tmp/err" || { echo "FAIL run with dump"; cat "$tmp/err"; exit 1; }
 dump=$(ls "$tmp"/run/dumps/*.xyz | tail -n 1)
 expect render-contact 0 render "$dump" --out "$tmp/a.png" --width 64 --height 200
