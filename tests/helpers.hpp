@@ -21,6 +21,7 @@ inline scene::Scene paper_scene(const std::vector<std::string>& sets = {}) {
 inline physics::World empty_world(const scene::Scene& s, double gravity = 0, bool brute = true) {
     physics::Config c = physics::configure(s);
     c.walls.clear();
+    c.container = {-physics::kInf, -physics::kInf, physics::kInf, physics::kInf};
     c.gravity = gravity;
     c.brute_force = brute;
     return physics::World(c);

@@ -98,6 +98,7 @@ void incline(const std::string& shape, double theta_deg, double mu, double& a, d
     physics::Config c = physics::configure(s);
     const double th = theta_deg * M_PI / 180, L = 1.0;
     c.walls = {{0, 0, L * std::cos(th), -L * std::sin(th)}};
+    c.container = {-physics::kInf, -physics::kInf, physics::kInf, physics::kInf};
     c.brute_force = true;
     physics::World w(c);
     auto gp = physics::grain_props(s, s.grains.diameter);

@@ -11,6 +11,7 @@ Config isolated(const Config& cfg) {
     Config c = cfg;
     c.gravity = 0;
     c.walls.clear();
+    c.container = {-kInf, -kInf, kInf, kInf};
     c.brute_force = true;
     return c;
 }

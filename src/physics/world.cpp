@@ -322,9 +322,15 @@ double drift(const StepArrays& a, int b, int e, double dt, double grav) {
     return disp2;
 }
 
-// Second half kick; returns the lowest centre (for the sink).
+struct KickOut {
+    double ymin;  // lowest centre (for the sink)
+    int bad;      // a non-finite value or a grain outside the container
+};
+
+// Second half kick, with the step guard: every comparison with a NaN is false, so one range test
+// per coordinate and v * 0 == 0 per velocity catch NaN, infinities and escapes at no real cost.
 template <bool Friction>
-double kick(const StepArrays& a, int b, int e, double dt, double grav) {
+KickOut kick(const StepArrays& a, int b, int e, double dt, double grav, const Rect& box) {
     double* __restrict vx = a.vx;
     double* __restrict vy = a.vy;
     double* __restrict w = a.w;
@@ -335,15 +341,23 @@ double kick(const StepArrays& a, int b, int e, double dt, double grav) {
     const double* __restrict inv_m = a.inv_m;
     const double* __restrict inv_I = a.inv_I;
     const double h = 0.5 * dt;
+    const double* __restrict x = a.x;
     double ymin = std::numeric_limits<double>::infinity();
-#pragma omp simd reduction(min : ymin)
+    int bad = 0;
+#pragma omp simd reduction(min : ymin) reduction(| : bad)
     for (int i = b; i < e; ++i) {
         vx[i] += h * fx[i] * inv_m[i];
         vy[i] += h * (fy[i] * inv_m[i] - grav);
-        if constexpr (Friction) w[i] += h * tq[i] * inv_I[i];
+        double ok = vx[i] * 0 + vy[i] * 0;
+        if constexpr (Friction) {
+            w[i] += h * tq[i] * inv_I[i];
+            ok += w[i] * 0;
+        }
+        const bool inside = x[i] >= box.x0 && x[i] <= box.x1 && y[i] >= box.y0 && y[i] <= box.y1;
+        bad |= (inside && ok == 0) ? 0 : 1;
         ymin = std::min(ymin, y[i]);
     }
-    return ymin;
+    return {ymin, bad};
 }
 
 }  // namespace
@@ -355,7 +369,6 @@ void World::step_impl() {
     const double dt = cfg_.dt, grav = cfg_.gravity;
     const double inf = std::numeric_limits<double>::infinity();
     auto dmax = [](double a, double b) { return std::max(a, b); };
-    auto dmin = [](double a, double b) { return std::min(a, b); };
     // The neighbour list's displacement check rides on the drift (max is exact, so the split
     // between threads does not matter).
     double disp2 = inf;
@@ -370,9 +383,34 @@ void World::step_impl() {
     ensure_neighbours(disp2);  // may reorder the grains
     forces_impl<Normal, Friction>();
     const StepArrays a = step_arrays(g, list_);
-    min_y_ = parallel_reduce(
-        n, cfg_.threads, inf, [&](int b, int e) { return kick<Friction>(a, b, e, dt, grav); }, dmin);
+    const KickOut out = parallel_reduce(
+        n, cfg_.threads, KickOut{inf, 0},
+        [&](int b, int e) { return kick<Friction>(a, b, e, dt, grav, cfg_.container); },
+        [](KickOut p, KickOut q) { return KickOut{std::min(p.ymin, q.ymin), p.bad | q.bad}; });
+    min_y_ = out.ymin;
     time = static_cast<double>(++steps) * dt;
+    if (out.bad) report_bad_grain();
+}
+
+void World::report_bad_grain() const {
+    const Grains& g = grains;
+    const Rect& c = cfg_.container;
+    for (std::size_t i = 0; i < g.size(); ++i) {
+        const bool finite = std::isfinite(g.x[i]) && std::isfinite(g.y[i]) && std::isfinite(g.vx[i]) &&
+                            std::isfinite(g.vy[i]) && std::isfinite(g.w[i]);
+        const bool inside = g.x[i] >= c.x0 && g.x[i] <= c.x1 && g.y[i] >= c.y0 && g.y[i] <= c.y1;
+        if (finite && inside) continue;
+        std::ostringstream m;
+        m.precision(17);
+        m << "step " << steps << " (t = " << time << " s): grain " << g.id[i]
+          << (finite ? " left the container" : " has a non-finite state") << ": x = " << g.x[i]
+          << " m, y = " << g.y[i] << " m, vx = " << g.vx[i] << " m/s, vy = " << g.vy[i]
+          << " m/s, w = " << g.w[i] << " rad/s, r = " << g.r[i] << " m";
+        if (!inside && finite)
+            m << " (container: x in [" << c.x0 << ", " << c.x1 << "], y in [" << c.y0 << ", " << c.y1 << "])";
+        throw PhysicsError(m.str());
+    }
+    throw PhysicsError("step " + std::to_string(steps) + ": the step guard fired but no grain is out of bounds");
 }
 
 GrainProps grain_props(const scene::Scene& s, double diameter) {
@@ -476,6 +514,10 @@ Config configure(const scene::Scene& s) {
     }
     const double margin = 2 * c.r_max;
     c.bounds = {0, -s.sink.depth - margin, W, L + margin};
+    // A grain may overlap a side wall by its radius at most before it counts as escaped; below
+    // the floor it is removed at the sink; above the top it may fly up to one channel length (a
+    // grain thrown that high means the integration has failed).
+    c.container = {-c.r_max, -s.sink.depth - margin, W + c.r_max, 2 * L};
 
     const Derived d = derive(s, c);
     if (d.steps_per_collision < kMinStepsPerCollision)

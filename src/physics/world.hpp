@@ -36,6 +36,8 @@ struct Laws {
     double wall_k = 0, wall_gamma = 0;
 };
 
+inline constexpr double kInf = std::numeric_limits<double>::infinity();
+
 struct Config {
     Laws laws;
     double gravity = 0;  // m/s^2 along -y
@@ -46,10 +48,14 @@ struct Config {
     int threads = 1;           // OpenMP threads; results are the same bits for any count
     std::vector<Segment> walls;
     Rect bounds{};  // area the cell grid covers (grains outside are clamped into edge cells)
+    // Where a grain may be: outside it (or with a non-finite state) a step throws PhysicsError.
+    Rect container{-kInf, -kInf, kInf, kInf};
     double r_max = 0;
 };
 
-// A run-time failure inside the physics (coincident grains, a non-finite value).
+// A run-time failure inside the physics: coincident grains, or, from the guard run on every
+// step's output, a non-finite value or a grain outside the container (message: step, grain id,
+// its state).
 class PhysicsError : public std::runtime_error {
 public:
     using std::runtime_error::runtime_error;
@@ -80,6 +86,7 @@ private:
     void forces_impl();
     template <bool Friction>
     void wall_forces(int n);
+    [[noreturn]] void report_bad_grain() const;
     void ensure_neighbours(double max_disp2);
 
     Config cfg_;
