@@ -5,6 +5,7 @@ add_library(granflow_core
   physics/laws.cpp
   physics/world.cpp
   physics/neighbours.cpp
+  physics/checkpoint.cpp
   physics/sources.cpp
   physics/restitution.cpp
   measure/observables.cpp

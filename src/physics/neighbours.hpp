@@ -117,6 +117,7 @@ public:
     std::vector<int> wall_row_, wall_;
 
 private:
+    friend struct Checkpoint;
     CellList cells_;
     std::vector<double> x0_, y0_;
     double skin_ = 0;

@@ -24,6 +24,7 @@ public:
     double exponential(double rate);      // inverse CDF, -ln(1 - u) / rate
 
 private:
+    friend struct Checkpoint;
     std::uint64_t s_[4];
 };
 
@@ -50,6 +51,7 @@ public:
     const std::vector<Exit>& exits() const { return exits_; }
 
 private:
+    friend struct Checkpoint;
     double draw_diameter(Rng& rng) const;
     bool free_at(const World& w, double x, double y, double r, double y_min) const;
     void fill(World& world);

@@ -80,6 +80,7 @@ public:
     double min_y() const { return min_y_; }
 
 private:
+    friend struct Checkpoint;
     template <class Normal, bool Friction>
     void step_impl();
     template <class Normal, bool Friction>
