@@ -210,3 +210,45 @@ TEST(Run, StateFileRoundTripsThroughFillFile) {
     }
     fs::remove_all(dir);
 }
+
+TEST(Run, EffectsOffChangeNothingButCost) {
+    auto final_state = [](std::vector<std::string> extra, bool force_spin) {
+        auto s = short_scene(0.15, 4, extra);
+        auto cfg = physics::configure(s);
+        if (force_spin) cfg.friction = true;
+        physics::World w(cfg);
+        physics::Sources src(s, w);
+        w.compute_forces();
+        while (w.time < 0.15 - 0.5 * s.dt) {
+            w.step();
+            src.after_step(w);
+        }
+        std::ostringstream out;
+        physics::write_state(out, w.grains, measure::format_double);
+        return out.str();
+    };
+    // mu = 0 and gamma_s = 0: friction is off, so spins are not integrated. Forcing the
+    // friction-and-spin code path on must give the same trajectories bit for bit (it adds exact
+    // zeros), so switching the effect off is pure saving.
+    const std::vector<std::string> frictionless = {"contact.mu=0", "contact.gamma_s=0"};
+    EXPECT_FALSE(physics::configure(short_scene(0.1, 4, frictionless)).friction);
+    const auto off = final_state(frictionless, false), on = final_state(frictionless, true);
+    EXPECT_GT(off.size(), 1000u);
+    EXPECT_EQ(off, on);
+    EXPECT_NE(off, final_state({}, false));  // with friction the trajectories do differ
+
+    // Observables only read the state: a run without the window gives the same final state.
+    auto run_state = [](bool window) {
+        auto dir = fresh_dir(window ? "win_on" : "win_off");
+        measure::RunOptions opt;
+        opt.out_dir = dir;
+        measure::run_scene(short_scene(0.1, 2, {std::string("window.enabled=") + (window ? "true" : "false")}), opt);
+        auto st = slurp(dir + "/state.csv");
+        auto ts = slurp(dir + "/timeseries.csv");
+        fs::remove_all(dir);
+        return std::make_pair(st, ts);
+    };
+    const auto with = run_state(true), without = run_state(false);
+    EXPECT_EQ(with.first, without.first);
+    EXPECT_NE(with.second, without.second);  // the window columns differ (nan when off)
+}

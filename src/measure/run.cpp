@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <cstdio>
 #include <optional>
 #include <sstream>
@@ -59,7 +60,12 @@ public:
         const double span = std::min(s_.output.outflow_window, w.time);
         while (first_ < ex.size() && ex[first_].t_exit <= w.time - span) ++first_;
         out.outflow_rate = span > 0 ? static_cast<double>(ex.size() - first_) / span : 0.0;
-        out.window = window_stats(w.grains, window_, r_max_, s_.grains.diameter, s_.grains.mass);
+        if (s_.window.enabled) {
+            out.window = window_stats(w.grains, window_, r_max_, s_.grains.diameter, s_.grains.mass);
+        } else {  // not asked for: not computed
+            const double nan = std::numeric_limits<double>::quiet_NaN();
+            out.window = {0, nan, nan, nan, nan};
+        }
         out.kinetic_energy = kinetic_energy(w.grains);
         return out;
     }

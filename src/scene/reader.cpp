@@ -465,6 +465,7 @@ Scene read(toml::table& root, const std::string& source,
 
     s.sink.depth = r.number(s, "sink.depth", kLength, positive(), 2 * s.grains.diameter, "2 d");
 
+    s.window.enabled = r.boolean(s, "window.enabled", true);
     s.window.width = r.number(s, "window.width", kLength, positive(), 9.5 * s.grains.diameter, "9.5 d");
     s.window.height = r.number(s, "window.height", kLength, positive(), 8 * s.grains.diameter, "8 d");
     s.window.x_center = r.number(s, "window.x_center", kLength, within(0, s.channel.width, false),
@@ -615,7 +616,7 @@ toml::table to_table(const Scene& s) {
         {"fill", toml::table{{"kind", to_string(s.fill.kind)}, {"count", s.fill.count},
                              {"height", s.fill.height}, {"gap", s.fill.gap}, {"file", s.fill.file}}},
         {"sink", toml::table{{"depth", s.sink.depth}}},
-        {"window", toml::table{{"width", s.window.width}, {"height", s.window.height},
+        {"window", toml::table{{"enabled", s.window.enabled}, {"width", s.window.width}, {"height", s.window.height},
                                {"x_center", s.window.x_center}, {"y_bottom", s.window.y_bottom}}},
         {"neighbours", toml::table{{"skin", s.neighbours.skin}}},
         {"time", toml::table{{"dt", s.dt}, {"until", s.until}}},

@@ -83,6 +83,7 @@ struct Sink {
 
 // The paper's observation window: 9.5 d x 8 d directly above the opening.
 struct Window {
+    bool enabled = true;           // window.enabled: false leaves the window columns NaN, uncomputed
     double width = 0, height = 0;  // window.width, window.height, m
     double x_center = 0;           // window.x_center, m
     double y_bottom = 0;           // window.y_bottom, m
