@@ -12,6 +12,7 @@
 
 #include "app/commands.hpp"
 #include "app/outputs.hpp"
+#include "measure/run.hpp"
 #include "render/camera.hpp"
 #include "render/dump.hpp"
 #include "render/image.hpp"
@@ -241,4 +242,33 @@ TEST(RenderKeys, DefaultsAndConversions) {
         short_scene(""), "k.toml", {"render.height=400", "render.camera={x0=0,y0=0,x1=0.06,y1=0.04}"}));
     EXPECT_EQ(o.width, 600);
     EXPECT_EQ(o.height, 400);
+}
+
+TEST(Captures, CalledAtTheStepNearestEachMultipleAndEachTime) {
+    const auto dir = fresh_dir("captures");
+    const auto s = scene::parse_scene(short_scene(""), "c.toml");
+    std::vector<double> periodic, listed;
+    measure::RunOptions opt;
+    opt.out_dir = dir.string();
+    opt.captures.push_back({0.01, {}, [&](const physics::World& w, const measure::Sample& smp) {
+                                periodic.push_back(w.time);
+                                EXPECT_EQ(smp.t, w.time);  // a sample of this very step
+                            }});
+    opt.captures.push_back({0.0, {0.03, 0.015, 1.0}, [&](const physics::World& w, const measure::Sample&) {
+                                listed.push_back(w.time);
+                            }});
+    measure::run_scene(s, opt);
+    ASSERT_EQ(periodic.size(), 6u);  // 0, 0.01, ..., 0.05: the last one at the last step
+    for (std::size_t k = 0; k < periodic.size(); ++k) EXPECT_NEAR(periodic[k], 0.01 * static_cast<double>(k), 0.5 * s.dt);
+    ASSERT_EQ(listed.size(), 2u);  // 1.0 s is after the end
+    EXPECT_NEAR(listed[0], 0.015, 0.5 * s.dt);
+    EXPECT_NEAR(listed[1], 0.03, 0.5 * s.dt);
+}
+
+TEST(Captures, NoRendererUnlessAPictureIsAskedFor) {
+    const auto dir = fresh_dir("norender");
+    const auto dumps_only = scene::parse_scene(short_scene(""), "c.toml", {"dump.enabled=true"});
+    EXPECT_FALSE(app::RunOutputs(dumps_only, dir.string()).has_renderer());
+    const auto snap = scene::parse_scene(short_scene(""), "c.toml", {"snapshots.times=[0.01]", "render.height=64"});
+    EXPECT_TRUE(app::RunOutputs(snap, dir.string()).has_renderer());
 }

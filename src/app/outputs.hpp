@@ -51,6 +51,8 @@ public:
 
     // The files and folders written, relative to the output folder (for the final message).
     std::vector<std::string> written() const;
+    // Whether a Renderer (an OSMesa context) was made: only when a picture is asked for.
+    bool has_renderer() const { return renderer_ != nullptr; }
     // Snapshot times that lie after the end of the run (never reached; the app says so).
     std::vector<double> unreachable_snapshots() const;
 
