@@ -11,6 +11,7 @@ add_library(granflow_core
   measure/observables.cpp
   measure/logs.cpp
   measure/run.cpp
+  measure/onset.cpp
 )
 target_include_directories(granflow_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(granflow_core PUBLIC Eigen3::Eigen tomlplusplus::tomlplusplus OpenMP::OpenMP_CXX

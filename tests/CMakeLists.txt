@@ -6,6 +6,7 @@ add_executable(test_core
   test_dynamics.cpp
   test_run.cpp
   test_checkpoint.cpp
+  test_onset.cpp
 )
 target_link_libraries(test_core PRIVATE granflow_core GTest::gtest_main granflow_warnings)
 gtest_discover_tests(test_core DISCOVERY_TIMEOUT 60)
@@ -28,3 +29,7 @@ if(GRANFLOW_RENDER)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_render.sh $<TARGET_FILE:granflow>
                    ${CMAKE_SOURCE_DIR}/examples/paper_24d.toml)
 endif()
+
+# Numerically hard cases, and bad input (fuzzing and a replayed corpus of malformed scenes).
+add_subdirectory(hard)
+add_subdirectory(fuzz)
