@@ -30,12 +30,15 @@ fs::path fresh_dir(const std::string& name) {
     return p;
 }
 
-void write(const fs::path& p, const std::string& text) { std::ofstream(p) << text; }
+void write(const fs::path& p, const std::string& text) {
+    std::ofstream(p) << text;
+}
 
 // The paper's laws in a 24 d channel with a coarse step (2e-4 tau, ~68 steps per collision), so
 // that a run of 0.05 s takes well under a second.
 std::string short_scene(const std::string& extra) {
-    return "[channel]\nwidth = { reduced = 24 }\nlength = { reduced = 150 }\nopening = { reduced = 9.5 }\n"
+    return "[channel]\nwidth = { reduced = 24 }\nlength = { reduced = 150 }\nopening = { reduced = "
+           "9.5 }\n"
            "[inflow]\nrate = 2000\nspeed = 0.4\n"
            "[time]\ndt = { reduced = 2e-4 }\nuntil = 0.05\n" +
            extra;
@@ -46,7 +49,8 @@ std::map<std::string, std::string> probe(const fs::path& file) {
     const std::string cmd =
         "ffprobe -v error -select_streams v:0 -count_frames -show_entries "
         "stream=codec_name,nb_read_frames,pix_fmt,width,height -show_entries format=duration "
-        "-of default=nw=1 '" + file.string() + "' 2>&1";
+        "-of default=nw=1 '" +
+        file.string() + "' 2>&1";
     std::map<std::string, std::string> kv;
     FILE* p = popen(cmd.c_str(), "r");
     if (!p) return kv;
@@ -63,7 +67,8 @@ std::map<std::string, std::string> probe(const fs::path& file) {
 
 int count_parts(const fs::path& dir) {
     int n = 0;
-    for (const auto& e : fs::recursive_directory_iterator(dir)) n += e.path().extension() == ".part";
+    for (const auto& e : fs::recursive_directory_iterator(dir))
+        n += e.path().extension() == ".part";
     return n;
 }
 
@@ -138,8 +143,9 @@ TEST(RenderRun, ABrokenDumpIsExit2AndWritesNothing) {
 
 TEST(RenderRun, AFailedRunClosesTheMovieUpToItsLastFrame) {
     const auto dir = fresh_dir("fail");
-    write(dir / "s.toml", short_scene("[render]\nheight = 128\n[movie]\nenabled = true\ninterval = 0.01\n"
-                                      "[snapshots]\ntimes = [0.02]\n"));
+    write(dir / "s.toml",
+          short_scene("[render]\nheight = 128\n[movie]\nenabled = true\ninterval = 0.01\n"
+                      "[snapshots]\ntimes = [0.02]\n"));
     // The snapshot at 0.02 s cannot be written (its .part name is taken by a folder): the run
     // fails there, after the movie's frames at 0, 0.01 and 0.02 s.
     fs::create_directories(dir / "out" / "snapshot_t0.02.png.part");
@@ -157,7 +163,8 @@ TEST(RenderRun, ContactModePixelsFromAKnownState) {
     // apart) and a free grain. At t = 0 the pair's centres are black and the free one's white.
     const auto dir = fresh_dir("pixels");
     const double d = 0.002, r = 0.001;
-    const std::vector<std::array<double, 2>> at = {{0.006, 0.006}, {0.006 + 0.98 * d, 0.006}, {0.018, 0.016}};
+    const std::vector<std::array<double, 2>> at = {
+        {0.006, 0.006}, {0.006 + 0.98 * d, 0.006}, {0.018, 0.016}};
     std::ofstream st(dir / "state.csv");
     st << "id,x,y,vx,vy,w,r,m\n";
     for (std::size_t i = 0; i < at.size(); ++i)
@@ -167,7 +174,8 @@ TEST(RenderRun, ContactModePixelsFromAKnownState) {
           "[channel]\nwidth = { reduced = 12 }\nlength = { reduced = 12 }\nopening = 0\n"
           "[fill]\nkind = \"file\"\nfile = \"state.csv\"\n"
           "[time]\ndt = { reduced = 5e-5 }\nuntil = 1e-4\n"
-          "[render]\nheight = 400\ncolor = \"contact\"\noverlay = false\nlegend = false\nwindow = false\n"
+          "[render]\nheight = 400\ncolor = \"contact\"\noverlay = false\nlegend = false\nwindow = "
+          "false\n"
           "[snapshots]\ntimes = [0]\n");
     ASSERT_EQ(app::cmd_run(run_args(dir / "s.toml", dir / "out")), 0);
     const render::Image img = render::read_png((dir / "out" / "snapshot_t0.png").string());
@@ -199,7 +207,8 @@ TEST(RenderKeys, BadValuesNameTheKeyAndWhatIsAllowed) {
         std::string set, want;
     };
     const std::vector<Case> cases = {
-        {"render.color=rainbow", "render.color = 'rainbow': must be one of \"contact\" \"contacts\""},
+        {"render.color=rainbow",
+         "render.color = 'rainbow': must be one of \"contact\" \"contacts\""},
         {"render.width=7", "render.width = 7"},
         {"render.height=100000", "render.height = 100000: must be an integer in [16, 8192]"},
         {"render.background=\"#12345\"", "render.background = '#12345': expected a colour"},
@@ -225,9 +234,10 @@ TEST(RenderKeys, BadValuesNameTheKeyAndWhatIsAllowed) {
 }
 
 TEST(RenderKeys, DefaultsAndConversions) {
-    const auto s = scene::parse_scene(short_scene(""), "k.toml",
-                                      {"render.camera={x0={reduced=-3},y0={reduced=-2},x1={reduced=27},y1={reduced=18}}",
-                                       "snapshots.times=[1.5,1.0]", "render.background=\"#102030\""});
+    const auto s = scene::parse_scene(
+        short_scene(""), "k.toml",
+        {"render.camera={x0={reduced=-3},y0={reduced=-2},x1={reduced=27},y1={reduced=18}}",
+         "snapshots.times=[1.5,1.0]", "render.background=\"#102030\""});
     EXPECT_FALSE(s.render.camera_channel);
     EXPECT_NEAR(s.render.camera_x0, -0.006, 1e-15);
     EXPECT_NEAR(s.render.camera_y1, 0.036, 1e-15);
@@ -238,8 +248,9 @@ TEST(RenderKeys, DefaultsAndConversions) {
     EXPECT_FALSE(plain.renders());
     EXPECT_EQ(plain.render.height, 1280);
     // Width from the camera region's aspect, even: a 30 d x 20 d region at 400 px high.
-    auto o = app::render_options(scene::parse_scene(
-        short_scene(""), "k.toml", {"render.height=400", "render.camera={x0=0,y0=0,x1=0.06,y1=0.04}"}));
+    auto o = app::render_options(
+        scene::parse_scene(short_scene(""), "k.toml",
+                           {"render.height=400", "render.camera={x0=0,y0=0,x1=0.06,y1=0.04}"}));
     EXPECT_EQ(o.width, 600);
     EXPECT_EQ(o.height, 400);
 }
@@ -254,12 +265,14 @@ TEST(Captures, CalledAtTheStepNearestEachMultipleAndEachTime) {
                                 periodic.push_back(w.time);
                                 EXPECT_EQ(smp.t, w.time);  // a sample of this very step
                             }});
-    opt.captures.push_back({0.0, {0.03, 0.015, 1.0}, [&](const physics::World& w, const measure::Sample&) {
-                                listed.push_back(w.time);
-                            }});
+    opt.captures.push_back(
+        {0.0, {0.03, 0.015, 1.0}, [&](const physics::World& w, const measure::Sample&) {
+             listed.push_back(w.time);
+         }});
     measure::run_scene(s, opt);
     ASSERT_EQ(periodic.size(), 6u);  // 0, 0.01, ..., 0.05: the last one at the last step
-    for (std::size_t k = 0; k < periodic.size(); ++k) EXPECT_NEAR(periodic[k], 0.01 * static_cast<double>(k), 0.5 * s.dt);
+    for (std::size_t k = 0; k < periodic.size(); ++k)
+        EXPECT_NEAR(periodic[k], 0.01 * static_cast<double>(k), 0.5 * s.dt);
     ASSERT_EQ(listed.size(), 2u);  // 1.0 s is after the end
     EXPECT_NEAR(listed[0], 0.015, 0.5 * s.dt);
     EXPECT_NEAR(listed[1], 0.03, 0.5 * s.dt);
@@ -269,6 +282,7 @@ TEST(Captures, NoRendererUnlessAPictureIsAskedFor) {
     const auto dir = fresh_dir("norender");
     const auto dumps_only = scene::parse_scene(short_scene(""), "c.toml", {"dump.enabled=true"});
     EXPECT_FALSE(app::RunOutputs(dumps_only, dir.string()).has_renderer());
-    const auto snap = scene::parse_scene(short_scene(""), "c.toml", {"snapshots.times=[0.01]", "render.height=64"});
+    const auto snap = scene::parse_scene(short_scene(""), "c.toml",
+                                         {"snapshots.times=[0.01]", "render.height=64"});
     EXPECT_TRUE(app::RunOutputs(snap, dir.string()).has_renderer());
 }

@@ -15,7 +15,8 @@ namespace granflow::app {
 
 namespace fs = std::filesystem;
 
-render::Frame make_frame(const physics::World& w, const scene::Scene& s, const measure::Sample& smp) {
+render::Frame make_frame(const physics::World& w, const scene::Scene& s,
+                         const measure::Sample& smp) {
     const auto& g = w.grains;
     const auto& cfg = w.config();
     render::Frame f;
@@ -43,8 +44,8 @@ render::Frame make_frame(const physics::World& w, const scene::Scene& s, const m
     for (const auto& seg : cfg.walls) f.walls.push_back({seg.x0, seg.y0, seg.x1, seg.y1});
     f.domain = {0.0, 0.0, s.channel.width, s.channel.length};
     f.has_window = true;
-    f.window = {s.window.x_center - s.window.width / 2, s.window.y_bottom, s.window.x_center + s.window.width / 2,
-                s.window.y_bottom + s.window.height};
+    f.window = {s.window.x_center - s.window.width / 2, s.window.y_bottom,
+                s.window.x_center + s.window.width / 2, s.window.y_bottom + s.window.height};
     f.channel_width = s.channel.width;
     f.grain_diameter = s.grains.diameter;
     f.n_channel = smp.n_channel;
@@ -55,14 +56,17 @@ render::Frame make_frame(const physics::World& w, const scene::Scene& s, const m
 
 render::Rect view_region(const render::Rect& domain, const std::optional<render::Rect>& camera) {
     if (camera) return *camera;
-    const double m = render::k_domain_margin * std::max(domain.x1 - domain.x0, domain.y1 - domain.y0);
+    const double m =
+        render::k_domain_margin * std::max(domain.x1 - domain.x0, domain.y1 - domain.y0);
     return {domain.x0 - m, domain.y0 - m, domain.x1 + m, domain.y1 + m};
 }
 
 void fit_size(const render::Rect& region, int& width, int& height, int default_height) {
     const double rw = region.x1 - region.x0, rh = region.y1 - region.y0;
     const double aspect = rw > 0 && rh > 0 ? rw / rh : 1.0;
-    auto even = [](double v) { return std::clamp(2 * static_cast<int>(std::lround(v / 2)), 16, 8192); };
+    auto even = [](double v) {
+        return std::clamp(2 * static_cast<int>(std::lround(v / 2)), 16, 8192);
+    };
     if (width <= 0 && height <= 0) height = default_height;
     if (width <= 0) width = even(height * aspect);
     if (height <= 0) height = even(width / aspect);
@@ -72,9 +76,11 @@ render::RenderOptions render_options(const scene::Scene& s) {
     const auto& r = s.render;
     render::RenderOptions o;
     o.mode = render::parse_colour_mode(scene::to_string(r.color));
-    o.background = {static_cast<std::uint8_t>(r.background[0]), static_cast<std::uint8_t>(r.background[1]),
+    o.background = {static_cast<std::uint8_t>(r.background[0]),
+                    static_cast<std::uint8_t>(r.background[1]),
                     static_cast<std::uint8_t>(r.background[2])};
-    if (!r.camera_channel) o.camera = render::Rect{r.camera_x0, r.camera_y0, r.camera_x1, r.camera_y1};
+    if (!r.camera_channel)
+        o.camera = render::Rect{r.camera_x0, r.camera_y0, r.camera_x1, r.camera_y1};
     o.show_contacts = r.contacts;
     o.show_window = r.window;
     o.show_overlay = r.overlay;
@@ -82,7 +88,8 @@ render::RenderOptions render_options(const scene::Scene& s) {
     o.speed_max = r.speed_max;
     o.width = r.width;
     o.height = r.height;
-    fit_size(view_region({0.0, 0.0, s.channel.width, s.channel.length}, o.camera), o.width, o.height);
+    fit_size(view_region({0.0, 0.0, s.channel.width, s.channel.length}, o.camera), o.width,
+             o.height);
     return o;
 }
 
@@ -98,10 +105,13 @@ RunOutputs::RunOutputs(const scene::Scene& s, std::string dir) : s_(s), dir_(std
         mo.preset = s_.movie.preset;
         movie_ = std::make_unique<render::Mp4Sink>(dir_ + "/movie.mp4", mo);
     }
-    if (s_.frames.enabled) frames_ = std::make_unique<render::PngSequenceSink>(dir_ + "/frames", "frame");
+    if (s_.frames.enabled)
+        frames_ = std::make_unique<render::PngSequenceSink>(dir_ + "/frames", "frame");
 }
 
-RunOutputs::~RunOutputs() { abandon(); }
+RunOutputs::~RunOutputs() {
+    abandon();
+}
 
 const render::Frame& RunOutputs::frame(const physics::World& w, const measure::Sample& smp) {
     if (frame_step_ != w.steps) {
@@ -131,34 +141,38 @@ void RunOutputs::movie_frame(const physics::World& w, const measure::Sample& smp
 
 void RunOutputs::attach(measure::RunOptions& opt) {
     if (movie_)
-        opt.captures.push_back({s_.movie.interval, {}, [this](const physics::World& w, const measure::Sample& smp) {
-                                    movie_frame(w, smp);
-                                }});
+        opt.captures.push_back(
+            {s_.movie.interval, {}, [this](const physics::World& w, const measure::Sample& smp) {
+                 movie_frame(w, smp);
+             }});
     if (frames_)
-        opt.captures.push_back({s_.frames.interval, {}, [this](const physics::World& w, const measure::Sample& smp) {
-                                    const render::Image& img = picture(w, smp);
-                                    if (!frames_begun_) {
-                                        frames_->begin(img.width, img.height);
-                                        frames_begun_ = true;
-                                    }
-                                    frames_->frame(img, w.time);
-                                }});
+        opt.captures.push_back(
+            {s_.frames.interval, {}, [this](const physics::World& w, const measure::Sample& smp) {
+                 const render::Image& img = picture(w, smp);
+                 if (!frames_begun_) {
+                     frames_->begin(img.width, img.height);
+                     frames_begun_ = true;
+                 }
+                 frames_->frame(img, w.time);
+             }});
     // One capture per snapshot time, so that each knows the name it writes.
     for (double t : s_.snapshots.times) {
         const std::string path = dir_ + "/snapshot_t" + measure::format_double(t) + ".png";
-        opt.captures.push_back({0.0, {t}, [this, path](const physics::World& w, const measure::Sample& smp) {
-                                    render::write_png(path, picture(w, smp));
-                                    ++snapshots_;
-                                }});
+        opt.captures.push_back(
+            {0.0, {t}, [this, path](const physics::World& w, const measure::Sample& smp) {
+                 render::write_png(path, picture(w, smp));
+                 ++snapshots_;
+             }});
     }
     if (s_.dump.enabled)
-        opt.captures.push_back({s_.dump.interval, {}, [this](const physics::World& w, const measure::Sample& smp) {
-                                    char name[64];
-                                    std::snprintf(name, sizeof name, "/dumps/dump_%09llu.xyz",
-                                                  static_cast<unsigned long long>(w.steps));
-                                    render::write_dump(dir_ + name, frame(w, smp));
-                                    ++dumps_;
-                                }});
+        opt.captures.push_back(
+            {s_.dump.interval, {}, [this](const physics::World& w, const measure::Sample& smp) {
+                 char name[64];
+                 std::snprintf(name, sizeof name, "/dumps/dump_%09llu.xyz",
+                               static_cast<unsigned long long>(w.steps));
+                 render::write_dump(dir_ + name, frame(w, smp));
+                 ++dumps_;
+             }});
 }
 
 void RunOutputs::finish() {
@@ -175,10 +189,12 @@ std::string RunOutputs::abandon() {
             const int n = movie_->frames_written();
             movie_->end();
             char b[160];
-            std::snprintf(b, sizeof b, "movie.mp4 closed after %d frames, up to t = %.4g s", n, movie_last_t_);
+            std::snprintf(b, sizeof b, "movie.mp4 closed after %d frames, up to t = %.4g s", n,
+                          movie_last_t_);
             msg = b;
         } catch (const std::exception& e) {
-            msg = std::string("movie.mp4 could not be closed (") + e.what() + "); removed the partial file";
+            msg = std::string("movie.mp4 could not be closed (") + e.what() +
+                  "); removed the partial file";
         }
     }
     movie_.reset();  // an unbegun sink writes nothing

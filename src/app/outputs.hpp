@@ -19,7 +19,8 @@ namespace granflow::app {
 // The world as the renderer and the dump see it: positions, velocities, radii, contacts (pairs,
 // count and mean sin^2 per grain), walls, the channel as the domain, the observation window, and
 // the overlay values from the sample taken at this step.
-render::Frame make_frame(const physics::World& w, const scene::Scene& s, const measure::Sample& smp);
+render::Frame make_frame(const physics::World& w, const scene::Scene& s,
+                         const measure::Sample& smp);
 
 // Image size for a region: a given size is kept; with one side 0 it follows the region's aspect;
 // both 0 gives height default_height. The computed side is rounded to an even number (the MP4
@@ -33,7 +34,7 @@ render::Rect view_region(const render::Rect& domain, const std::optional<render:
 render::RenderOptions render_options(const scene::Scene& s);
 
 class RunOutputs {
-public:
+  public:
     // Makes the output folders and, only when the scene asks for pictures, the Renderer (an
     // OSMesa context) and the movie sink. Throws std::runtime_error if the renderer cannot start.
     RunOutputs(const scene::Scene& s, std::string dir);
@@ -56,7 +57,7 @@ public:
     // Snapshot times that lie after the end of the run (never reached; the app says so).
     std::vector<double> unreachable_snapshots() const;
 
-private:
+  private:
     const render::Image& picture(const physics::World& w, const measure::Sample& smp);
     const render::Frame& frame(const physics::World& w, const measure::Sample& smp);
     void movie_frame(const physics::World& w, const measure::Sample& smp);

@@ -148,8 +148,8 @@ int imgdiff_main(const std::string& a, const std::string& b, int tol, double max
     std::printf(
         "size %dx%d\nmax_channel_diff %d\nfraction_over_tol %.6g (tol %d, max %.6g)\n"
         "mean_abs_diff %.6g\n%s\n",
-        ia.width, ia.height, d.max_channel_diff, d.fraction_over, tol, max_fraction, d.mean_abs_diff,
-        pass ? "same" : "different");
+        ia.width, ia.height, d.max_channel_diff, d.fraction_over, tol, max_fraction,
+        d.mean_abs_diff, pass ? "same" : "different");
     return pass ? 0 : 1;
 }
 
