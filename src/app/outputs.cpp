@@ -43,7 +43,7 @@ render::Frame make_frame(const physics::World& w, const scene::Scene& s,
         if (f.contacts[i] > 0) f.mean_sin2[i] /= f.contacts[i];
     for (const auto& seg : cfg.walls) f.walls.push_back({seg.x0, seg.y0, seg.x1, seg.y1});
     f.domain = {0.0, 0.0, s.channel.width, s.channel.length};
-    f.has_window = true;
+    f.has_window = s.window.enabled;  // no outline for a window the scene turned off
     f.window = {s.window.x_center - s.window.width / 2, s.window.y_bottom,
                 s.window.x_center + s.window.width / 2, s.window.y_bottom + s.window.height};
     f.channel_width = s.channel.width;
