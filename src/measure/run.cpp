@@ -109,8 +109,13 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& opt) {
     res.columns = kColumns;
     std::vector<double> sum(kColumns.size(), 0.0);
     std::vector<long> count(kColumns.size(), 0);
+    OnsetDetector onset(s.inflow.rate, OnsetCriterion{s.onset.window, s.onset.rise_fraction,
+                                                      s.onset.outflow_fraction, s.onset.contacts_level});
     auto record = [&](const Sample& smp) {
         ts.out() << row(smp);
+        if (s.inflow.rate > 0)
+            onset.add({smp.t, static_cast<double>(smp.n_channel), smp.outflow_rate, smp.window.contacts},
+                      smp.n_exited > 0);
         if (smp.t >= s.output.mean_from - 0.5 * s.dt) {
             if (count[0] == 0) res.mean_from = smp.t;
             res.mean_to = smp.t;
@@ -212,6 +217,7 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& opt) {
     res.dropped = sources.dropped();
     res.exited = sources.exits().size();
     res.final_grains = world.grains.size();
+    res.onset = onset.result();
     for (std::size_t c = 0; c < sum.size(); ++c)
         res.means.push_back(count[c] ? sum[c] / static_cast<double>(count[c]) : std::nan(""));
     ts.commit();
@@ -260,6 +266,15 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& opt) {
         {"final_grains", static_cast<std::int64_t>(res.final_grains)},
         {"means", toml::table{{"from", res.mean_from}, {"to", res.mean_to}, {"values", means}}},
     };
+    // The onset: a time in s, or "none" when the criterion never held (docs/REPRODUCTION.md).
+    toml::table onset_tbl;
+    auto put_time = [&](const char* key, const std::optional<double>& t) {
+        if (t) onset_tbl.insert(key, *t);
+        else onset_tbl.insert(key, "none");
+    };
+    put_time("time", res.onset.onset);
+    put_time("contacts_crossing", res.onset.contacts_crossing);
+    summary.insert("onset", onset_tbl);
     std::ostringstream js;
     js << toml::json_formatter{summary} << "\n";
     write_text_file(opt.out_dir + "/summary.json", js.str());

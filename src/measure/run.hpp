@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "measure/observables.hpp"
+#include "measure/onset.hpp"
 #include "physics/sources.hpp"
 #include "physics/world.hpp"
 #include "scene/scene.hpp"
@@ -61,6 +62,7 @@ struct RunResult {
     std::vector<double> means;  // over samples with t >= output.mean_from (NaN values skipped)
     double mean_from = 0, mean_to = 0;
     std::uint64_t final_grains = 0;
+    OnsetResult onset;  // dense-state onset and N crossing (only with inflow)
 };
 
 // Runs the scene and writes DIR/timeseries.csv, DIR/exits.csv and DIR/summary.json.

@@ -475,6 +475,10 @@ Scene read(toml::table& root, const std::string& source,
         r.fail("window.width", root.at_path("window.width").node(),
                "the window must lie within the channel's width " + fmt(s.channel.width) + " m");
 
+    s.onset.window = r.number(s, "onset.window", kTime, positive(), 0.3);
+    s.onset.rise_fraction = r.number(s, "onset.rise_fraction", kDimless, positive(), 0.1);
+    s.onset.outflow_fraction = r.number(s, "onset.outflow_fraction", kDimless, within(0, 1, false), 0.9);
+    s.onset.contacts_level = r.number(s, "onset.contacts_level", kDimless, positive(), 1.2, "the paper's 1.2");
     s.neighbours.skin = r.number(s, "neighbours.skin", kLength, positive(), 0.1 * s.grains.diameter, "0.1 d");
 
     s.dt = r.number(s, "time.dt", kTime, positive(), std::nullopt);
@@ -619,6 +623,9 @@ toml::table to_table(const Scene& s) {
         {"window", toml::table{{"enabled", s.window.enabled}, {"width", s.window.width}, {"height", s.window.height},
                                {"x_center", s.window.x_center}, {"y_bottom", s.window.y_bottom}}},
         {"neighbours", toml::table{{"skin", s.neighbours.skin}}},
+        {"onset", toml::table{{"window", s.onset.window}, {"rise_fraction", s.onset.rise_fraction},
+                              {"outflow_fraction", s.onset.outflow_fraction},
+                              {"contacts_level", s.onset.contacts_level}}},
         {"time", toml::table{{"dt", s.dt}, {"until", s.until}}},
         {"run", toml::table{{"seed", static_cast<std::int64_t>(s.seed)}}},
         {"output", toml::table{{"interval", s.output.interval},

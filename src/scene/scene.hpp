@@ -95,6 +95,14 @@ struct Neighbours {
     double skin = 0;  // neighbours.skin, m
 };
 
+// The dense-state onset criterion (measure/onset.hpp, docs/REPRODUCTION.md).
+struct Onset {
+    double window = 0.3;            // onset.window, s
+    double rise_fraction = 0.1;     // onset.rise_fraction, of inflow.rate
+    double outflow_fraction = 0.9;  // onset.outflow_fraction, of inflow.rate
+    double contacts_level = 1.2;    // onset.contacts_level
+};
+
 struct Output {
     double interval = 0;        // output.interval, s: timeseries sampling
     double outflow_window = 0;  // output.outflow_window, s: sliding window of outflow_rate
@@ -153,6 +161,7 @@ struct Scene {
     Sink sink;
     Window window;
     Neighbours neighbours;
+    Onset onset;
     Output output;
     Render render;
     Movie movie;
