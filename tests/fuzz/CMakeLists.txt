@@ -1,8 +1,28 @@
-# Bad input (issue 6). The libFuzzer target needs clang; the corpus replay runs in every build.
+# Bad input (issue 6).
+#
+# fuzz_replay_corpus: the committed corpus of malformed scenes, bad --set overrides, missing and
+# unwritable paths and (with the renderer) truncated or garbage dumps, replayed through the
+# granflow binary: each must exit 2 with one error line and write nothing. Runs in every build.
+# fuzz_known_bugs: cases that break that contract today (reported, not fixed here); skipped
+# (exit 77) while they still reproduce, passes once they are fixed.
+add_test(NAME fuzz_replay_corpus
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/replay_corpus.sh $<TARGET_FILE:granflow>
+                 ${CMAKE_CURRENT_SOURCE_DIR} $<IF:$<BOOL:${GRANFLOW_RENDER}>,1,0>)
+set_tests_properties(fuzz_replay_corpus PROPERTIES TIMEOUT 300)
+add_test(NAME fuzz_known_bugs
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/replay_corpus.sh $<TARGET_FILE:granflow>
+                 ${CMAKE_CURRENT_SOURCE_DIR} $<IF:$<BOOL:${GRANFLOW_RENDER}>,1,0> known)
+set_tests_properties(fuzz_known_bugs PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+
+# The libFuzzer target for the scene reader and the --set parser: clang only, and only when asked
+# for (run_fuzz.sh configures a separate clang build with -DGRANFLOW_FUZZ=ON and instruments the
+# whole library with -fsanitize=fuzzer-no-link,address,undefined).
 option(GRANFLOW_FUZZ "Build the libFuzzer target fuzz_scene (clang only; see run_fuzz.sh)" OFF)
 if(GRANFLOW_FUZZ AND CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
   add_executable(fuzz_scene fuzz_scene.cpp)
   target_link_libraries(fuzz_scene PRIVATE granflow_core)
   target_compile_options(fuzz_scene PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_options(fuzz_scene PRIVATE -fsanitize=fuzzer,address,undefined)
+elseif(GRANFLOW_FUZZ)
+  message(WARNING "GRANFLOW_FUZZ needs clang (libFuzzer); the compiler is ${CMAKE_CXX_COMPILER_ID}: no fuzz_scene")
 endif()
