@@ -9,6 +9,7 @@ packages=(
   # renderer: OSMesa, PNG, FFmpeg (H.264 via libx264), FreeType with a font; ffprobe for tests
   libosmesa6-dev libpng-dev libavcodec-dev libavformat-dev libswscale-dev libavutil-dev
   libfreetype-dev fonts-dejavu-core ffmpeg
+  gnuplot-nox  # scripts/plot_accuracy.gp, the plot of granflow accuracy
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -12,6 +12,7 @@ add_library(granflow_core
   measure/logs.cpp
   measure/run.cpp
   measure/onset.cpp
+  measure/accuracy.cpp
 )
 target_include_directories(granflow_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(granflow_core PUBLIC Eigen3::Eigen tomlplusplus::tomlplusplus OpenMP::OpenMP_CXX
@@ -23,7 +24,7 @@ if(GRANFLOW_RENDER)
 endif()
 
 # The app: the commands as a library (so tests can run them in-process) and the CLI on top.
-add_library(granflow_app STATIC app/commands.cpp)
+add_library(granflow_app STATIC app/commands.cpp app/accuracy.cpp)
 target_link_libraries(granflow_app PUBLIC granflow_core PRIVATE granflow_warnings)
 if(GRANFLOW_RENDER)
   target_sources(granflow_app PRIVATE app/outputs.cpp)

@@ -62,6 +62,7 @@ int cmd_run(const RunArgs& a) {
     try {
         s = scene::load_scene(a.scene, sets);
         physics::configure(s);  // the law-dependent checks, before anything is written
+        if (const std::string w = physics::dt_warning(s); !w.empty()) std::cerr << "granflow: warning: " << w << "\n";
     } catch (const scene::SceneError& e) {
         std::cerr << "granflow: " << e.what() << "\n";
         return 2;

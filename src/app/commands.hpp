@@ -21,6 +21,18 @@ struct RestitutionArgs {
 };
 int cmd_restitution(const RestitutionArgs& a);
 
+// `granflow accuracy SCENE --dt LIST`: the accuracy-for-cost study (measure/accuracy.hpp,
+// docs/ACCURACY.md). dt values in tau = sqrt(d/g), or seconds with a trailing "s".
+struct AccuracyArgs {
+    std::string scene, dt, out = "out/accuracy";
+    double until = 0;  // 0: the scene's time.until
+    int seeds = 3;
+    std::vector<std::string> sets;
+    std::string studies = "dt,normal,skin";
+    std::string variants_dt;  // one of the --dt values (same units): where the normal and skin studies run
+};
+int cmd_accuracy(const AccuracyArgs& a);
+
 // `granflow render DUMP --out FILE.png`: draws a per-grain dump (render::read_dump).
 struct RenderArgs {
     std::string dump, out;

@@ -22,6 +22,17 @@ int main(int argc, char** argv) {
     re->add_option("--speed", rest.speed, "Impact speed, m/s")->capture_default_str();
     re->add_option("--set", rest.sets, "Override a scene key (repeatable)");
 
+    granflow::app::AccuracyArgs acc;
+    auto* ac = app.add_subcommand("accuracy", "Error against the finest time step, and cost, per dt, normal law and skin");
+    ac->add_option("scene", acc.scene, "Scene file (TOML)")->required();
+    ac->add_option("--dt", acc.dt, "Time steps, comma-separated, in tau = sqrt(d/g) (suffix s: seconds)")->required();
+    ac->add_option("--out", acc.out, "Folder for accuracy.csv and accuracy.png")->capture_default_str();
+    ac->add_option("--until", acc.until, "Simulated seconds per scene run (default: the scene's time.until)");
+    ac->add_option("--seeds", acc.seeds, "Seeds 1..N per variant")->capture_default_str();
+    ac->add_option("--studies", acc.studies, "Any of dt,normal,skin (dt always runs)")->capture_default_str();
+    ac->add_option("--variants-dt", acc.variants_dt, "The --dt value where the normal and skin studies run (default: the finest)");
+    ac->add_option("--set", acc.sets, "Override a scene key (repeatable)");
+
 #ifdef GRANFLOW_HAVE_RENDER
     granflow::app::RenderArgs ren;
     auto* rd = app.add_subcommand("render", "Draw a per-grain dump (extended XYZ, dumps/dump_*.xyz) into a PNG");
@@ -55,6 +66,7 @@ int main(int argc, char** argv) {
     }
     if (*r) return granflow::app::cmd_run(run);
     if (*re) return granflow::app::cmd_restitution(rest);
+    if (*ac) return granflow::app::cmd_accuracy(acc);
 #ifdef GRANFLOW_HAVE_RENDER
     if (*rd) return granflow::app::cmd_render(ren);
     if (*id) return granflow::app::cmd_imgdiff(idf);

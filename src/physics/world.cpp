@@ -470,9 +470,12 @@ Derived derive(const scene::Scene& s, const Config& cfg) {
     return d;
 }
 
-// Fewer steps than this per collision and the collision is not resolved (the restitution error of
-// velocity Verlet grows as (dt/t_c)^2 and the overlap overshoots); issue 5 measures the real curve.
-constexpr double kMinStepsPerCollision = 10;
+// Steps per collision (the shortest of grain-grain and grain-wall at the largest expected impact
+// speed, derive()): below kMinStepsPerCollision configure() refuses dt, below
+// kRecommendedStepsPerCollision dt_warning() warns. Both from the measurements in docs/ACCURACY.md
+// (`granflow accuracy`): the restitution error of velocity Verlet grows as (dt/t_c)^2.
+constexpr double kMinStepsPerCollision = 8;
+constexpr double kRecommendedStepsPerCollision = 15;
 // Above this mean area fraction the random insertion in the band blocks most attempts (random
 // sequential adsorption of disks jams at 0.547; we stay well below).
 constexpr double kMaxInflowPacking = 0.35;
@@ -545,6 +548,21 @@ Config configure(const scene::Scene& s) {
                    fmt(d.inflow_packing) + " (at most " + fmt(kMaxInflowPacking) +
                    "); lower inflow.rate or raise inflow.speed or inflow.band");
     return c;
+}
+
+std::string dt_warning(const scene::Scene& s) {
+    Config c;
+    c.laws.normal = s.contact.normal;
+    c.laws.k_n = s.contact.k_n;
+    c.laws.wall_k = s.wall.k_n;
+    const Derived d = derive(s, c);
+    if (d.steps_per_collision >= kRecommendedStepsPerCollision || d.steps_per_collision < kMinStepsPerCollision)
+        return "";
+    const double tc = std::min(d.collision_time, d.wall_collision_time);
+    return "time.dt = " + fmt(s.dt) + " s gives " + fmt(d.steps_per_collision) +
+           " steps per collision (shortest collision " + fmt(tc) + " s at the largest expected impact speed " +
+           fmt(d.impact_speed) + " m/s), fewer than the recommended " + fmt(kRecommendedStepsPerCollision) +
+           ": recommended dt <= " + fmt(tc / kRecommendedStepsPerCollision) + " s (docs/ACCURACY.md)";
 }
 
 }  // namespace granflow::physics

@@ -21,6 +21,7 @@
 #include <cstdint>
 #include <limits>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "physics/geometry.hpp"
@@ -102,6 +103,9 @@ private:
 // when the scene gives one), and the checks that need the laws (dt against the collision time).
 // Throws SceneError naming the key.
 Config configure(const scene::Scene& s);
+// A one-line warning when time.dt is accepted by configure() but gives fewer steps per collision
+// than recommended (docs/ACCURACY.md); empty otherwise. Physics prints nothing: the app does.
+std::string dt_warning(const scene::Scene& s);
 
 // Grain properties of a given diameter under the scene's shape rule.
 struct GrainProps {

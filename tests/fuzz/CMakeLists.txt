@@ -19,8 +19,18 @@ set_tests_properties(fuzz_known_bugs PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 # whole library with -fsanitize=fuzzer-no-link,address,undefined).
 option(GRANFLOW_FUZZ "Build the libFuzzer target fuzz_scene (clang only; see run_fuzz.sh)" OFF)
 if(GRANFLOW_FUZZ AND CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
-  add_executable(fuzz_scene fuzz_scene.cpp)
-  target_link_libraries(fuzz_scene PRIVATE granflow_core)
+  # The reader and configure() need only these sources; compiling them here (instead of linking
+  # granflow_core) keeps the fuzz build independent of the rest of the library.
+  set(src ${CMAKE_SOURCE_DIR}/src)
+  add_executable(fuzz_scene fuzz_scene.cpp ${src}/scene/reader.cpp ${src}/scene/units.cpp ${src}/physics/laws.cpp
+                            ${src}/physics/world.cpp ${src}/physics/neighbours.cpp)
+  target_include_directories(fuzz_scene PRIVATE ${src})
+  target_link_libraries(fuzz_scene PRIVATE tomlplusplus::tomlplusplus OpenMP::OpenMP_CXX)
+  # Let the fuzzer go on past the bugs already found (each named in fuzz_scene.cpp); OFF finds them.
+  option(GRANFLOW_FUZZ_TOLERATE_KNOWN "fuzz_scene: do not stop at the known, reported bugs" OFF)
+  if(GRANFLOW_FUZZ_TOLERATE_KNOWN)
+    target_compile_definitions(fuzz_scene PRIVATE GRANFLOW_FUZZ_TOLERATE_KNOWN=1)
+  endif()
   target_compile_options(fuzz_scene PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_options(fuzz_scene PRIVATE -fsanitize=fuzzer,address,undefined)
 elseif(GRANFLOW_FUZZ)

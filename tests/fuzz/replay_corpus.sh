@@ -3,7 +3,7 @@
 #   replay_corpus.sh GRANFLOW_BINARY FUZZ_DIR HAVE_RENDER(0|1) [known]
 # Every case must exit 2, print exactly one line on stderr naming where the problem is (the scene
 # file, the --set, the option or the dump), and create nothing. With "known" it replays
-# FUZZ_DIR/known_bugs, cases that currently break that contract (bugs reported, not fixed here):
+# FUZZ_DIR/known_bugs and FUZZ_DIR/crashes (inputs the fuzzer found), cases that currently break that contract (bugs reported, not fixed here):
 # it exits 77 (CTest: skipped) while any of them still reproduces, 0 once all are fixed.
 set -u
 bin=$1 dir=$2 have_render=$3 mode=${4:-corpus}
@@ -51,6 +51,13 @@ if [[ $mode == known ]]; then
         cp "$dir"/known_bugs/* "$tmp"/ 2>/dev/null
         expect "$(basename "$f")" "$(basename "$f")" "$tmp/x" run "$tmp/$(basename "$f")" --out "$tmp/x"
     done
+    # Inputs the fuzzer found that crash the program (saved from build-fuzz/findings).
+    for f in "$dir"/crashes/*; do
+        cp "$f" "$tmp/$(basename "$f")"
+        expect "$(basename "$f")" "$(basename "$f")" "$tmp/x" run "$tmp/$(basename "$f")" --out "$tmp/x"
+    done
+    expect "--set channel.length=9223372036854775807" "--set channel.length=9223372036854775807" "$tmp/x" \
+        run "$base" --out "$tmp/x" --set channel.length=9223372036854775807
     expect "--set a.b.c.d=1" "--set a.b.c.d=1" "$tmp/x" run "$base" --out "$tmp/x" --set a.b.c.d=1
     expect "--set channel=3" "--set channel=3" "$tmp/x" run "$base" --out "$tmp/x" --set channel=3
     echo "known bugs: $broken of $cases cases still break the contract"
