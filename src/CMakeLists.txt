@@ -24,7 +24,7 @@ if(GRANFLOW_RENDER)
 endif()
 
 # The app: the commands as a library (so tests can run them in-process) and the CLI on top.
-add_library(granflow_app STATIC app/commands.cpp app/accuracy.cpp)
+add_library(granflow_app STATIC app/commands.cpp app/sweep.cpp app/accuracy.cpp)
 target_link_libraries(granflow_app PUBLIC granflow_core PRIVATE granflow_warnings)
 if(GRANFLOW_RENDER)
   target_sources(granflow_app PRIVATE app/outputs.cpp)

@@ -34,3 +34,10 @@ endif()
 # Numerically hard cases, and bad input (fuzzing and a replayed corpus of malformed scenes).
 add_subdirectory(hard)
 add_subdirectory(fuzz)
+
+# Interruption by signals and resuming (needs the renderer for the movie check).
+if(GRANFLOW_RENDER)
+  add_test(NAME cli_interrupt_and_resume
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_interrupt.sh $<TARGET_FILE:granflow>
+                   ${CMAKE_SOURCE_DIR}/examples/paper_24d.toml)
+endif()

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -251,4 +252,48 @@ TEST(Run, EffectsOffChangeNothingButCost) {
     const auto with = run_state(true), without = run_state(false);
     EXPECT_EQ(with.first, without.first);
     EXPECT_NE(with.second, without.second);  // the window columns differ (nan when off)
+}
+
+TEST(Run, InterruptedRunResumesBitIdentically) {
+    // Uninterrupted: 0.25 s. Interrupted: a stop request at t = 0.1 s (as SIGINT would set it),
+    // then resumed from the checkpoint it wrote. Logs and final state must match byte for byte.
+    const std::vector<std::string> sets = {"checkpoint.interval=0.04", "grains.polydispersity=0.1"};
+    auto s = short_scene(0.25, 7, sets);
+    auto whole = fresh_dir("whole"), part = fresh_dir("part"), rest = fresh_dir("rest");
+    {
+        measure::RunOptions opt;
+        opt.out_dir = whole;
+        measure::run_scene(s, opt);
+    }
+    volatile std::sig_atomic_t stop = 0;
+    {
+        measure::RunOptions opt;
+        opt.out_dir = part;
+        opt.stop = &stop;
+        opt.captures.push_back({0, {0.1}, [&](const physics::World&, const measure::Sample&) { stop = 1; }});
+        const auto r = measure::run_scene(s, opt);
+        EXPECT_TRUE(r.interrupted);
+        ASSERT_TRUE(fs::exists(part + "/checkpoint.bin"));
+        EXPECT_LT(r.steps, static_cast<std::uint64_t>(0.25 / s.dt));
+    }
+    {
+        measure::RunOptions opt;
+        opt.out_dir = rest;
+        opt.resume = part + "/checkpoint.bin";
+        const auto r = measure::run_scene(s, opt);
+        EXPECT_FALSE(r.interrupted);
+    }
+    for (auto f : {"timeseries.csv", "state.csv", "exits.csv"})
+        EXPECT_EQ(slurp(whole + "/" + f), slurp(rest + "/" + f)) << f;
+    EXPECT_NE(slurp(whole + "/state.csv"), slurp(part + "/state.csv"));  // the interrupted state differs
+    // A damaged checkpoint is a clear error, not a crash.
+    {
+        std::ofstream bad(part + "/bad.bin");
+        bad << "GFRUN001garbage";
+    }
+    measure::RunOptions opt;
+    opt.out_dir = fresh_dir("bad");
+    opt.resume = part + "/bad.bin";
+    EXPECT_THROW(measure::run_scene(s, opt), std::runtime_error);
+    for (const auto& d : {whole, part, rest, opt.out_dir}) fs::remove_all(d);
 }

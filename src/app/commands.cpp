@@ -1,13 +1,17 @@
 #include "app/commands.hpp"
 
+#include <signal.h>
 #include <unistd.h>
 
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <csignal>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <memory>
+#include <sstream>
 
 #ifdef GRANFLOW_HAVE_RENDER
 #include "app/outputs.hpp"
@@ -53,18 +57,53 @@ bool prepare_out(const std::string& out, bool force) {
     return true;
 }
 
+// SIGINT and SIGTERM end a run cleanly: the loop stops after the current step, the logs are
+// written, a checkpoint is taken and the movie is closed.
+volatile std::sig_atomic_t g_signal = 0;
+extern "C" void on_stop_signal(int sig) { g_signal = sig; }
+
+std::string slurp_file(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    std::ostringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+}
+
 }  // namespace
 
 int cmd_run(const RunArgs& a) {
     scene::Scene s;
     std::vector<std::string> sets = a.sets;
     if (a.until > 0) sets.push_back("time.until=" + measure::format_double(a.until));
+    std::string scene_text;
     try {
-        s = scene::load_scene(a.scene, sets);
+        if (!a.resume.empty()) {
+            if (!a.scene.empty()) {
+                std::cerr << "granflow: --resume takes the scene from the checkpoint; give no SCENE\n";
+                return 2;
+            }
+            // The scene exactly as the interrupted run read it, then this command's --set/--until.
+            const auto cs = measure::read_checkpoint_scene(a.resume);
+            std::vector<std::string> all = cs.overrides;
+            all.insert(all.end(), sets.begin(), sets.end());
+            sets = all;
+            scene_text = cs.text;
+            s = scene::parse_scene(cs.text, cs.source, sets);
+        } else {
+            if (a.scene.empty()) {
+                std::cerr << "granflow: run needs a SCENE file (or --resume CHECKPOINT)\n";
+                return 2;
+            }
+            s = scene::load_scene(a.scene, sets);
+            scene_text = slurp_file(a.scene);
+        }
         physics::configure(s);  // the law-dependent checks, before anything is written
         if (const std::string w = physics::dt_warning(s); !w.empty()) std::cerr << "granflow: warning: " << w << "\n";
     } catch (const scene::SceneError& e) {
         std::cerr << "granflow: " << e.what() << "\n";
+        return 2;
+    } catch (const std::runtime_error& e) {
+        std::cerr << "granflow: --resume " << e.what() << "\n";
         return 2;
     }
 #ifndef GRANFLOW_HAVE_RENDER
@@ -79,6 +118,23 @@ int cmd_run(const RunArgs& a) {
     measure::RunOptions opt;
     opt.out_dir = a.out;
     opt.progress = a.progress || isatty(STDERR_FILENO);
+    opt.scene_text = scene_text;
+    opt.overrides = sets;
+    opt.resume = a.resume;
+    g_signal = 0;
+    opt.stop = &g_signal;
+    struct sigaction sa {};
+    sa.sa_handler = on_stop_signal;
+    struct sigaction old_int {}, old_term {};
+    sigaction(SIGINT, &sa, &old_int);
+    sigaction(SIGTERM, &sa, &old_term);
+    struct RestoreSignals {
+        struct sigaction i, t;
+        ~RestoreSignals() {
+            sigaction(SIGINT, &i, nullptr);
+            sigaction(SIGTERM, &t, nullptr);
+        }
+    } restore{old_int, old_term};
 #ifdef GRANFLOW_HAVE_RENDER
     std::unique_ptr<RunOutputs> outputs;
 #endif
@@ -105,9 +161,16 @@ int cmd_run(const RunArgs& a) {
         outputs->finish();
         for (const auto& w : outputs->written()) files += ", " + w;
 #endif
+        if (res.interrupted) {
+            std::cerr << "granflow: interrupted by signal " << g_signal << " at t = " << static_cast<double>(res.steps) * s.dt
+                      << " s (step " << res.steps << "); logs, movie and " << a.out
+                      << "/checkpoint.bin written; continue with: granflow run --resume " << a.out
+                      << "/checkpoint.bin --out NEW_FOLDER\n";
+            return 128 + static_cast<int>(g_signal);
+        }
         std::cout << "granflow run: " << res.steps << " steps, " << res.wall_seconds << " s wall";
         if (!opt.captures.empty()) std::cout << " (" << res.capture_seconds << " s of it pictures and dumps)";
-        std::cout << ", " << res.grain_steps / res.physics_seconds() << " grain-steps/s; inserted "
+        std::cout << ", " << res.grain_steps_per_second() << " grain-steps/s; inserted "
                   << res.inserted << ", dropped " << res.dropped << ", exited " << res.exited << "; wrote "
                   << a.out << "/: " << files << "\n";
     } catch (const physics::PhysicsError& e) {

@@ -11,6 +11,7 @@ struct RunArgs {
     double until = 0;  // 0: the scene's time.until
     std::vector<std::string> sets;
     bool progress = false, force = false;
+    std::string resume;  // a checkpoint.bin to continue (then no scene)
 };
 int cmd_run(const RunArgs& a);
 
@@ -32,6 +33,14 @@ struct AccuracyArgs {
     std::string variants_dt;  // one of the --dt values (same units): where the normal and skin studies run
 };
 int cmd_accuracy(const AccuracyArgs& a);
+
+// `granflow sweep SWEEP.toml --out DIR`: a base scene over values of scene keys and seeds, in
+// parallel child processes; finished runs are kept, so the same command continues a sweep.
+struct SweepArgs {
+    std::string sweep, out;
+    int jobs = 0;  // 0: the machine's cores
+};
+int cmd_sweep(const SweepArgs& a);
 
 // `granflow render DUMP --out FILE.png`: draws a per-grain dump (render::read_dump).
 struct RenderArgs {

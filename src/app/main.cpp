@@ -9,12 +9,13 @@ int main(int argc, char** argv) {
 
     granflow::app::RunArgs run;
     auto* r = app.add_subcommand("run", "Run a scene, writing its logs and the pictures, movie and dumps it asks for");
-    r->add_option("scene", run.scene, "Scene file (TOML)")->required();
+    r->add_option("scene", run.scene, "Scene file (TOML); none with --resume");
     r->add_option("--out", run.out, "Output folder (new or empty, unless --force)")->required();
     r->add_option("--until", run.until, "Simulated seconds (overrides time.until)");
     r->add_option("--set", run.sets, "Override a scene key, key=value in TOML syntax (repeatable)");
     r->add_flag("--progress", run.progress, "Progress on stderr even when it is not a terminal");
     r->add_flag("--force", run.force, "Write into a non-empty output folder");
+    r->add_option("--resume", run.resume, "Continue an interrupted run from its DIR/checkpoint.bin");
 
     granflow::app::RestitutionArgs rest;
     auto* re = app.add_subcommand("restitution", "Measure grain-grain and grain-wall restitution with the scene's laws");
@@ -32,6 +33,12 @@ int main(int argc, char** argv) {
     ac->add_option("--studies", acc.studies, "Any of dt,normal,skin (dt always runs)")->capture_default_str();
     ac->add_option("--variants-dt", acc.variants_dt, "The --dt value where the normal and skin studies run (default: the finest)");
     ac->add_option("--set", acc.sets, "Override a scene key (repeatable)");
+
+    granflow::app::SweepArgs sw;
+    auto* swc = app.add_subcommand("sweep", "Run a scene over values of scene keys and seeds, in parallel; writes DIR/sweep.csv");
+    swc->add_option("sweep", sw.sweep, "Sweep file (TOML: scene, seeds, set, stats_from, until, [[vary]])")->required();
+    swc->add_option("--out", sw.out, "Output folder (a run per subfolder; rerun to continue)")->required();
+    swc->add_option("--jobs", sw.jobs, "Runs at a time (default: the machine's cores)");
 
 #ifdef GRANFLOW_HAVE_RENDER
     granflow::app::RenderArgs ren;
@@ -66,6 +73,7 @@ int main(int argc, char** argv) {
     }
     if (*r) return granflow::app::cmd_run(run);
     if (*re) return granflow::app::cmd_restitution(rest);
+    if (*swc) return granflow::app::cmd_sweep(sw);
     if (*ac) return granflow::app::cmd_accuracy(acc);
 #ifdef GRANFLOW_HAVE_RENDER
     if (*rd) return granflow::app::cmd_render(ren);

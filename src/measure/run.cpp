@@ -5,6 +5,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <stdexcept>
+#include <fstream>
+#include <cstring>
 #include <limits>
 #include <cstdio>
 #include <optional>
@@ -13,6 +16,7 @@
 #include <toml++/toml.h>
 
 #include "measure/logs.hpp"
+#include "physics/checkpoint.hpp"
 #include "scene/reader.hpp"
 
 #ifndef GRANFLOW_BUILD_ID
@@ -92,7 +96,73 @@ std::string row(const Sample& s) {
     return out + "\n";
 }
 
+// A run checkpoint: the scene as it was read (file text and overrides), the timeseries rows so
+// far, the grain-steps so far, then the physics state (physics/checkpoint.hpp).
+constexpr char kRunMagic[8] = {'G', 'F', 'R', 'U', 'N', '0', '0', '1'};
+
+void put_string(std::ostream& o, const std::string& v) {
+    const std::uint64_t n = v.size();
+    o.write(reinterpret_cast<const char*>(&n), sizeof n);
+    o.write(v.data(), static_cast<std::streamsize>(n));
+}
+std::string get_string(std::istream& in, const std::string& path) {
+    std::uint64_t n = 0;
+    if (!in.read(reinterpret_cast<char*>(&n), sizeof n) || n > (1ULL << 34))
+        throw std::runtime_error(path + ": damaged or truncated checkpoint");
+    std::string v(n, '\0');
+    if (!in.read(v.data(), static_cast<std::streamsize>(n))) throw std::runtime_error(path + ": truncated checkpoint");
+    return v;
+}
+
+void write_checkpoint(std::ostream& o, const RunOptions& opt, const std::string& rows, double grain_steps,
+                      const physics::World& w, const physics::Sources& src, const std::string& source) {
+    o.write(kRunMagic, sizeof kRunMagic);
+    put_string(o, source);
+    put_string(o, opt.scene_text);
+    const std::uint64_t n = opt.overrides.size();
+    o.write(reinterpret_cast<const char*>(&n), sizeof n);
+    for (const auto& ov : opt.overrides) put_string(o, ov);
+    put_string(o, rows);
+    o.write(reinterpret_cast<const char*>(&grain_steps), sizeof grain_steps);
+    physics::Checkpoint::save(o, w, src);
+}
+
+CheckpointScene read_scene_part(std::istream& in, const std::string& path) {
+    char magic[sizeof kRunMagic];
+    if (!in.read(magic, sizeof magic) || std::memcmp(magic, kRunMagic, sizeof magic) != 0)
+        throw std::runtime_error(path + ": not a granflow run checkpoint");
+    CheckpointScene c;
+    c.source = get_string(in, path);
+    c.text = get_string(in, path);
+    std::uint64_t n = 0;
+    if (!in.read(reinterpret_cast<char*>(&n), sizeof n) || n > 100000)
+        throw std::runtime_error(path + ": damaged checkpoint");
+    for (std::uint64_t i = 0; i < n; ++i) c.overrides.push_back(get_string(in, path));
+    return c;
+}
+
+std::string read_checkpoint_state(std::istream& in, const std::string& path, double& grain_steps,
+                                  physics::World& w, physics::Sources& src) {
+    if (!in) throw std::runtime_error(path + ": cannot read the checkpoint");
+    read_scene_part(in, path);
+    std::string rows = get_string(in, path);
+    if (!in.read(reinterpret_cast<char*>(&grain_steps), sizeof grain_steps))
+        throw std::runtime_error(path + ": truncated checkpoint");
+    try {
+        physics::Checkpoint::load(in, w, src);
+    } catch (const std::runtime_error& e) {
+        throw std::runtime_error(path + ": " + e.what());
+    }
+    return rows;
+}
+
 }  // namespace
+
+CheckpointScene read_checkpoint_scene(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw std::runtime_error(path + ": cannot read the checkpoint");
+    return read_scene_part(in, path);
+}
 
 RunResult run_scene(const scene::Scene& s, const RunOptions& opt) {
     const physics::Config cfg = physics::configure(s);
@@ -111,21 +181,27 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& opt) {
     std::vector<long> count(kColumns.size(), 0);
     OnsetDetector onset(s.inflow.rate, OnsetCriterion{s.onset.window, s.onset.rise_fraction,
                                                       s.onset.outflow_fraction, s.onset.contacts_level});
-    auto record = [&](const Sample& smp) {
-        ts.out() << row(smp);
-        if (s.inflow.rate > 0)
-            onset.add({smp.t, static_cast<double>(smp.n_channel), smp.outflow_rate, smp.window.contacts},
-                      smp.n_exited > 0);
-        if (smp.t >= s.output.mean_from - 0.5 * s.dt) {
-            if (count[0] == 0) res.mean_from = smp.t;
-            res.mean_to = smp.t;
-            const auto v = values(smp);
+    // Onset and means from one row's values (kColumns order): fed by the run, and on resume by
+    // the rows of the checkpoint, so both see the same sequence.
+    auto accumulate = [&](const std::vector<double>& v) {
+        const double t = v[0];
+        if (s.inflow.rate > 0) onset.add({t, v[1], v[5], v[9]}, v[3] > 0);
+        if (t >= s.output.mean_from - 0.5 * s.dt) {
+            if (count[0] == 0) res.mean_from = t;
+            res.mean_to = t;
             for (std::size_t c = 0; c < v.size(); ++c)
                 if (!std::isnan(v[c])) {
                     sum[c] += v[c];
                     ++count[c];
                 }
         }
+    };
+    std::string rows;  // the timeseries so far, for checkpoints
+    auto record = [&](const Sample& smp) {
+        const std::string line = row(smp);
+        ts.out() << line;
+        rows += line;
+        accumulate(values(smp));
         if (opt.on_sample) opt.on_sample(world, smp);
     };
 
@@ -176,18 +252,53 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& opt) {
         }
     };
 
+    const std::string ckpt_path = opt.out_dir + "/checkpoint.bin";
+    auto checkpoint = [&] {
+        AtomicFile f(ckpt_path);
+        write_checkpoint(f.out(), opt, rows, res.grain_steps, world, sources, s.source);
+        f.commit();
+    };
+    const std::uint64_t ckpt_every =
+        s.checkpoint.interval > 0 ? std::max<std::uint64_t>(1, step_of(s.checkpoint.interval)) : 0;
+
     using clock = std::chrono::steady_clock;
     const auto t0 = clock::now();
     auto last_report = t0;
-    {
+    std::uint64_t k0 = 0;
+    if (!opt.resume.empty()) {
+        std::ifstream in(opt.resume, std::ios::binary);
+        rows = read_checkpoint_state(in, opt.resume, res.grain_steps, world, sources);
+        ts.out() << rows;
+        // Replay the rows into the onset detector and the means.
+        std::istringstream rs(rows);
+        for (std::string line; std::getline(rs, line);) {
+            std::vector<double> v;
+            std::istringstream ls(line);
+            for (std::string f; std::getline(ls, f, ',');) v.push_back(std::strtod(f.c_str(), nullptr));
+            accumulate(v);
+        }
+        k0 = world.steps;
+        res.grain_steps_before = res.grain_steps;
+        // Captures due up to the checkpoint's step happened before it was written.
+        for (auto& d : dues) {
+            if (d.c->interval > 0)
+                while (step_of(static_cast<double>(d.next_multiple) * d.c->interval) <= k0) ++d.next_multiple;
+            while (d.next_time < d.steps.size() && d.steps[d.next_time] <= k0) ++d.next_time;
+        }
+    } else {
         const Sample first = sampler.take(world, sources);
         record(first);
         capture(0, &first);
     }
-    for (std::uint64_t k = 1; k <= total; ++k) {
+    for (std::uint64_t k = k0 + 1; k <= total; ++k) {
+        if (opt.stop && *opt.stop) {
+            res.interrupted = true;
+            break;
+        }
         res.grain_steps += static_cast<double>(world.grains.size());
         world.step();
         sources.after_step(world);
+        if (ckpt_every && k % ckpt_every == 0 && k != total) checkpoint();
         const bool sampling = slot(k) != slot(k - 1) || k == total;
         if (!sampling) {
             if (!dues.empty()) capture(k, nullptr);
@@ -221,6 +332,7 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& opt) {
     for (std::size_t c = 0; c < sum.size(); ++c)
         res.means.push_back(count[c] ? sum[c] / static_cast<double>(count[c]) : std::nan(""));
     ts.commit();
+    if (res.interrupted) checkpoint();
 
     {
         AtomicFile f(opt.out_dir + "/exits.csv");
@@ -259,11 +371,12 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& opt) {
         {"wall_seconds", res.wall_seconds},
         {"grain_steps", res.grain_steps},
         {"capture_seconds", res.capture_seconds},
-        {"grain_steps_per_second", res.physics_seconds() > 0 ? res.grain_steps / res.physics_seconds() : 0.0},
+        {"grain_steps_per_second", res.grain_steps_per_second()},
         {"inserted", static_cast<std::int64_t>(res.inserted)},
         {"dropped", static_cast<std::int64_t>(res.dropped)},
         {"exited", static_cast<std::int64_t>(res.exited)},
         {"final_grains", static_cast<std::int64_t>(res.final_grains)},
+        {"interrupted", res.interrupted},
         {"means", toml::table{{"from", res.mean_from}, {"to", res.mean_to}, {"values", means}}},
     };
     // The onset: a time in s, or "none" when the criterion never held (docs/REPRODUCTION.md).

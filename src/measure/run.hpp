@@ -1,6 +1,7 @@
 // Running a scene: the world, its sources, and the timeseries sampled at a fixed step interval.
 // The loop only reads the physics state; what it writes goes to the output folder.
 #pragma once
+#include <csignal>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -46,6 +47,15 @@ struct Capture {
 struct RunOptions {
     std::string out_dir;
     bool progress = false;
+    // Set (from a signal handler) to end the run after the current step: the logs so far are
+    // written, a checkpoint is taken and RunResult::interrupted is true. Checked once a step.
+    const volatile std::sig_atomic_t* stop = nullptr;
+    // Stored in checkpoints so that a resumed run rebuilds exactly this scene: the scene file's
+    // text and the --set overrides it was read with.
+    std::string scene_text;
+    std::vector<std::string> overrides;
+    // A checkpoint (DIR/checkpoint.bin of an earlier run of this scene) to continue from.
+    std::string resume;
     // Called after each timeseries sample with the world and the sample.
     std::function<void(const physics::World&, const Sample&)> on_sample;
     std::vector<Capture> captures;
@@ -57,13 +67,26 @@ struct RunResult {
     double wall_seconds = 0;     // the whole loop, captures included
     double capture_seconds = 0;  // inside Capture callbacks (rendering, encoding, dumps)
     double physics_seconds() const { return wall_seconds - capture_seconds; }
+    double grain_steps_before = 0;  // of the run a resumed run continues (not timed here)
+    double grain_steps_per_second() const {
+        return physics_seconds() > 0 ? (grain_steps - grain_steps_before) / physics_seconds() : 0.0;
+    }
     std::uint64_t inserted = 0, dropped = 0, exited = 0;
     std::vector<std::string> columns;
     std::vector<double> means;  // over samples with t >= output.mean_from (NaN values skipped)
     double mean_from = 0, mean_to = 0;
     std::uint64_t final_grains = 0;
     OnsetResult onset;  // dense-state onset and N crossing (only with inflow)
+    bool interrupted = false;  // ended early by RunOptions::stop; DIR/checkpoint.bin continues it
 };
+
+// What a run checkpoint says about its scene, for rebuilding the Scene before resuming.
+struct CheckpointScene {
+    std::string source, text;
+    std::vector<std::string> overrides;
+};
+// Reads the scene part of DIR/checkpoint.bin; throws std::runtime_error naming the file.
+CheckpointScene read_checkpoint_scene(const std::string& path);
 
 // Runs the scene and writes DIR/timeseries.csv, DIR/exits.csv and DIR/summary.json.
 RunResult run_scene(const scene::Scene& s, const RunOptions& opt);

@@ -475,6 +475,7 @@ Scene read(toml::table& root, const std::string& source,
         r.fail("window.width", root.at_path("window.width").node(),
                "the window must lie within the channel's width " + fmt(s.channel.width) + " m");
 
+    s.checkpoint.interval = r.number(s, "checkpoint.interval", kTime, nonnegative(), 1.0);
     s.onset.window = r.number(s, "onset.window", kTime, positive(), 0.3);
     s.onset.rise_fraction = r.number(s, "onset.rise_fraction", kDimless, positive(), 0.1);
     s.onset.outflow_fraction = r.number(s, "onset.outflow_fraction", kDimless, within(0, 1, false), 0.9);
@@ -623,6 +624,7 @@ toml::table to_table(const Scene& s) {
         {"window", toml::table{{"enabled", s.window.enabled}, {"width", s.window.width}, {"height", s.window.height},
                                {"x_center", s.window.x_center}, {"y_bottom", s.window.y_bottom}}},
         {"neighbours", toml::table{{"skin", s.neighbours.skin}}},
+        {"checkpoint", toml::table{{"interval", s.checkpoint.interval}}},
         {"onset", toml::table{{"window", s.onset.window}, {"rise_fraction", s.onset.rise_fraction},
                               {"outflow_fraction", s.onset.outflow_fraction},
                               {"contacts_level", s.onset.contacts_level}}},

@@ -103,6 +103,11 @@ struct Onset {
     double contacts_level = 1.2;    // onset.contacts_level
 };
 
+// Checkpoints of a run (DIR/checkpoint.bin), for `granflow run --resume`.
+struct CheckpointKeys {
+    double interval = 0;  // checkpoint.interval, s of simulated time; 0: only on interrupt
+};
+
 struct Output {
     double interval = 0;        // output.interval, s: timeseries sampling
     double outflow_window = 0;  // output.outflow_window, s: sliding window of outflow_rate
@@ -162,6 +167,7 @@ struct Scene {
     Window window;
     Neighbours neighbours;
     Onset onset;
+    CheckpointKeys checkpoint;
     Output output;
     Render render;
     Movie movie;
