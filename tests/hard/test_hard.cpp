@@ -39,15 +39,29 @@ scene::Scene paper(std::vector<std::string> sets) {
     return scene::parse_scene(test::paper_text(), "hard.toml", sets);
 }
 
-// The scene with the coarsest dt its guard accepts: configure() wants at least 8 steps in the
-// shortest collision at the largest expected impact speed (docs/ACCURACY.md); we take 0.99 of that limit.
+// The scene with the coarsest dt its guard accepts (configure() wants a minimum number of steps
+// in the shortest collision at the largest expected impact speed, and dt gamma_wall / m < 1): the
+// limit is found by bisection on configure() itself, so it follows the guard if its constants
+// change; we take 0.99 of it.
 scene::Scene coarsest(std::vector<std::string> sets) {
-    auto probe = sets;
-    probe.push_back("time.dt=1e-8");
-    const auto s0 = paper(probe);
-    const auto d = physics::derive(s0, physics::configure(s0));
-    const double dt = 0.99 * std::min(d.collision_time, d.wall_collision_time) / 8;
-    sets.push_back("time.dt=" + num(dt));
+    auto accepted = [&](double dt) {
+        auto probe = sets;
+        probe.push_back("time.dt=" + num(dt));
+        try {
+            physics::configure(paper(probe));
+            return true;
+        } catch (const scene::SceneError&) {
+            return false;
+        }
+    };
+    double lo = 1e-9, hi = 1e-2;
+    EXPECT_TRUE(accepted(lo));
+    EXPECT_FALSE(accepted(hi));
+    while (hi / lo > 1.001) {
+        const double mid = std::sqrt(lo * hi);
+        (accepted(mid) ? lo : hi) = mid;
+    }
+    sets.push_back("time.dt=" + num(0.99 * lo));
     return paper(sets);
 }
 
@@ -249,10 +263,10 @@ TEST(Hard, WallImpactAt10MetresPerSecond) {
 }
 
 TEST(Hard, CoarsestDtIsTheGuardsLimit) {
-    // The helper above really finds the guard's edge: 3% more and configure refuses.
+    // The helper above really finds the guard's edge: 2% more and configure refuses.
     const auto s = coarsest({});
     EXPECT_NO_THROW(physics::configure(s));
-    const auto s2 = paper({"time.dt=" + num(s.dt * 1.03)});
+    const auto s2 = paper({"time.dt=" + num(s.dt * 1.02)});
     EXPECT_THROW(physics::configure(s2), scene::SceneError);
 }
 
@@ -598,13 +612,19 @@ struct OnPlane {
 }  // namespace
 
 TEST(Hard, BeadRestingOnTheFloorGainsNoEnergyFromFriction) {
+    static const scene::Scene kPaper = paper({});
     // Flat floor, starting still or sliding at 1e-9 or 1e-6 m/s, 2e5 steps (0.2 s, a thousand times
     // the sliding speed's relaxation time m / (3.5 gamma_s) = 1.4e-4 s). The kinetic energy never
     // exceeds its start: beyond rounding nothing can feed it (the normal spring starts balanced to
     // the rounding of y, eps * 1e-3 m, whose oscillation holds k (1e-19 m)^2 / 2 ~ 1e-36 J).
-    for (double v0 : {0.0, 1e-9, 1e-6}) {
+    // At the paper's dt and at the coarsest the guard accepts for a short closed channel (about
+    // 2.5e-5 s, where dt gamma_s 3.5 / m = 0.17, still far inside the explicit limit 2).
+    const auto coarse = coarsest({"channel.opening=0", "channel.length={reduced=10}"});
+    for (double v0 : {0.0, 1e-9, 1e-6})
+    for (const scene::Scene* sc : {&kPaper, &coarse}) {
         SCOPED_TRACE(v0);
-        OnPlane p(paper({}), 0, v0);
+        SCOPED_TRACE(sc->dt);
+        OnPlane p(*sc, 0, v0);
         const double m = p.s.grains.mass, tol = 1e-9 * m * p.s.gravity * p.s.grains.diameter;
         const double ke0 = kinetic(p.w.grains), e0 = mechanical(p.w, p.s);
         double ke_max = ke0, rise = -1e300;
@@ -613,8 +633,8 @@ TEST(Hard, BeadRestingOnTheFloorGainsNoEnergyFromFriction) {
             ke_max = std::max(ke_max, kinetic(p.w.grains));
             if (k % 10 == 0) rise = std::max(rise, mechanical(p.w, p.s) - e0);
         }
-        std::printf("v0 = %g m/s: KE start %.3g J, max %.3g J, end %.3g J; energy rise %.3g J (tol %.3g J)\n", v0,
-                    ke0, ke_max, kinetic(p.w.grains), rise, tol);
+        std::printf("dt %.3g s, v0 = %g m/s: KE start %.3g J, max %.3g J, end %.3g J; energy rise %.3g J (tol %.3g J)\n", sc->dt,
+                    v0, ke0, ke_max, kinetic(p.w.grains), rise, tol);
         EXPECT_LE(ke_max, ke0 * (1 + 1e-12) + 1e-30);
         EXPECT_LE(rise, tol);
         EXPECT_TRUE(all_finite(p.w.grains));
