@@ -119,9 +119,9 @@ Plan read_plan(const std::string& path) {
     }
     for (const char* key : {"stats_from", "until"}) {
         if (const toml::node* s = t.get(key)) {
-            if (!s->is_number() || !(s->value<double>().value() > 0) || !std::isfinite(s->value<double>().value()))
-                bad(path, s, std::string(key) + " must be a number of seconds > 0");
-            (std::string(key) == "until" ? p.until : p.stats_from) = s->value<double>().value();
+            const double v = s->is_number() ? s->value_or(0.0) : 0.0;
+            if (!(v > 0) || !std::isfinite(v)) bad(path, s, std::string(key) + " must be a number of seconds > 0");
+            (std::string(key) == "until" ? p.until : p.stats_from) = v;
         }
     }
     const toml::node* vary = t.get("vary");

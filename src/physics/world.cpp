@@ -235,10 +235,12 @@ void World::wall_forces(int n) {
                 if (d2 >= rj * rj) continue;
                 const double dist = std::sqrt(d2);
                 double nx, ny;
-                if (dist > 0) {
+                // A centre (almost) on the wall line has no usable direction to the nearest point
+                // (it is rounding residue): push along the segment's left normal, its inner side.
+                if (dist > 1e-9 * rj) {
                     nx = dx / dist;
                     ny = dy / dist;
-                } else {  // centre exactly on the wall line: push along the segment's left normal
+                } else {
                     const double ex = sg.x1 - sg.x0, ey = sg.y1 - sg.y0, l = std::hypot(ex, ey);
                     nx = -ey / l;
                     ny = ex / l;
@@ -507,7 +509,9 @@ Config configure(const scene::Scene& s) {
     }
 
     const double W = s.channel.width, L = s.channel.length, D = s.channel.opening;
-    c.walls.push_back({0, 0, 0, L});
+    // Each segment runs so that its left normal points into the channel: that side is where a
+    // centre found exactly on the wall line is pushed (World::wall_forces).
+    c.walls.push_back({0, L, 0, 0});
     c.walls.push_back({W, 0, W, L});
     if (D > 0) {
         c.walls.push_back({0, 0, (W - D) / 2, 0});
@@ -539,6 +543,19 @@ Config configure(const scene::Scene& s) {
                "too large for the wall damping gamma = " + fmt(c.laws.wall_gamma) +
                    " kg/s: explicit damping needs dt < m / gamma = " +
                    fmt(m_min / c.laws.wall_gamma) + " s");
+    // The tangential dashpot acts on the sliding speed, which it changes at the rate
+    // gamma_s (1/m + r^2/I) (translation and spin of the grain, a wall contact being the stiffest
+    // case); the same explicit-damping bound, with the same margin, keeps it from chattering and
+    // gaining energy at rest.
+    if (c.friction) {
+        const GrainProps gp = grain_props(s, s.grains.diameter * (1 - s.grains.polydispersity));
+        const double rate = s.contact.gamma_s * (1 / gp.m + gp.r * gp.r / gp.I);
+        if (s.dt * rate > 1)
+            s.fail("time.dt", fmt(s.dt),
+                   "too large for the tangential damping contact.gamma_s = " + fmt(s.contact.gamma_s) +
+                       " kg/s: explicit damping needs dt gamma_s (1/m + r^2/I) < 1, so dt < " + fmt(1 / rate) +
+                       " s (or lower contact.gamma_s)");
+    }
     if (s.inflow.rate > 0 && s.inflow.speed == 0 && s.gravity == 0)
         s.fail("inflow.speed", "0",
                "must be > 0 when gravity.g is 0, or inserted grains never leave the band");

@@ -69,6 +69,13 @@ std::string fmt(double v) {
     return s.str();
 }
 
+// A number node as a double. An integer too large for a double's 53-bit mantissa is rounded
+// (toml++'s value<double>() declines it, which must not become an uncaught bad_optional_access).
+double as_double(const toml::node& n) {
+    if (const auto* i = n.as_integer()) return static_cast<double>(i->get());
+    return n.as_floating_point()->get();
+}
+
 // A check on a number: ok(v) and the text saying what is allowed.
 struct Check {
     std::function<bool(double)> ok;
@@ -132,14 +139,14 @@ public:
         record(s, key, n);
         double v = 0;
         if (n->is_number()) {
-            v = n->value<double>().value();
+            v = as_double(*n);
         } else if (const toml::table* t = n->as_table(); t && dim.si_unit() != "1") {
             const toml::node* r = t->get("reduced");
             if (t->size() != 1 || !r || !r->is_number())
                 fail(key, n, "expected " + form + " (the only key of the table is 'reduced')");
             if (!(units.g > 0))
                 fail(key, n, "reduced units need gravity.g > 0 (tau = sqrt(d/g))");
-            v = r->value<double>().value() * units.factor(dim);
+            v = as_double(*r) * units.factor(dim);
         } else {
             fail(key, n, "expected " + form);
         }
@@ -217,10 +224,10 @@ public:
         for (const toml::node& e : *a) {
             double v = 0;
             if (e.is_number()) {
-                v = e.value<double>().value();
+                v = as_double(e);
             } else if (const toml::table* t = e.as_table(); t && t->size() == 1 && t->get("reduced") &&
                                                             t->get("reduced")->is_number() && units.g > 0) {
-                v = t->get("reduced")->value<double>().value() * units.factor(dim);
+                v = as_double(*t->get("reduced")) * units.factor(dim);
             } else {
                 fail(key, n, "every entry must be a number in " + dim.si_unit() + " or { reduced = X }");
             }
