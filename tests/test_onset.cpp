@@ -29,8 +29,8 @@ TEST(Onset, FindsTheStartOfSustainedAccumulation) {
     const auto r = detect(0.35, 2.2, 800);
     ASSERT_TRUE(r.onset.has_value());
     // The first window that passes starts where its least-squares slope of a kinked line reaches
-    // 200/s (10% of the inflow): a little before the kink, at most one window (0.3 s) early.
-    EXPECT_GT(*r.onset, 2.2 - 0.3);
+    // 200/s (10% of the inflow): a little before the kink, at most one window (0.5 s) early.
+    EXPECT_GT(*r.onset, 2.2 - 0.5);
     EXPECT_LE(*r.onset, 2.2 + 0.01);
     ASSERT_TRUE(r.contacts_crossing.has_value());
     // The 0.05 s running mean of a step from 0.5 to 2 passes 1.2 within 0.05 s of the step.

@@ -16,7 +16,7 @@
 namespace granflow::measure {
 
 struct OnsetCriterion {
-    double window = 0.3;            // s
+    double window = 0.5;            // s
     double rise_fraction = 0.1;     // of the inflow rate
     double outflow_fraction = 0.9;  // of the inflow rate
     double contacts_level = 1.2;

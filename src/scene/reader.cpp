@@ -483,7 +483,7 @@ Scene read(toml::table& root, const std::string& source,
                "the window must lie within the channel's width " + fmt(s.channel.width) + " m");
 
     s.checkpoint.interval = r.number(s, "checkpoint.interval", kTime, nonnegative(), 1.0);
-    s.onset.window = r.number(s, "onset.window", kTime, positive(), 0.3);
+    s.onset.window = r.number(s, "onset.window", kTime, positive(), 0.5);
     s.onset.rise_fraction = r.number(s, "onset.rise_fraction", kDimless, positive(), 0.1);
     s.onset.outflow_fraction = r.number(s, "onset.outflow_fraction", kDimless, within(0, 1, false), 0.9);
     s.onset.contacts_level = r.number(s, "onset.contacts_level", kDimless, positive(), 1.2, "the paper's 1.2");

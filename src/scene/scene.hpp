@@ -97,7 +97,7 @@ struct Neighbours {
 
 // The dense-state onset criterion (measure/onset.hpp, docs/REPRODUCTION.md).
 struct Onset {
-    double window = 0.3;            // onset.window, s
+    double window = 0.5;            // onset.window, s
     double rise_fraction = 0.1;     // onset.rise_fraction, of inflow.rate
     double outflow_fraction = 0.9;  // onset.outflow_fraction, of inflow.rate
     double contacts_level = 1.2;    // onset.contacts_level
