@@ -93,8 +93,40 @@ render::RenderOptions render_options(const scene::Scene& s) {
     return o;
 }
 
+namespace {
+
+// The grains of f whose centres lie in r (grown by two diameters, so grains cut by the edge are
+// drawn whole), with their contacts; walls, window and overlay values kept.
+render::Frame crop(const render::Frame& f, const render::Rect& r, double d) {
+    render::Frame c = f;
+    c.x.clear(); c.y.clear(); c.radius.clear(); c.vx.clear(); c.vy.clear();
+    c.contacts.clear(); c.mean_sin2.clear(); c.contact_pairs.clear();
+    std::vector<std::int32_t> at(f.x.size(), -1);
+    for (std::size_t i = 0; i < f.x.size(); ++i) {
+        if (f.x[i] < r.x0 - 2 * d || f.x[i] > r.x1 + 2 * d || f.y[i] < r.y0 - 2 * d || f.y[i] > r.y1 + 2 * d)
+            continue;
+        at[i] = static_cast<std::int32_t>(c.x.size());
+        c.x.push_back(f.x[i]); c.y.push_back(f.y[i]); c.radius.push_back(f.radius[i]);
+        c.vx.push_back(f.vx[i]); c.vy.push_back(f.vy[i]);
+        c.contacts.push_back(f.contacts[i]); c.mean_sin2.push_back(f.mean_sin2[i]);
+    }
+    for (const auto& p : f.contact_pairs)
+        if (at[p[0]] >= 0 && at[p[1]] >= 0) c.contact_pairs.push_back({at[p[0]], at[p[1]]});
+    return c;
+}
+
+}  // namespace
+
 RunOutputs::RunOutputs(const scene::Scene& s, std::string dir) : s_(s), dir_(std::move(dir)) {
     if (s_.dump.enabled) fs::create_directories(fs::path(dir_) / "dumps");
+    // The region above the opening: the observation window grown by 6 d to the sides and above,
+    // and down to 3 d below the floor (grains leaving through the opening).
+    onset_outputs_ = (s_.onset.snapshot || s_.onset.movie) && s_.inflow.rate > 0;
+    {
+        const double d = s_.grains.diameter;
+        const double wx0 = s_.window.x_center - s_.window.width / 2, wx1 = s_.window.x_center + s_.window.width / 2;
+        onset_region_ = {wx0 - 6 * d, -3 * d, wx1 + 6 * d, s_.window.y_bottom + s_.window.height + 6 * d};
+    }
     if (!s_.renders()) return;  // no OSMesa context unless a picture is asked for
     ropt_ = render_options(s_);
     renderer_ = std::make_unique<render::Renderer>(ropt_.width, ropt_.height);
@@ -139,7 +171,73 @@ void RunOutputs::movie_frame(const physics::World& w, const measure::Sample& smp
     movie_last_t_ = w.time;
 }
 
+void RunOutputs::onset_frame(const physics::World& w, const measure::Sample& smp) {
+    if (onset_done_) return;
+    const double keep = s_.onset.before + s_.onset.window + 2 * s_.onset.movie_interval;
+    if (std::isnan(smp.onset_time)) {  // not yet: keep the recent past
+        onset_buffer_.push_back(crop(frame(w, smp), onset_region_, s_.grains.diameter));
+        while (!onset_buffer_.empty() && onset_buffer_.front().time < w.time - keep) onset_buffer_.pop_front();
+        return;
+    }
+    if (!onset_renderer_) {  // the onset is known now (found one window after it happened)
+        onset_time_ = smp.onset_time;
+        int wd = 0, ht = s_.onset.height;
+        fit_size(onset_region_, wd, ht);
+        onset_renderer_ = std::make_unique<render::Renderer>(wd, ht);
+        onset_buffer_.push_back(crop(frame(w, smp), onset_region_, s_.grains.diameter));
+        render::RenderOptions o = ropt_.width > 0 ? ropt_ : render_options(s_);
+        o.width = wd;
+        o.height = ht;
+        o.camera = onset_region_;
+        if (s_.onset.snapshot) {  // the kept frame nearest the onset time, in contact mode
+            const render::Frame* best = &onset_buffer_.front();
+            for (const auto& f : onset_buffer_)
+                if (std::abs(f.time - onset_time_) < std::abs(best->time - onset_time_)) best = &f;
+            o.mode = render::ColourMode::contact;
+            o.show_contacts = false;
+            o.show_overlay = true;
+            render::write_png(dir_ + "/onset_snapshot.png", onset_renderer_->render(*best, o));
+            onset_snapshot_written_ = true;
+        }
+        if (s_.onset.movie) {
+            render::Mp4Options mo;
+            mo.fps = s_.movie.fps;
+            mo.crf = s_.movie.crf;
+            mo.preset = s_.movie.preset;
+            onset_movie_ = std::make_unique<render::Mp4Sink>(dir_ + "/onset_movie.mp4", mo);
+            onset_movie_->begin(wd, ht);
+            o.mode = render::ColourMode::chain;
+            o.show_contacts = true;
+            for (const auto& f : onset_buffer_)
+                if (f.time >= onset_time_ - s_.onset.before - 1e-12) onset_movie_->frame(onset_renderer_->render(f, o), f.time);
+        }
+        onset_buffer_.clear();
+        if (!onset_movie_) onset_done_ = true;
+        return;
+    }
+    if (w.time > onset_time_ + s_.onset.after + 1e-12) {
+        close_onset_movie();
+        return;
+    }
+    render::RenderOptions o = ropt_.width > 0 ? ropt_ : render_options(s_);
+    o.width = o.height = 0;  // the onset renderer's own size
+    o.camera = onset_region_;
+    o.mode = render::ColourMode::chain;
+    o.show_contacts = true;
+    o.show_overlay = true;
+    onset_movie_->frame(onset_renderer_->render(crop(frame(w, smp), onset_region_, s_.grains.diameter), o), w.time);
+}
+
+void RunOutputs::close_onset_movie() {
+    if (onset_movie_) onset_movie_->end();
+    onset_movie_.reset();
+    onset_done_ = true;
+}
+
 void RunOutputs::attach(measure::RunOptions& opt) {
+    if (onset_outputs_)
+        opt.captures.push_back({s_.onset.movie_interval, {},
+                                [this](const physics::World& w, const measure::Sample& smp) { onset_frame(w, smp); }});
     if (movie_)
         opt.captures.push_back(
             {s_.movie.interval, {}, [this](const physics::World& w, const measure::Sample& smp) {
@@ -178,9 +276,17 @@ void RunOutputs::attach(measure::RunOptions& opt) {
 void RunOutputs::finish() {
     if (movie_ && movie_begun_) movie_->end();
     movie_.reset();
+    close_onset_movie();  // an onset too near the end gets a shorter movie
 }
 
 std::string RunOutputs::abandon() {
+    try {
+        close_onset_movie();
+    } catch (const std::exception&) {
+        onset_movie_.reset();
+        std::error_code ec;
+        fs::remove(dir_ + "/onset_movie.mp4.part", ec);
+    }
     if (!movie_) return {};
     std::string msg;
     const std::string part = dir_ + "/movie.mp4.part";
@@ -209,6 +315,8 @@ std::vector<std::string> RunOutputs::written() const {
     if (snapshots_ > 0) out.push_back(std::to_string(snapshots_) + " snapshot_t*.png");
     if (frames_) out.push_back("frames/ (" + std::to_string(frames_->frames_written()) + " PNGs)");
     if (dumps_ > 0) out.push_back("dumps/ (" + std::to_string(dumps_) + " .xyz)");
+    if (onset_snapshot_written_) out.push_back("onset_snapshot.png");
+    if (onset_renderer_ && s_.onset.movie) out.push_back("onset_movie.mp4");
     return out;
 }
 

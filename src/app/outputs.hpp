@@ -3,6 +3,7 @@
 // measure never sees the renderer): RunOutputs registers measure::Capture callbacks, each on its
 // own simulated-time schedule, and draws or dumps the state when they are called.
 #pragma once
+#include <deque>
 #include <memory>
 #include <optional>
 #include <string>
@@ -61,6 +62,18 @@ class RunOutputs {
     const render::Image& picture(const physics::World& w, const measure::Sample& smp);
     const render::Frame& frame(const physics::World& w, const measure::Sample& smp);
     void movie_frame(const physics::World& w, const measure::Sample& smp);
+
+    // The onset pictures (scene [onset]): frames of the region above the opening kept while the
+    // onset is not yet known, then the snapshot and the movie.
+    void onset_frame(const physics::World& w, const measure::Sample& smp);
+    void close_onset_movie();
+    bool onset_outputs_ = false, onset_done_ = false;
+    render::Rect onset_region_{};
+    std::deque<render::Frame> onset_buffer_;
+    std::unique_ptr<render::Renderer> onset_renderer_;
+    std::unique_ptr<render::Mp4Sink> onset_movie_;
+    double onset_time_ = 0;
+    bool onset_snapshot_written_ = false;
 
     const scene::Scene& s_;
     std::string dir_;

@@ -243,7 +243,10 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& opt) {
             }
             if (!due || !d.c->fn) continue;
             if (!sample) {
-                if (!taken) taken = sampler.take(world, sources);
+                if (!taken) {
+                    taken = sampler.take(world, sources);
+                    taken->onset_time = onset.result().onset.value_or(std::nan(""));
+                }
                 sample = &*taken;
             }
             const auto c0 = std::chrono::steady_clock::now();
@@ -305,8 +308,9 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& opt) {
             continue;
         }
         {
-            const Sample smp = sampler.take(world, sources);
+            Sample smp = sampler.take(world, sources);
             record(smp);
+            smp.onset_time = onset.result().onset.value_or(std::nan(""));
             if (!dues.empty()) capture(k, &smp);
             if (opt.progress) {
                 const auto now = clock::now();

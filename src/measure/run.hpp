@@ -4,6 +4,7 @@
 #include <csignal>
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -23,6 +24,8 @@ struct Sample {
     double outflow_rate = 0;  // exits over the last output.outflow_window seconds, per second
     WindowStats window;
     double kinetic_energy = 0;
+    // The dense-state onset as far as detected by this step (NaN: none yet). Not a column.
+    double onset_time = std::numeric_limits<double>::quiet_NaN();
 };
 
 inline const std::vector<std::string> kColumns = {

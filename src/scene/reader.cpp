@@ -487,6 +487,12 @@ Scene read(toml::table& root, const std::string& source,
     s.onset.rise_fraction = r.number(s, "onset.rise_fraction", kDimless, positive(), 0.1);
     s.onset.outflow_fraction = r.number(s, "onset.outflow_fraction", kDimless, within(0, 1, false), 0.9);
     s.onset.contacts_level = r.number(s, "onset.contacts_level", kDimless, positive(), 1.2, "the paper's 1.2");
+    s.onset.snapshot = r.boolean(s, "onset.snapshot", true);
+    s.onset.movie = r.boolean(s, "onset.movie", true);
+    s.onset.before = r.number(s, "onset.before", kTime, nonnegative(), 0.5);
+    s.onset.after = r.number(s, "onset.after", kTime, nonnegative(), 0.5);
+    s.onset.movie_interval = r.number(s, "onset.movie_interval", kTime, positive(), 0.01);
+    s.onset.height = static_cast<int>(r.integer(s, "onset.height", 16, 8192, 720));
     s.neighbours.skin = r.number(s, "neighbours.skin", kLength, positive(), 0.1 * s.grains.diameter, "0.1 d");
 
     s.dt = r.number(s, "time.dt", kTime, positive(), std::nullopt);
@@ -634,7 +640,9 @@ toml::table to_table(const Scene& s) {
         {"checkpoint", toml::table{{"interval", s.checkpoint.interval}}},
         {"onset", toml::table{{"window", s.onset.window}, {"rise_fraction", s.onset.rise_fraction},
                               {"outflow_fraction", s.onset.outflow_fraction},
-                              {"contacts_level", s.onset.contacts_level}}},
+                              {"contacts_level", s.onset.contacts_level}, {"snapshot", s.onset.snapshot},
+                              {"movie", s.onset.movie}, {"before", s.onset.before}, {"after", s.onset.after},
+                              {"movie_interval", s.onset.movie_interval}, {"height", s.onset.height}}},
         {"time", toml::table{{"dt", s.dt}, {"until", s.until}}},
         {"run", toml::table{{"seed", static_cast<std::int64_t>(s.seed)}}},
         {"output", toml::table{{"interval", s.output.interval},

@@ -101,6 +101,16 @@ struct Onset {
     double rise_fraction = 0.1;     // onset.rise_fraction, of inflow.rate
     double outflow_fraction = 0.9;  // onset.outflow_fraction, of inflow.rate
     double contacts_level = 1.2;    // onset.contacts_level
+    // At the onset, with the renderer: a Figure 5-style snapshot (contact mode) at the onset time
+    // and a movie (chain mode, contact lines) of the region above the opening from `before`
+    // seconds before to `after` seconds after it. Frames are kept from the run as it goes, so the
+    // movie can start before the onset, which is only known one window later.
+    bool snapshot = true;           // onset.snapshot -> onset_snapshot.png
+    bool movie = true;              // onset.movie -> onset_movie.mp4
+    double before = 0.5;            // onset.before, s
+    double after = 0.5;             // onset.after, s
+    double movie_interval = 0.01;   // onset.movie_interval, s between frames
+    int height = 720;               // onset.height, pixels of the onset pictures
 };
 
 // Checkpoints of a run (DIR/checkpoint.bin), for `granflow run --resume`.
