@@ -32,9 +32,10 @@ void try_scene(std::string_view text, const std::vector<std::string>& sets) {
     } catch (const scene::SceneError&) {
     }
 #ifdef GRANFLOW_FUZZ_TOLERATE_KNOWN
-    // Known bug, tolerated only on request so that fuzzing can go on past it (see run_fuzz.sh):
-    // an integer beyond 2^53 for a number key makes Reader::number call value<double>().value()
-    // on an empty optional (tests/fuzz/crashes/integer_beyond_2p53_aborts.toml).
+    // Known bugs, tolerated only on request so that fuzzing can go on past them (run_fuzz.sh with
+    // TOLERATE_KNOWN=ON). The first run found one: an integer beyond 2^53 for a number key made
+    // Reader::number call value<double>().value() on an empty optional (corpus/integer_beyond_2p53
+    // .toml; fixed in 86337e4). Add a catch here for the next one until it is fixed.
     catch (const std::bad_optional_access&) {
     }
 #endif

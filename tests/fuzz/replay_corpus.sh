@@ -51,13 +51,14 @@ if [[ $mode == known ]]; then
         cp "$dir"/known_bugs/* "$tmp"/ 2>/dev/null
         expect "$(basename "$f")" "$(basename "$f")" "$tmp/x" run "$tmp/$(basename "$f")" --out "$tmp/x"
     done
-    # Inputs the fuzzer found that crash the program (saved from build-fuzz/findings).
+    # Inputs the fuzzer found that crash the program (copied from build-fuzz/findings; none open:
+    # integer_beyond_2p53, an abort from bad_optional_access, is fixed and in corpus/).
+    shopt -s nullglob
     for f in "$dir"/crashes/*; do
         cp "$f" "$tmp/$(basename "$f")"
         expect "$(basename "$f")" "$(basename "$f")" "$tmp/x" run "$tmp/$(basename "$f")" --out "$tmp/x"
     done
-    expect "--set channel.length=9223372036854775807" "--set channel.length=9223372036854775807" "$tmp/x" \
-        run "$base" --out "$tmp/x" --set channel.length=9223372036854775807
+    shopt -u nullglob
     expect "--set a.b.c.d=1" "--set a.b.c.d=1" "$tmp/x" run "$base" --out "$tmp/x" --set a.b.c.d=1
     expect "--set channel=3" "--set channel=3" "$tmp/x" run "$base" --out "$tmp/x" --set channel=3
     echo "known bugs: $broken of $cases cases still break the contract"
@@ -82,6 +83,11 @@ for s in 'channel.width=1e400' 'channel.width={reduced=1e400}' '=' 'channel.widt
     'render.background="#zzzzzz"' 'channel.opening=1' 'time.dt=1e-6=2' 'contact.normal=hooke'; do
     expect "--set $s" "--set $s" "$tmp/x" run "$base" --out "$tmp/x" --set "$s"
 done
+
+# An integer no double holds (found by the fuzzer: it aborted the program): rounded, the channel is
+# then so long that the impact speed makes dt too large.
+expect "--set channel.length=9223372036854775807" "time.dt" "$tmp/x" \
+    run "$base" --out "$tmp/x" --set channel.length=9223372036854775807
 
 # 3. Files and folders.
 expect "missing scene" "$tmp/none.toml" "$tmp/x" run "$tmp/none.toml" --out "$tmp/x"

@@ -545,12 +545,8 @@ TEST(Hard, GrainCentredExactlyOnACornerIsPushedIntoTheChannel) {
         e.w.grains.add(1, side ? W : 0, 0, 0, 0, e.gp.r, e.gp.m, e.gp.I, 0);
         e.w.compute_forces();
         const double f = e.s.wall.k_n * e.gp.r;
-        if (side == 0)
-            GTEST_SKIP() << "BUG (physics/world.cpp, World::wall_forces, the dist == 0 branch): a centre "
-                            "exactly on the left side wall {0,0 -> 0,L} is pushed along the segment's left "
-                            "normal (-1, 0), out of the channel; measured force ("
-                         << e.w.grains.fx[0] << ", " << e.w.grains.fy[0] << ") N, expected (" << f << ", " << f
-                         << ") N";
+        // (Found here: the left wall ran upwards, its left normal pointed out of the channel; fixed in
+        // 86337e4, every channel segment now has its left normal inward.)
         expect_force(e.w.grains, 0, side ? -f : f, f, side ? "right corner" : "left corner");
     }
 }
@@ -570,13 +566,12 @@ TEST(Hard, GrainCentredOnTheLeftWallStaysInTheChannel) {
     std::string err = physics_error([&] {
         for (int k = 0; k < 2000; ++k) w.step();
     });
-    if (!(fx0 > 0) || !err.empty())
-        GTEST_SKIP() << "BUG (physics/world.cpp, World::wall_forces, normal of a centre on the wall line): "
-                        "the nearest point of {0,0 -> 0,L} to (0, 0.1) is off by rounding (u L != 0.1), so "
-                        "dist ~ 1e-17 m and the normal is that residue's direction; measured force ("
-                     << fx0 << ", " << fy0 << ") N, expected (" << s.wall.k_n * gp.r
-                     << ", 0) N; from then on the dist == 0 branch and the two-sided wall push it out: " << err;
+    // (Found here: the nearest point of {0,0 -> 0,L} to (0, 0.1) is off by rounding, dist ~ 1e-17 m,
+    // and the normal was that residue's direction, along the wall; then the outward normal pushed the
+    // grain out. Fixed in 86337e4: a centre within 1e-9 r of the line takes the inward normal.)
+    EXPECT_TRUE(err.empty()) << err;
     EXPECT_NEAR(fx0, s.wall.k_n * gp.r, 1e-12 * s.wall.k_n * gp.r);
+    EXPECT_NEAR(fy0, 0, 1e-12 * s.wall.k_n * gp.r);
     EXPECT_GT(w.grains.x[0], gp.r * 0.99);
 }
 
@@ -718,20 +713,28 @@ TEST(Hard, PressedGrainsAtRestGainNoEnergyFromFriction) {
 }
 
 TEST(Hard, StiffTangentialViscosityIsRefusedOrGainsNoEnergy) {
-    // gamma_s 100 times the paper's at the coarsest dt the guard accepts: dt gamma_s (1/m + r^2/I)
-    // = dt gamma_s 3.5 / m ~ 14 for a bead on a wall, far past the explicit limit 2, so the viscous
-    // friction overshoots and flips sign every step ("chatter"), held only by the Coulomb cap. Either
-    // configure refuses such a scene (naming the key), or a bead at rest on the floor must not gain
-    // energy from it.
-    auto s = coarsest({"contact.gamma_s={reduced=4000}", "channel.opening=0", "channel.length={reduced=10}"});
-    const auto gp = physics::grain_props(s, s.grains.diameter);
-    const double stiffness = s.dt * s.contact.gamma_s * (1 / gp.m + gp.r * gp.r / gp.I);
-    record("dt_gamma_s_over_m_eff", stiffness);
-    std::string err = scene_error([&] { physics::configure(s); });
-    if (!err.empty()) {
-        EXPECT_NE(err.find("gamma_s"), std::string::npos) << err;
-        return;
-    }
+    // gamma_s 100 times the paper's at the coarsest dt the collision guard allows for the paper's
+    // gamma_s: dt gamma_s (1/m + r^2/I) = dt gamma_s 3.5 / m ~ 17 for a bead on a wall, far past the
+    // explicit limit 2, so the viscous friction would overshoot and flip sign every step ("chatter"),
+    // held only by the Coulomb cap. configure must refuse it, naming gamma_s.
+    const std::vector<std::string> closed{"channel.opening=0", "channel.length={reduced=10}"};
+    const auto base = coarsest(closed);
+    auto sets = closed;
+    sets.push_back("time.dt=" + num(base.dt));
+    sets.push_back("contact.gamma_s={reduced=4000}");
+    const auto stiff = paper(sets);
+    const auto gp = physics::grain_props(stiff, stiff.grains.diameter);
+    const double rate = stiff.contact.gamma_s * (1 / gp.m + gp.r * gp.r / gp.I);
+    record("refused_dt_gamma_s_rate", stiff.dt * rate);
+    const std::string err = scene_error([&] { physics::configure(stiff); });
+    EXPECT_NE(err.find("gamma_s"), std::string::npos) << "accepted, or: " << err;
+    // (Found here: configure accepted it and a bead at rest on the floor gained energy, 5e-25 J ->
+    // 1.5e-16 J. Fixed in 86337e4: configure refuses dt gamma_s (1/m + r^2/I) > 1.)
+
+    // At the coarsest dt it does accept with that gamma_s, a bead at rest on the floor (sliding at
+    // 1e-9 m/s) gains no kinetic energy over 1e5 steps.
+    const auto s = coarsest({"contact.gamma_s={reduced=4000}", "channel.opening=0", "channel.length={reduced=10}"});
+    record("accepted_dt_gamma_s_rate", s.dt * rate);
     OnPlane p(s, 0, 1e-9);
     const double ke0 = kinetic(p.w.grains);
     double ke_max = ke0;
@@ -741,11 +744,7 @@ TEST(Hard, StiffTangentialViscosityIsRefusedOrGainsNoEnergy) {
     }
     record("ke_start_J", ke0);
     record("ke_max_J", ke_max);
-    if (ke_max > ke0 * (1 + 1e-12) + 1e-30)
-        GTEST_SKIP() << "BUG (physics/world.cpp, configure: no stability check on contact.gamma_s): with "
-                        "dt gamma_s (1/m + r^2/I) = "
-                     << stiffness << " > 2 the scene is accepted and a bead at rest on the floor gains energy: "
-                     << "KE " << ke0 << " J -> max " << ke_max << " J from sign chatter of the tangential force";
+    EXPECT_LE(ke_max, ke0 * (1 + 1e-12) + 1e-30);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -883,10 +882,10 @@ TEST(Hard, HugeIntegerForANumberKeyIsASceneError) {
         } catch (const scene::SceneError&) {
             continue;  // a clear error: fine
         } catch (const std::exception& e) {
-            GTEST_SKIP() << "BUG (scene/reader.cpp, Reader::number: n->value<double>().value(), also in the "
-                            "{ reduced = X } branch and in Reader::numbers): --set "
-                         << set << " throws " << typeid(e).name() << " (" << e.what()
-                         << "), not SceneError; `granflow run` aborts with exit 134";
+            // (Found by the fuzzer: bad_optional_access from value<double>(), which aborted
+            // `granflow run` with exit 134. Fixed in 86337e4.)
+            ADD_FAILURE() << "--set " << set << " throws " << typeid(e).name() << " (" << e.what()
+                          << "), not SceneError";
         }
     }
 }
