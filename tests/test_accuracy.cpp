@@ -136,6 +136,13 @@ TEST(Accuracy, DampedCollisionConvergesAtSecondOrder) {
 // here, 9.9 steps per collision), and within 0.005 even at 2e-3 tau (4.97, refused for scenes).
 TEST(Accuracy, DefaultLawRestitutionErrorIsWithinTheDocumentedBounds) {
     const auto s = test::paper_scene();
+    {
+        const double fine = measure::restitution_at(s, kDts.front() / 80, 1.0);
+        std::vector<double> errs;
+        for (double dt : kDts) errs.push_back(std::abs(measure::restitution_at(s, dt, 1.0) - fine));
+        std::printf("collision (hertz, reading B): errors %.3g %.3g %.3g %.3g, fitted slope %.3f (no clean order)\n",
+                    errs[0], errs[1], errs[2], errs[3], order(kDts, errs));
+    }
     const double ref = measure::restitution_at(s, 5e-5 * kTau, 1.0);
     EXPECT_LT(std::abs(measure::restitution_at(s, 5e-4 * kTau, 1.0) - ref), 5e-4);
     EXPECT_LT(std::abs(measure::restitution_at(s, 1e-3 * kTau, 1.0) - ref), 5e-4);
