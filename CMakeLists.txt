@@ -33,14 +33,10 @@ if(GRANFLOW_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-# The build id recorded in every summary.json: the git commit (with -dirty) and the compiler.
-execute_process(COMMAND git describe --always --dirty --abbrev=12
-                WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} OUTPUT_VARIABLE GRANFLOW_GIT
-                OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT GRANFLOW_GIT)
-  set(GRANFLOW_GIT "unknown")
-endif()
-set(GRANFLOW_BUILD_ID "${GRANFLOW_GIT} ${CMAKE_CXX_COMPILER_ID}-${CMAKE_CXX_COMPILER_VERSION} ${CMAKE_BUILD_TYPE}")
+# The build id recorded in every summary.json: the git commit (with -dirty), the compiler and the
+# build type. Taken at every build (not only at configure time), by src/build_id.cmake, which
+# rewrites the generated source only when the id changes.
+set(GRANFLOW_BUILD_SUFFIX "${CMAKE_CXX_COMPILER_ID}-${CMAKE_CXX_COMPILER_VERSION} ${CMAKE_BUILD_TYPE}")
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 

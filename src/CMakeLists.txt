@@ -17,7 +17,14 @@ add_library(granflow_core
 target_include_directories(granflow_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(granflow_core PUBLIC Eigen3::Eigen tomlplusplus::tomlplusplus OpenMP::OpenMP_CXX
                                     PRIVATE granflow_warnings)
-target_compile_definitions(granflow_core PRIVATE GRANFLOW_BUILD_ID="${GRANFLOW_BUILD_ID}")
+set(GRANFLOW_BUILD_ID_CPP ${CMAKE_CURRENT_BINARY_DIR}/build_id.cpp)
+add_custom_target(granflow_build_id
+  COMMAND ${CMAKE_COMMAND} -DOUTPUT=${GRANFLOW_BUILD_ID_CPP} -DSOURCE_DIR=${CMAKE_SOURCE_DIR}
+          "-DSUFFIX=${GRANFLOW_BUILD_SUFFIX}" -P ${CMAKE_CURRENT_SOURCE_DIR}/build_id.cmake
+  BYPRODUCTS ${GRANFLOW_BUILD_ID_CPP}
+  COMMENT "Recording the build id")
+target_sources(granflow_core PRIVATE ${GRANFLOW_BUILD_ID_CPP})
+add_dependencies(granflow_core granflow_build_id)
 
 if(GRANFLOW_RENDER)
   add_subdirectory(render)

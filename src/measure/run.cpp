@@ -19,13 +19,14 @@
 #include "physics/checkpoint.hpp"
 #include "scene/reader.hpp"
 
-#ifndef GRANFLOW_BUILD_ID
-#define GRANFLOW_BUILD_ID "unknown"
-#endif
+
 
 namespace granflow::measure {
 
-const char* build_id() { return GRANFLOW_BUILD_ID; }
+// Defined in the build directory's build_id.cpp (src/build_id.cmake), rewritten at each build.
+extern const char* const build_id_text;
+
+const char* build_id() { return build_id_text; }
 
 std::vector<double> values(const Sample& s) {
     return {s.t,
