@@ -386,8 +386,10 @@ std::vector<AccuracyRow> accuracy_study(const AccuracyOptions& opt) {
             r.max_seed_diff_contacts =
                 std::max(r.max_seed_diff_contacts,
                          std::abs(r.contacts.values[k] - base_row.contacts.values[k]) / base_row.contacts.mean);
-            r.identical = r.identical && r.outflow.values[k] == base_row.outflow.values[k] &&
-                          r.contacts.values[k] == base_row.contacts.values[k];
+            // NaN (no exit or no window grain in the averaging interval) matches NaN.
+            const auto same = [](double a, double b) { return a == b || (std::isnan(a) && std::isnan(b)); };
+            r.identical = r.identical && same(r.outflow.values[k], base_row.outflow.values[k]) &&
+                          same(r.contacts.values[k], base_row.contacts.values[k]);
         }
     }
     return rows;
