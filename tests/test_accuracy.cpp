@@ -176,7 +176,9 @@ TEST(Accuracy, ViscousSlidingConvergesAtSecondOrderAndNaiveAtFirst) {
 // dt_warning() warns from 8 up to 15; the estimate is the shortest of the grain-grain and
 // grain-wall collisions at the largest expected impact speed (physics::derive).
 TEST(Accuracy, GuardRefusesAndWarnsExactlyAtTheDocumentedThresholds) {
-    const auto base = test::paper_scene();
+    // gamma_s a tenth of the paper's, so that only the steps-per-collision limits bind here; the
+    // tangential bound is checked below with the paper's laws.
+    const auto base = test::paper_scene({"contact.gamma_s={reduced=4}"});
     physics::Config c0 = physics::configure(base);
     const physics::Derived d = physics::derive(base, c0);
     const double tc = std::min(d.collision_time, d.wall_collision_time);
@@ -203,15 +205,24 @@ TEST(Accuracy, GuardRefusesAndWarnsExactlyAtTheDocumentedThresholds) {
     const std::string w = physics::dt_warning(at(10));
     EXPECT_NE(w.find("recommended dt <="), std::string::npos) << w;
     EXPECT_EQ(w.find('\n'), std::string::npos) << "one line: " << w;
-    // In the paper's units: 1e-3 tau (9.93 steps) runs with a warning, 1.5e-3 tau (6.6) is
-    // refused, 5e-4 tau (19.9) runs without one.
+    // In the paper's units: 1.5e-3 tau (6.6 steps) is refused, 5e-4 tau (19.9) runs without a
+    // warning; 1e-3 tau (9.93 steps) passes the collision limit with a warning but is refused by
+    // the tangential dashpot's packing bound, dt < 1 / (gamma_s (1/m + 12 r^2/I)) = 8.06e-4 tau.
+    const auto paper = test::paper_scene();
     auto tau_dt = [&](double r) {
-        scene::Scene s = base;
+        scene::Scene s = paper;
         s.dt = r * kTau;
         return s;
     };
-    EXPECT_NO_THROW(physics::configure(tau_dt(1e-3)));
     EXPECT_NE(physics::dt_warning(tau_dt(1e-3)), "");
+    try {
+        physics::configure(tau_dt(1e-3));
+        FAIL() << "1e-3 tau accepted";
+    } catch (const scene::SceneError& e) {
+        EXPECT_NE(std::string(e.what()).find("gamma_s"), std::string::npos) << e.what();
+    }
+    EXPECT_NO_THROW(physics::configure(tau_dt(7.9e-4)));
+    EXPECT_THROW(physics::configure(tau_dt(8.2e-4)), scene::SceneError);
     EXPECT_THROW(physics::configure(tau_dt(1.5e-3)), scene::SceneError);
     EXPECT_NO_THROW(physics::configure(tau_dt(5e-4)));
     EXPECT_EQ(physics::dt_warning(tau_dt(5e-4)), "");

@@ -114,6 +114,8 @@ int cmd_run(const RunArgs& a) {
         return 2;
     }
 #endif
+    std::error_code exists_ec;
+    const bool out_existed = fs::exists(a.out, exists_ec);
     if (!prepare_out(a.out, a.force)) return 2;
     measure::RunOptions opt;
     opt.out_dir = a.out;
@@ -176,7 +178,14 @@ int cmd_run(const RunArgs& a) {
     } catch (const physics::PhysicsError& e) {
         return failed(std::string("run failed: ") + e.what(), 1);
     } catch (const scene::SceneError& e) {
-        return failed(e.what(), 2);
+        // Bad input found only when the run starts (a fill that does not fit, a damaged
+        // fill.file): nothing is written, so a folder made for this run goes again.
+        const int code = failed(e.what(), 2);
+#ifdef GRANFLOW_HAVE_RENDER
+        outputs.reset();
+#endif
+        if (!out_existed) fs::remove_all(a.out, exists_ec);
+        return code;
     } catch (const std::exception& e) {
         return failed(std::string("run failed: ") + e.what(), 1);
     }

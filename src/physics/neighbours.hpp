@@ -24,11 +24,16 @@ namespace granflow::physics {
 
 class CellList {
 public:
+    static constexpr int kMaxCells = 1 << 22;
     void build(const Grains& g, const Rect& bounds, double min_cell) {
         x0_ = bounds.x0;
         y0_ = bounds.y0;
-        nx_ = std::max(1, static_cast<int>((bounds.x1 - bounds.x0) / min_cell));
-        ny_ = std::max(1, static_cast<int>((bounds.y1 - bounds.y0) / min_cell));
+        // Cell counts computed in double and capped (cells larger than the reach stay valid), so
+        // that no absurd domain makes an int overflow: at most kMaxCells cells in all.
+        const double fx = std::floor((bounds.x1 - bounds.x0) / min_cell);
+        const double fy = std::floor((bounds.y1 - bounds.y0) / min_cell);
+        nx_ = static_cast<int>(std::clamp(fx, 1.0, static_cast<double>(kMaxCells)));
+        ny_ = static_cast<int>(std::clamp(fy, 1.0, static_cast<double>(kMaxCells / nx_)));
         inv_hx_ = nx_ / (bounds.x1 - bounds.x0);
         inv_hy_ = ny_ / (bounds.y1 - bounds.y0);
         const std::size_t n = g.size(), nc = static_cast<std::size_t>(nx_) * ny_;
@@ -71,12 +76,13 @@ public:
     }
 
 private:
+    // Clamped in double before the conversion, so a grain far outside (or at 1e300, or NaN,
+    // which the step guard then reports) is no overflow.
+    static double clamp_cell(double c, int n) { return c > 0 ? (c < n - 1 ? c : n - 1.0) : 0.0; }
     int cell_of(double x, double y) const {
-        int cx = static_cast<int>(std::floor((x - x0_) * inv_hx_));
-        int cy = static_cast<int>(std::floor((y - y0_) * inv_hy_));
-        cx = std::clamp(cx, 0, nx_ - 1);
-        cy = std::clamp(cy, 0, ny_ - 1);
-        return cy * nx_ + cx;
+        const double cx = clamp_cell(std::floor((x - x0_) * inv_hx_), nx_);
+        const double cy = clamp_cell(std::floor((y - y0_) * inv_hy_), ny_);
+        return static_cast<int>(cy) * nx_ + static_cast<int>(cx);
     }
     template <class F>
     void visit(int i, int c, F& f) const {

@@ -543,17 +543,20 @@ Config configure(const scene::Scene& s) {
                "too large for the wall damping gamma = " + fmt(c.laws.wall_gamma) +
                    " kg/s: explicit damping needs dt < m / gamma = " +
                    fmt(m_min / c.laws.wall_gamma) + " s");
-    // The tangential dashpot acts on the sliding speed, which it changes at the rate
-    // gamma_s (1/m + r^2/I) (translation and spin of the grain, a wall contact being the stiffest
-    // case); the same explicit-damping bound, with the same margin, keeps it from chattering and
-    // gaining energy at rest.
+    // The tangential dashpot acts on the sliding speeds, which it changes at the rate
+    // gamma_s (1/m + r^2/I) for one contact; in a packing a grain's spin is damped by all its
+    // contacts at once, and with neighbours spinning the other way each contact counts twice:
+    // gamma_s (1/m + 2 z r^2/I) with z = 6 contacts (the most a disk has among equal disks). The
+    // explicit-damping bound, with the usual factor 2 margin, keeps the spins from chattering at
+    // the Coulomb cap (measured: a packed pile with dt 30% above this bound kept spinning).
     if (c.friction) {
         const GrainProps gp = grain_props(s, s.grains.diameter * (1 - s.grains.polydispersity));
-        const double rate = s.contact.gamma_s * (1 / gp.m + gp.r * gp.r / gp.I);
+        const double rate = s.contact.gamma_s * (1 / gp.m + 2 * 6 * gp.r * gp.r / gp.I);
         if (s.dt * rate > 1)
             s.fail("time.dt", fmt(s.dt),
                    "too large for the tangential damping contact.gamma_s = " + fmt(s.contact.gamma_s) +
-                       " kg/s: explicit damping needs dt gamma_s (1/m + r^2/I) < 1, so dt < " + fmt(1 / rate) +
+                       " kg/s: explicit damping in a packing needs dt gamma_s (1/m + 12 r^2/I) < 1, so dt < " +
+                       fmt(1 / rate) +
                        " s (or lower contact.gamma_s)");
     }
     if (s.inflow.rate > 0 && s.inflow.speed == 0 && s.gravity == 0)

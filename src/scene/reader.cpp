@@ -97,8 +97,26 @@ public:
 
     const std::string& source() const { return source_; }
 
+    // The value as it reads in TOML, on one line and at most 80 characters (a table or array can
+    // be long and span lines; the error stays one line).
+    static std::string one_line(const toml::node& n) {
+        std::ostringstream value;
+        n.visit([&](auto&& v) { value << v; });
+        std::string out;
+        for (char c : value.str()) {
+            if (c == '\n' || c == '\r' || c == '\t') c = ' ';
+            if (c == ' ' && !out.empty() && out.back() == ' ') continue;
+            out += c;
+        }
+        if (out.size() > 80) out = out.substr(0, 77) + "...";
+        return out;
+    }
+
     std::string place(const std::string& key, const toml::node* n) const {
         if (auto it = overridden_.find(key); it != overridden_.end()) return it->second;
+        // A section that a --set created has no place in the file: name that --set.
+        for (const auto& [k, where] : overridden_)
+            if (k.rfind(key + ".", 0) == 0) return where;
         if (n) {
             const auto& src = n->source();
             std::string file = src.path ? *src.path : source_;
@@ -110,13 +128,17 @@ public:
 
     [[noreturn]] void fail(const std::string& key, const toml::node* n,
                            const std::string& what) const {
-        std::ostringstream value;
-        if (n) n->visit([&](auto&& v) { value << v; });
-        throw SceneError(place(key, n) + ": " + key + (n ? " = " + value.str() : "") + ": " + what);
+        throw SceneError(place(key, n) + ": " + key + (n ? " = " + one_line(*n) : "") + ": " + what);
     }
 
     const toml::node* find(const std::string& key) {
         known_.insert(key);
+        // A value where a section belongs ("channel = 3") is named as such, not as a missing key.
+        for (auto dot = key.find('.'); dot != std::string::npos; dot = key.find('.', dot + 1)) {
+            const std::string parent = key.substr(0, dot);
+            const toml::node* p = root_.at_path(parent).node();
+            if (p && !p->is_table()) fail(parent, p, "must be a section (a table of keys), not a value");
+        }
         return root_.at_path(key).node();
     }
 
