@@ -15,6 +15,7 @@ import os
 import shutil
 import subprocess
 import sys
+import tempfile
 
 D = 0.002  # m, the reference diameter (the paper's d)
 
@@ -46,8 +47,7 @@ def gnuplot(script):
 
 def main(out, figs):
     os.makedirs(figs, exist_ok=True)
-    tmp = os.path.join(figs, "data")
-    os.makedirs(tmp, exist_ok=True)
+    tmp = tempfile.mkdtemp(prefix="granflow_figures_")
     main_rows = sweep_rows(out, "paper_sweep")
     if not main_rows:
         sys.exit("figures.py: no " + os.path.join(out, "paper_sweep", "sweep.csv"))
@@ -180,11 +180,20 @@ plot '{folder}/timeseries.csv' using 1:11 every ::1 with lines lw 1 title '{w:g}
     if fit:
         lines.append(f"| fit T = a m exp(-b N), dense branch | a = 0.38, b = 1.55 | a = {fit[0]:.3g}, b = {fit[1]:.3g} ({fit[2]} samples) | Fig. 4a |")
     if dense_row:
-        lines.append(f"| onset time of the dense run | 2.2 s (24 d) | {num(dense_row['onset_time']):.2f} s ({width_d(dense_row):g} d); N = 1.2 crossed at {dense_row['contacts_crossing_time']} | paper_sweep |")
+        crossing = dense_row["contacts_crossing_time"]
+        crossing = f"{num(crossing):.2f} s" if crossing != "none" else "never"
+        lines.append(f"| onset time of the dense run | 2.2 s (24 d) | {num(dense_row['onset_time']):.2f} s ({width_d(dense_row):g} d); N = 1.2 reached at {crossing} | paper_sweep |")
     onset_summary = os.path.join(out, "onset", "summary.json")
     if os.path.exists(onset_summary):
         s = json.load(open(onset_summary))
-        lines.append(f"| Fig. 5 onset snapshot | 24 d at 2.2 s, N = 1.24 | {s['scene']['channel']['width'] / D:g} d at {s['onset']['time'] if s['onset']['time'] == 'none' else round(s['onset']['time'], 2)} s | onset run |")
+        t_on = s["onset"]["time"]
+        n_on = float("nan")
+        if t_on != "none":
+            rows_on = read_csv(os.path.join(out, "onset", "timeseries.csv"))
+            near = min(rows_on, key=lambda r: abs(num(r["t"]) - t_on))
+            n_on = num(near["window_contacts"])
+        when = "no onset" if t_on == "none" else f"{t_on:.2f} s, window N = {n_on:.2f}"
+        lines.append(f"| Fig. 5 onset snapshot | 24 d at 2.2 s, N = 1.24 | {s['scene']['channel']['width'] / D:g} d, seed {s['seed']}, at {when} | onset run |")
     # Ensembles and variants: fraction of runs that turned dense, per width.
     for name, title in (("paper_ensemble", "five seeds"), ("paper_sweep_wall_gamma", "wall gamma = 100 gamma_n"),
                         ("paper_sweep_reading_a", "normal law reading A")):
