@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <csignal>
 #include <filesystem>
 #include <fstream>
@@ -296,4 +297,29 @@ TEST(Run, InterruptedRunResumesBitIdentically) {
     opt.resume = part + "/bad.bin";
     EXPECT_THROW(measure::run_scene(s, opt), std::runtime_error);
     for (const auto& d : {whole, part, rest, opt.out_dir}) fs::remove_all(d);
+}
+
+TEST(Run, AFailedStepLeavesTheStateForInspection) {
+    // A grain given an infinite speed: the step guard stops the run at the first step, and the
+    // run leaves failed_state.csv with that grain, while timeseries.csv stays a .part file.
+    auto dir = fresh_dir("failed");
+    auto s = short_scene(0.05, 1, {"fill.kind=lattice", "fill.count=50", "inflow.rate=0"});
+    auto cfg = physics::configure(s);
+    measure::RunOptions opt;
+    opt.out_dir = dir;
+    // Poison the state through a capture at t = 0 (the first call), as a diverging force would.
+    opt.captures.push_back({0, {0.0}, [](const physics::World& w, const measure::Sample&) {
+                                const_cast<physics::World&>(w).grains.vx[0] = std::numeric_limits<double>::infinity();
+                            }});
+    try {
+        measure::run_scene(s, opt);
+        FAIL() << "the guard did not stop the run";
+    } catch (const physics::PhysicsError& e) {
+        EXPECT_NE(std::string(e.what()).find("non-finite"), std::string::npos) << e.what();
+    }
+    EXPECT_TRUE(fs::exists(dir + "/failed_state.csv"));
+    EXPECT_NE(slurp(dir + "/failed_state.csv").find("inf"), std::string::npos);
+    EXPECT_FALSE(fs::exists(dir + "/timeseries.csv"));
+    EXPECT_TRUE(fs::exists(dir + "/timeseries.csv.part"));
+    fs::remove_all(dir);
 }

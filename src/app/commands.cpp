@@ -176,7 +176,9 @@ int cmd_run(const RunArgs& a) {
                   << res.inserted << ", dropped " << res.dropped << ", exited " << res.exited << "; wrote "
                   << a.out << "/: " << files << "\n";
     } catch (const physics::PhysicsError& e) {
-        return failed(std::string("run failed: ") + e.what(), 1);
+        return failed(std::string("run failed: ") + e.what() + "; the state at that step is in " + a.out +
+                          "/failed_state.csv",
+                      1);
     } catch (const scene::SceneError& e) {
         // Bad input found only when the run starts (a fill that does not fit, a damaged
         // fill.file): nothing is written, so a folder made for this run goes again.

@@ -300,7 +300,18 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& opt) {
             break;
         }
         res.grain_steps += static_cast<double>(world.grains.size());
-        world.step();
+        try {
+            world.step();
+        } catch (const physics::PhysicsError&) {
+            // The step guard (or a coincident pair) stopped the run: keep the state as it was
+            // then, for inspection (same columns as state.csv; ts stays a .part file), and the
+            // rows so far.
+            AtomicFile f(opt.out_dir + "/failed_state.csv");
+            physics::write_state(f.out(), world.grains, format_double);
+            f.commit();
+            ts.out().flush();
+            throw;
+        }
         sources.after_step(world);
         if (ckpt_every && k % ckpt_every == 0 && k != total) checkpoint();
         const bool sampling = slot(k) != slot(k - 1) || k == total;
