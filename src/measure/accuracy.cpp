@@ -48,20 +48,10 @@ double cpu_seconds() {
 
 double tau_of(const scene::Scene& s) { return std::sqrt(s.grains.diameter / s.gravity); }
 
-// The laws of the scene as a Config, without configure()'s checks (so any dt can be probed).
+// The scene's Config at any dt, without configure()'s checks (so refused steps can be probed).
 physics::Config raw_config(const scene::Scene& s, double dt) {
-    physics::Config c;
-    c.laws.normal = s.contact.normal;
-    c.laws.k_n = s.contact.k_n;
-    c.laws.gamma_n = s.contact.gamma_n;
-    c.laws.gamma_s = s.contact.gamma_s;
-    c.laws.mu = s.contact.mu;
-    c.laws.wall_k = s.wall.k_n;
-    c.laws.wall_gamma = s.wall.damping_from_restitution ? 0.0 : s.wall.gamma;
-    c.friction = s.contact.mu > 0 && s.contact.gamma_s > 0;
+    physics::Config c = physics::config_of(s);
     c.dt = dt;
-    c.r_max = s.grains.diameter * (1 + s.grains.polydispersity) / 2;
-    c.skin = s.neighbours.skin;
     return c;
 }
 

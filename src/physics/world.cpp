@@ -482,7 +482,7 @@ constexpr double kRecommendedStepsPerCollision = 15;
 // sequential adsorption of disks jams at 0.547; we stay well below).
 constexpr double kMaxInflowPacking = 0.35;
 
-Config configure(const scene::Scene& s) {
+Config config_of(const scene::Scene& s) {
     Config c;
     c.laws.normal = s.contact.normal;
     c.laws.k_n = s.contact.k_n;
@@ -525,7 +525,11 @@ Config configure(const scene::Scene& s) {
     // the floor it is removed at the sink; above the top it may fly up to one channel length (a
     // grain thrown that high means the integration has failed).
     c.container = {-c.r_max, -s.sink.depth - margin, W + c.r_max, 2 * L};
+    return c;
+}
 
+Config configure(const scene::Scene& s) {
+    const Config c = config_of(s);
     const Derived d = derive(s, c);
     if (d.steps_per_collision < kMinStepsPerCollision)
         s.fail("time.dt", fmt(s.dt),

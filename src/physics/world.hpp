@@ -103,6 +103,9 @@ private:
 // when the scene gives one), and the checks that need the laws (dt against the collision time).
 // Throws SceneError naming the key.
 Config configure(const scene::Scene& s);
+// The same Config without the checks on dt and inflow (the accuracy study probes steps that the
+// guard refuses); the wall damping is still solved, and an unreachable restitution still throws.
+Config config_of(const scene::Scene& s);
 // A one-line warning when time.dt is accepted by configure() but gives fewer steps per collision
 // than recommended (docs/ACCURACY.md); empty otherwise. Physics prints nothing: the app does.
 std::string dt_warning(const scene::Scene& s);
