@@ -97,8 +97,18 @@ unset multiplot
                 return os.path.join(out, "paper_sweep", r["folder"]), r
         return None, None
 
+    # The dense run of Figs. 4 and the table: the narrowest width of the sweep that turned dense,
+    # else (the sweep has one seed per width, and near the transition an onset is a chance event)
+    # the narrowest dense run of the ensembles.
     dense = [r for r in main_rows if r["onset_time"] != "none"]
     dense_dir, dense_row = (os.path.join(out, "paper_sweep", dense[0]["folder"]), dense[0]) if dense else (None, None)
+    dense_from = "paper_sweep"
+    if not dense:
+        ens = [r for r in sweep_rows(out, "paper_ensemble") if r["onset_time"] != "none"]
+        ens.sort(key=lambda r: (width_d(r), int(r["seed"])))
+        if ens:
+            dense_dir, dense_row = os.path.join(out, "paper_ensemble", ens[0]["folder"]), ens[0]
+            dense_from = f"paper_ensemble, seed {ens[0]['seed']}"
     fit = None
     files4 = []
     for label, (folder, row) in [("23.5 d", by_width(23.5)), ("24 d", by_width(24)),
@@ -166,14 +176,15 @@ plot '{folder}/timeseries.csv' using 1:11 every ::1 with lines lw 1 title '{w:g}
     widths_dense = [width_d(r) for r in main_rows if r["onset_time"] != "none"]
     widths_dilute = [width_d(r) for r in dilute]
     lines = ["| quantity | paper | granflow | where from |", "| --- | --- | --- | --- |"]
-    crit = f"between {max([w for w in widths_dilute if not widths_dense or w < min(widths_dense)] or [float('nan')]):g} d and {min(widths_dense):g} d" if widths_dense else "above the widest width run"
+    crit = (f"between {max([w for w in widths_dilute if w < min(widths_dense)] or [float('nan')]):g} d and {min(widths_dense):g} d"
+            if widths_dense else f"no width up to {max(widths_dilute):g} d turned dense within the run (see the ensembles)")
     lines.append(f"| critical width (dilute below, dense at and above) | 24 d | {crit} | paper_sweep, one seed per width |")
     lines.append(f"| dilute outflow (grains/s) | 2000 | {mean([num(r['mean_outflow']) for r in dilute]):.0f} (mean over the dilute widths) | paper_sweep |")
     if dense_row:
-        lines.append(f"| dense window density (1/d^2) | about 0.8 | {num(dense_row['window_density']):.2f} ({width_d(dense_row):g} d) | paper_sweep |")
-        lines.append(f"| dense window T/m (J/kg) | about 0.01 | {num(dense_row['window_T_over_m']):.3g} ({width_d(dense_row):g} d) | paper_sweep |")
-        lines.append(f"| dense window contact number | settles near 3 | {num(dense_row['window_contacts']):.2f} ({width_d(dense_row):g} d) | paper_sweep |")
-        lines.append(f"| dense window sin^2 | below 0.5 | {num(dense_row['window_sin2']):.3f} ({width_d(dense_row):g} d) | paper_sweep |")
+        lines.append(f"| dense window density (1/d^2) | about 0.8 | {num(dense_row['window_density']):.2f} ({width_d(dense_row):g} d) | {dense_from} |")
+        lines.append(f"| dense window T/m (J/kg) | about 0.01 | {num(dense_row['window_T_over_m']):.3g} ({width_d(dense_row):g} d) | {dense_from} |")
+        lines.append(f"| dense window contact number | settles near 3 | {num(dense_row['window_contacts']):.2f} ({width_d(dense_row):g} d) | {dense_from} |")
+        lines.append(f"| dense window sin^2 | below 0.5 | {num(dense_row['window_sin2']):.3f} ({width_d(dense_row):g} d) | {dense_from} |")
     lines.append(f"| dilute window T/m (J/kg) | 0.05-0.15 | {min(num(r['window_T_over_m']) for r in dilute):.3g}-{max(num(r['window_T_over_m']) for r in dilute):.3g} | paper_sweep |")
     lines.append(f"| dilute window contact number | 0.5-1.2 | {min(num(r['window_contacts']) for r in dilute):.2f}-{max(num(r['window_contacts']) for r in dilute):.2f} | paper_sweep |")
     lines.append(f"| dilute window sin^2 | mostly above 0.5 | {mean([num(r['window_sin2']) for r in dilute]):.3f} (mean over widths) | paper_sweep |")
@@ -182,7 +193,7 @@ plot '{folder}/timeseries.csv' using 1:11 every ::1 with lines lw 1 title '{w:g}
     if dense_row:
         crossing = dense_row["contacts_crossing_time"]
         crossing = f"{num(crossing):.2f} s" if crossing != "none" else "never"
-        lines.append(f"| onset time of the dense run | 2.2 s (24 d) | {num(dense_row['onset_time']):.2f} s ({width_d(dense_row):g} d); N = 1.2 reached at {crossing} | paper_sweep |")
+        lines.append(f"| onset time of the dense run | 2.2 s (24 d) | {num(dense_row['onset_time']):.2f} s ({width_d(dense_row):g} d); N = 1.2 reached at {crossing} | {dense_from} |")
     onset_summary = os.path.join(out, "onset", "summary.json")
     if os.path.exists(onset_summary):
         s = json.load(open(onset_summary))
