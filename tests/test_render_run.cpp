@@ -16,6 +16,7 @@
 #include "render/camera.hpp"
 #include "render/dump.hpp"
 #include "render/image.hpp"
+#include "render/probe.hpp"
 #include "scene/reader.hpp"
 
 using namespace granflow;
@@ -44,26 +45,6 @@ std::string short_scene(const std::string& extra) {
            extra;
 }
 
-// ffprobe's key=value lines for the first video stream and the container.
-std::map<std::string, std::string> probe(const fs::path& file) {
-    const std::string cmd =
-        "ffprobe -v error -select_streams v:0 -count_frames -show_entries "
-        "stream=codec_name,nb_read_frames,pix_fmt,width,height -show_entries format=duration "
-        "-of default=nw=1 '" +
-        file.string() + "' 2>&1";
-    std::map<std::string, std::string> kv;
-    FILE* p = popen(cmd.c_str(), "r");
-    if (!p) return kv;
-    char line[512];
-    while (std::fgets(line, sizeof line, p)) {
-        std::string s(line);
-        while (!s.empty() && (s.back() == '\n' || s.back() == '\r')) s.pop_back();
-        const auto eq = s.find('=');
-        if (eq != std::string::npos) kv[s.substr(0, eq)] = s.substr(eq + 1);
-    }
-    pclose(p);
-    return kv;
-}
 
 int count_parts(const fs::path& dir) {
     int n = 0;
@@ -91,7 +72,7 @@ TEST(RenderRun, MovieSnapshotAndDumpsOfAShortRun) {
     const auto out = dir / "out";
 
     // Frames at t = 0, 0.01, ..., 0.05 (the last at the last step): 6 frames, 0.6 s at 10 fps.
-    auto kv = probe(out / "movie.mp4");
+    auto kv = granflow::render::test::probe(out / "movie.mp4");
     EXPECT_EQ(kv["codec_name"], "h264");
     EXPECT_EQ(kv["pix_fmt"], "yuv420p");
     EXPECT_EQ(kv["width"], "96");
@@ -153,7 +134,7 @@ TEST(RenderRun, AFailedRunClosesTheMovieUpToItsLastFrame) {
     a.force = true;
     EXPECT_EQ(app::cmd_run(a), 1);
     EXPECT_FALSE(fs::exists(dir / "out" / "movie.mp4.part"));
-    auto kv = probe(dir / "out" / "movie.mp4");
+    auto kv = granflow::render::test::probe(dir / "out" / "movie.mp4");
     EXPECT_EQ(kv["codec_name"], "h264");
     EXPECT_EQ(kv["nb_read_frames"], "3");
 }

@@ -13,6 +13,7 @@
 #include "render/image.hpp"
 #include "render/sink.hpp"
 #include "test_util.hpp"
+#include "probe.hpp"
 
 namespace granflow::render {
 namespace {
@@ -28,30 +29,6 @@ Image gradient(int w, int h, int phase) {
                      static_cast<std::uint8_t>((y * 255) / std::max(1, h - 1)),
                      static_cast<std::uint8_t>((phase * 20) % 256)});
     return img;
-}
-
-// ffprobe's key=value lines for the first video stream and the container.
-std::map<std::string, std::string> probe(const fs::path& file) {
-    const std::string cmd =
-        "ffprobe -v error -select_streams v:0 -count_frames -show_entries "
-        "stream=codec_name,nb_read_frames,pix_fmt,width,height -show_entries format=duration "
-        "-of default=nw=1 '" +
-        file.string() + "' 2>&1";
-    std::map<std::string, std::string> kv;
-    FILE* p = popen(cmd.c_str(), "r");
-    if (!p) return kv;
-    char line[512];
-    while (std::fgets(line, sizeof line, p)) {
-        std::string s(line);
-        while (!s.empty() && (s.back() == '\n' || s.back() == '\r')) s.pop_back();
-        const auto eq = s.find('=');
-        if (eq != std::string::npos)
-            kv[s.substr(0, eq)] = s.substr(eq + 1);
-        else
-            kv["error"] += s;
-    }
-    kv["exit"] = std::to_string(pclose(p));
-    return kv;
 }
 
 TEST(Png, RoundTrip) {
@@ -154,7 +131,7 @@ TEST(Mp4, ValidH264WithFrameCountAndDuration) {
     }
     ASSERT_TRUE(fs::exists(file));
     EXPECT_FALSE(fs::exists(file.string() + ".part"));
-    auto kv = probe(file);
+    auto kv = test::probe(file);
     EXPECT_EQ(kv["exit"], "0") << kv["error"];
     EXPECT_EQ(kv["codec_name"], "h264");
     EXPECT_EQ(kv["nb_read_frames"], std::to_string(n));
@@ -177,7 +154,7 @@ TEST(Mp4, OddSizeIsPaddedToEven) {
     for (int k = 0; k < 3; ++k) sink.frame(gradient(161, 121, k), 0.0);
     EXPECT_THROW(sink.frame(gradient(162, 122, 0), 0.0), std::invalid_argument);
     sink.end();
-    auto kv = probe(file);
+    auto kv = test::probe(file);
     EXPECT_EQ(kv["width"], "162");
     EXPECT_EQ(kv["height"], "122");
     EXPECT_EQ(kv["nb_read_frames"], "3");
@@ -197,7 +174,7 @@ TEST(Mp4, DestructorFinalisesAnInterruptedMovie) {
     } catch (const std::runtime_error&) {
     }
     ASSERT_TRUE(fs::exists(file));
-    auto kv = probe(file);
+    auto kv = test::probe(file);
     EXPECT_EQ(kv["codec_name"], "h264");
     EXPECT_EQ(kv["nb_read_frames"], "5");
 }

@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <map>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <numbers>
