@@ -355,8 +355,9 @@ KickOut kick(const StepArrays& a, int b, int e, double dt, double grav, const Re
             w[i] += h * tq[i] * inv_I[i];
             ok += w[i] * 0;
         }
-        const bool inside = x[i] >= box.x0 && x[i] <= box.x1 && y[i] >= box.y0 && y[i] <= box.y1;
-        bad |= (inside && ok == 0) ? 0 : 1;
+        // Bitwise & (no short-circuit branches), so the loop vectorises.
+        const bool inside = (x[i] >= box.x0) & (x[i] <= box.x1) & (y[i] >= box.y0) & (y[i] <= box.y1);
+        bad |= static_cast<int>(!(inside & (ok == 0)));
         ymin = std::min(ymin, y[i]);
     }
     return {ymin, bad};
