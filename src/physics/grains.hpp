@@ -45,12 +45,16 @@ struct Grains {
 
     // Reorders every array: grain k of the result is grain order[k] of the input.
     void permute(const std::vector<int>& order) {
-        auto p = [&](auto& v) {
-            auto old = v;
-            for (std::size_t k = 0; k < order.size(); ++k) v[k] = old[order[k]];
+        std::vector<double> scratch(order.size());
+        auto p = [&](std::vector<double>& v) {
+            for (std::size_t k = 0; k < order.size(); ++k) scratch[k] = v[order[k]];
+            v.swap(scratch);
         };
         p(x); p(y); p(vx); p(vy); p(w); p(fx); p(fy); p(tq); p(px); p(py); p(pw);
-        p(r); p(inv_m); p(inv_I); p(m); p(id); p(t_insert);
+        p(r); p(inv_m); p(inv_I); p(m); p(t_insert);
+        std::vector<std::uint64_t> ids(order.size());
+        for (std::size_t k = 0; k < order.size(); ++k) ids[k] = id[order[k]];
+        id.swap(ids);
     }
 };
 

@@ -23,18 +23,17 @@ void NeighbourList::build(Grains& g, const Rect& bounds, double r_max, double sk
     } else {
         cells_.build(g, bounds, reach);
         g.permute(cells_.order());
-        cells_.build(g, bounds, reach);  // indices now equal cell order
-        // Count, then fill: pairs (i, j) with i the smaller index.
-        std::vector<int> count(n, 0);
+        cells_.renumber_to_order();
+        // Grains are now numbered in cell order and the half stencil (own cell after i, E, and the
+        // row above) only reaches cells later in that order, so every pair comes as (i, j > i)
+        // with i ascending: the rows fill in one pass.
+        int current = 0;
         cells_.for_each_pair([&](int i, int j) {
-            if (near(i, j)) ++count[std::min(i, j)];
+            if (!near(i, j)) return;
+            while (current < i) row_[++current] = static_cast<int>(nbr_.size());
+            nbr_.push_back(j);
         });
-        for (int i = 0; i < n; ++i) row_[i + 1] = row_[i] + count[i];
-        nbr_.resize(row_[n]);
-        std::vector<int> fill(row_.begin(), row_.end() - 1);
-        cells_.for_each_pair([&](int i, int j) {
-            if (near(i, j)) nbr_[fill[std::min(i, j)]++] = std::max(i, j);
-        });
+        while (current < n) row_[++current] = static_cast<int>(nbr_.size());
     }
     first_.resize(nbr_.size());
     for (int i = 0; i < n; ++i)

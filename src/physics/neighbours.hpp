@@ -53,6 +53,16 @@ public:
     // Grain indices in cell order (row by row, then by index within a cell).
     const std::vector<int>& order() const { return items_; }
 
+    // After the grains were permuted into order(): grain k is now the k-th in cell order, so the
+    // bins stay as they are and only the indices change (saves binning a second time).
+    void renumber_to_order() {
+        std::vector<int>& cell_sorted = fill_;  // scratch
+        cell_sorted.resize(items_.size());
+        for (std::size_t k = 0; k < items_.size(); ++k) cell_sorted[k] = cell_[items_[k]];
+        cell_.swap(cell_sorted);
+        for (std::size_t k = 0; k < items_.size(); ++k) items_[k] = static_cast<int>(k);
+    }
+
     // f(i, j) for each unordered pair of grains in the same or adjacent cells.
     template <class F>
     void for_each_pair(F&& f) const {
