@@ -1,23 +1,33 @@
 #!/usr/bin/env python3
-"""Figures 2-5 of Hu et al. 2004 from granflow's logs, and the numbers of docs/REPRODUCTION.md.
+"""Data for Figures 2-5 of Hu et al. 2004 from granflow's logs, the figures, and the report's table.
 
 Usage: scripts/figures.py OUT_DIR FIG_DIR
   OUT_DIR holds the sweeps of scripts/reproduce.sh (paper_sweep/, paper_ensemble/,
   paper_sweep_wall_gamma/, paper_sweep_reading_a/) and the onset run (onset/).
-  FIG_DIR receives fig2.png ... fig5.png and numbers.md (the report's table, generated).
-Plots are drawn by gnuplot (Debian's gnuplot-nox); this script only prepares data and fits.
+  FIG_DIR receives the plotted data tables (FIG_DIR/data/*.tsv), fig2.png ... fig5.png and
+  numbers.md (the table of docs/REPRODUCTION.md, which scripts/reproduce.sh splices in).
+
+This script reads the logs (sweep.csv, timeseries.csv, summary.json), picks the runs, fits
+Figure 4a's line and writes the tables; the plots are drawn by one gnuplot script per figure,
+scripts/figures/fig<N>.gp (Debian's gnuplot-nox), each run as
+  gnuplot -e "data='FIG_DIR/data/...tsv'; ...; out='FIG_DIR/fig<N>.png'" scripts/figures/fig<N>.gp
+(the exact command is in each script's header), so one figure can be redrawn by hand.
+
+The tables are tab-separated. A table of several runs is a series of gnuplot data blocks (one
+per run, two blank lines between them, each block's first line its header: the run's label,
+then the column names); a table with no run holds only its comment lines.
 Standard library only.
 """
 import csv
 import json
 import math
 import os
-import shutil
+import struct
 import subprocess
 import sys
-import tempfile
 
-D = 0.002  # m, the reference diameter (the paper's d)
+D = 0.002  # m, the reference diameter (the paper's d; examples/paper_24d.toml)
+GP_DIR = os.path.join(os.path.dirname(os.path.abspath(__file__)), "figures")
 
 
 def read_csv(path):
@@ -41,131 +51,183 @@ def width_d(row):
     return num(row["channel.width_si"]) / D
 
 
-def gnuplot(script):
-    subprocess.run(["gnuplot"], input=script.encode(), check=True)
+def series(folder):
+    return read_csv(os.path.join(folder, "timeseries.csv"))
+
+
+def fmt(v):
+    if isinstance(v, int):
+        return str(v)
+    if isinstance(v, float):
+        return f"{v:.6g}" if math.isfinite(v) else "nan"
+    return str(v)
+
+
+def write_table(path, comment, blocks):
+    """Writes blocks [(label, [column names after the first], rows)] as gnuplot data blocks."""
+    with open(path, "w") as f:
+        for line in comment.strip().splitlines():
+            f.write("# " + line + "\n")
+        for i, (label, names, rows) in enumerate(blocks):
+            if i:
+                f.write("\n\n")
+            f.write("\t".join([label] + names) + "\n")
+            for r in rows:
+                f.write("\t".join(fmt(v) for v in r) + "\n")
+
+
+def gnuplot(script, **files):
+    """Runs scripts/figures/<script> with each keyword as a gnuplot string variable."""
+    # In a gnuplot single-quoted string a quote is written twice (gnuplot 5.4 manual, "Strings").
+    assign = "; ".join(k + "='" + v.replace("'", "''") + "'" for k, v in files.items())
+    subprocess.run(["gnuplot", "-e", assign, os.path.join(GP_DIR, script)], check=True)
+
+
+def png_size(path):
+    # Width and height are the first two 4-byte big-endian fields of the IHDR chunk, which
+    # follows the 8-byte signature and the chunk's length and type (PNG specification, W3C 2003,
+    # sections 5.2, 5.3 and 11.2.2): bytes 16-23 of the file.
+    with open(path, "rb") as f:
+        head = f.read(24)
+    return struct.unpack(">II", head[16:24])
 
 
 def main(out, figs):
-    os.makedirs(figs, exist_ok=True)
-    tmp = tempfile.mkdtemp(prefix="granflow_figures_")
+    data = os.path.join(figs, "data")
+    os.makedirs(data, exist_ok=True)
     main_rows = sweep_rows(out, "paper_sweep")
     if not main_rows:
         sys.exit("figures.py: no " + os.path.join(out, "paper_sweep", "sweep.csv"))
     main_rows.sort(key=width_d)
+    ens_rows = sweep_rows(out, "paper_ensemble")
+    ens_dense = sorted((r for r in ens_rows if r["onset_time"] != "none"), key=lambda r: (width_d(r), int(r["seed"])))
 
-    # Fig. 2: grains in the channel against time, one curve per width (widest on top).
-    plots = []
-    for r in sorted(main_rows, key=width_d, reverse=True):
-        ts = os.path.join(out, "paper_sweep", r["folder"], "timeseries.csv")
-        plots.append(f"'{ts}' using 1:2 every ::1 with lines lw 2 title '{width_d(r):g} d'")
-    gnuplot(f"""set terminal pngcairo size 900,600 font 'DejaVu Sans,12'
-set output '{figs}/fig2.png'
-set datafile separator ','
-set xlabel 't (s)'; set ylabel 'grains in the channel'
-set key left top
-set title 'Fig. 2: grains in the channel, W = 20-30 d, D = 9.5 d, 2000 grains/s'
-plot {', '.join(plots)}
-""")
+    def run_dir(sweep, row):
+        return os.path.join(out, sweep, row["folder"])
 
-    # Fig. 3: outflow, window density, window T/m against width (stats over stats_from..until).
-    f3 = os.path.join(tmp, "fig3.dat")
-    with open(f3, "w") as f:
-        for r in main_rows:
-            f.write(f"{width_d(r)} {num(r['mean_outflow'])} {num(r['window_density'])} {num(r['window_T_over_m'])}\n")
-    gnuplot(f"""set terminal pngcairo size 1200,420 font 'DejaVu Sans,11'
-set output '{figs}/fig3.png'
-set multiplot layout 1,3 title 'Fig. 3: means over t = {num(main_rows[0]['stats_from']):.2f}-{num(main_rows[0]['stats_to']):.2f} s against channel width'
-set xlabel 'W / d'
-set ylabel 'outflow (grains/s)'; set yrange [0:2500]
-plot '{f3}' using 1:2 with linespoints pt 7 lw 2 notitle, 2000 dt 2 title 'inflow'
-set ylabel 'window density (1/d^2)'; set yrange [0:1.2]
-plot '{f3}' using 1:3 with linespoints pt 7 lw 2 notitle, 0.8 dt 2 title 'paper dense 0.8'
-set ylabel 'window T/m (J/kg)'; set logscale y; set yrange [0.001:1]
-plot '{f3}' using 1:4 with linespoints pt 7 lw 2 notitle, 0.05 dt 2 title '0.05', 0.01 dt 3 title 'paper dense 0.01'
-unset multiplot
-""")
+    def p(name):
+        return os.path.join(data, name)
 
-    # Fig. 4a: window contacts against T/m for 23.5 d, 24 d and the dense run; fit T = a m exp(-b N)
-    # on the dense run's branch: its samples from 0.5 s before the onset on (the way down from the
-    # dilute cluster and the dense state), N > 0, least squares on ln(T/m).
-    def series(folder):
-        return read_csv(os.path.join(folder, "timeseries.csv"))
+    # Fig. 2: grains in the channel against time, one block per run of the one-seed sweep (widest
+    # first, as the paper lists them), and one per ensemble run that turned dense (onset_time in
+    # its sweep.csv), so the transition shows even when no one-seed run is dense.
+    def fig2_block(sweep, r, label):
+        ts = series(run_dir(sweep, r))
+        t_on = num(r["onset_time"])  # nan when the run stayed dilute ("none")
+        near = min(range(len(ts)), key=lambda i: abs(num(ts[i]["t"]) - t_on)) if math.isfinite(t_on) else -1
+        rows = [(num(s["t"]), int(s["n_channel"]), int(s["n_channel"]) if i == near else float("nan"))
+                for i, s in enumerate(ts)]
+        return (label, ["n_channel", "n_channel_at_onset"], rows)
+
+    columns = ("Columns: t (s), n_channel, n_channel_at_onset (only on the sample nearest the detected\n"
+               "onset, onset_time in sweep.csv; nan elsewhere). Source: each run's timeseries.csv.")
+    blocks = [fig2_block("paper_sweep", r, f"{width_d(r):g} d") for r in sorted(main_rows, key=width_d, reverse=True)]
+    write_table(p("fig2_sweep.tsv"), "Fig. 2: grains in the channel against time, paper_sweep (one seed per width).\n" + columns, blocks)
+    blocks = [fig2_block("paper_ensemble", r, f"{width_d(r):g} d seed {r['seed']} (ensemble, dense)") for r in ens_dense]
+    write_table(p("fig2_ensemble.tsv"), "Fig. 2: grains in the channel against time, the paper_ensemble runs that turned dense\n"
+                "(onset_time != none in sweep.csv); no block when none did.\n" + columns, blocks)
+    gnuplot("fig2.gp", data=p("fig2_sweep.tsv"), ensemble=p("fig2_ensemble.tsv"), out=os.path.join(figs, "fig2.png"))
+
+    # Fig. 3: outflow, window density, window T/m against width: the means over stats_from..until
+    # that granflow sweep writes into sweep.csv (README.md, "sweep").
+    rows = [(width_d(r), num(r["mean_outflow"]), num(r["window_density"]), num(r["window_T_over_m"]),
+             num(r["stats_from"]), num(r["stats_to"])) for r in main_rows]
+    write_table(p("fig3.tsv"), "Fig. 3: means over [stats_from, stats_to] per width, paper_sweep (sweep.csv).",
+                [("W_d", ["outflow_per_s", "window_density_per_d2", "window_T_over_m_J_per_kg", "stats_from_s", "stats_to_s"], rows)])
+    gnuplot("fig3.gp", data=p("fig3.tsv"), out=os.path.join(figs, "fig3.png"))
 
     def by_width(w):
         for r in main_rows:
             if abs(width_d(r) - w) < 1e-6:
-                return os.path.join(out, "paper_sweep", r["folder"]), r
+                return run_dir("paper_sweep", r), r
         return None, None
 
     # The dense run of Figs. 4 and the table: the narrowest width of the sweep that turned dense,
     # else (the sweep has one seed per width, and near the transition an onset is a chance event)
-    # the narrowest dense run of the ensembles.
+    # the narrowest dense run of the ensembles (lowest seed first).
     dense = [r for r in main_rows if r["onset_time"] != "none"]
-    dense_dir, dense_row = (os.path.join(out, "paper_sweep", dense[0]["folder"]), dense[0]) if dense else (None, None)
+    dense_dir, dense_row, dense_label = None, None, ""
     dense_from = "paper_sweep"
-    if not dense:
-        ens = [r for r in sweep_rows(out, "paper_ensemble") if r["onset_time"] != "none"]
-        ens.sort(key=lambda r: (width_d(r), int(r["seed"])))
-        if ens:
-            dense_dir, dense_row = os.path.join(out, "paper_ensemble", ens[0]["folder"]), ens[0]
-            dense_from = f"paper_ensemble, seed {ens[0]['seed']}"
-    fit = None
-    files4 = []
-    for label, (folder, row) in [("23.5 d", by_width(23.5)), ("24 d", by_width(24)),
-                                 (f"{width_d(dense_row):g} d (dense)" if dense_row else "", (dense_dir, dense_row))]:
-        if not folder:
-            continue
-        pts = [(num(s["window_contacts"]), num(s["window_T_over_m"]), num(s["t"])) for s in series(folder)]
-        pts = [p for p in pts if math.isfinite(p[0]) and math.isfinite(p[1]) and p[1] > 0 and p[2] > 0.5]
-        path = os.path.join(tmp, "fig4a_" + label.split()[0] + ".dat")
-        with open(path, "w") as f:
-            for n, t, _ in pts:
-                f.write(f"{n} {t}\n")
-        files4.append((path, label))
-        if row is dense_row and row is not None:
-            t_on = num(row["onset_time"])
-            br = [(n, t) for n, t, tt in pts if tt >= t_on - 0.5 and n > 0]
-            if len(br) > 3:
-                xs = [n for n, _ in br]
-                ys = [math.log(t) for _, t in br]
-                mx, my = sum(xs) / len(xs), sum(ys) / len(ys)
-                sxx = sum((x - mx) ** 2 for x in xs)
-                sxy = sum((x - mx) * (y - my) for x, y in zip(xs, ys))
-                b = -sxy / sxx
-                a = math.exp(my + b * mx)
-                fit = (a, b, len(br))
-    plots = [f"'{p}' using 1:2 with points pt 7 ps 0.5 title '{lab}'" for p, lab in files4]
-    if fit:
-        plots.append(f"{fit[0]}*exp(-{fit[1]}*x) lw 2 title sprintf('fit T/m = %.3g exp(-%.3g N)', {fit[0]}, {fit[1]})")
-    plots.append("0.38*exp(-1.55*x) dt 2 lw 2 title 'paper 0.38 exp(-1.55 N)'")
-    gnuplot(f"""set terminal pngcairo size 900,600 font 'DejaVu Sans,12'
-set output '{figs}/fig4a.png'
-set xlabel 'window contact number N'; set ylabel 'window T/m (J/kg)'
-set logscale y; set yrange [0.001:1]; set xrange [0:4]
-set title 'Fig. 4a: N against T/m (samples after t = 0.5 s)'
-plot {', '.join(plots)}
-""")
+    if dense:
+        dense_dir, dense_row = run_dir("paper_sweep", dense[0]), dense[0]
+        dense_label = f"{width_d(dense_row):g} d (dense)"
+    elif ens_dense:
+        dense_dir, dense_row = run_dir("paper_ensemble", ens_dense[0]), ens_dense[0]
+        dense_from = f"paper_ensemble, seed {dense_row['seed']}"
+        dense_label = f"{width_d(dense_row):g} d seed {dense_row['seed']} (ensemble, dense)"
 
-    # Fig. 4b, 4c: window sin^2 against time.
+    # Fig. 4a: window contact number N against window T/m, samples after t = 0.5 s (past the
+    # filling) with both defined and T > 0, for the paper's two widths (23.5 d, 24 d) and the
+    # dense run. The paper fits the dense branch with T = 0.38 m exp(-1.55 N)
+    # (../shared/paper/hu2004-channel-width.md, section 3.2; MODEL.md, "Figures to reproduce").
+    def samples(folder):
+        pts = [(num(s["window_contacts"]), num(s["window_T_over_m"]), num(s["t"])) for s in series(folder)]
+        return [q for q in pts if math.isfinite(q[0]) and math.isfinite(q[1]) and q[1] > 0 and q[2] > 0.5]
+
+    blocks = []
+    for w in (23.5, 24.0):
+        folder, row = by_width(w)
+        if folder and folder != dense_dir:
+            blocks.append((f"{w:g} d", ["T_over_m_J_per_kg"], [(n, t) for n, t, _ in samples(folder)]))
+    write_table(p("fig4a_runs.tsv"), "Fig. 4a: window contact number N and window T/m (J/kg), samples after t = 0.5 s,\n"
+                "the paper_sweep runs at the paper's widths 23.5 d and 24 d. Columns: N, T/m.", blocks)
+    fit = None
+    blocks = []
+    if dense_row:
+        # The fit's samples: the dense run's from 0.5 s before its onset on (the way down from the
+        # dilute cluster, and the dense state) with N > 0. T = a m exp(-b N) is linear in N after a
+        # logarithm, ln(T/m) = ln a - b N, so a and b come from the ordinary least-squares line of
+        # y = ln(T/m) on x = N: slope Sxy/Sxx with Sxx = sum (x - mean x)^2, Sxy = sum (x - mean x)
+        # (y - mean y), intercept mean y - slope mean x (e.g. Press et al., Numerical Recipes,
+        # 3rd ed., section 15.2); b = -slope, a = exp(intercept).
+        t_on = num(dense_row["onset_time"])
+        pts = samples(dense_dir)
+        br = [(n, t) for n, t, tt in pts if tt >= t_on - 0.5 and n > 0]
+        rest = [(n, t) for n, t, tt in pts if not (tt >= t_on - 0.5 and n > 0)]
+        if len(br) > 3:
+            xs = [n for n, _ in br]
+            ys = [math.log(t) for _, t in br]
+            mx, my = sum(xs) / len(xs), sum(ys) / len(ys)
+            sxx = sum((x - mx) ** 2 for x in xs)
+            sxy = sum((x - mx) * (y - my) for x, y in zip(xs, ys))
+            b = -sxy / sxx
+            a = math.exp(my + b * mx)
+            fit = (a, b, len(br))
+        blocks = [(f"{dense_label}, not fitted", ["T_over_m_J_per_kg"], rest),
+                  (f"{dense_label}, fitted (t >= {t_on - 0.5:.2f} s)", ["T_over_m_J_per_kg"], br)]
+    write_table(p("fig4a_dense.tsv"), "Fig. 4a: N and T/m (J/kg) of the dense run, samples after t = 0.5 s: first block the\n"
+                "samples left out of the fit, second the fitted ones (from 0.5 s before the onset, N > 0).\n"
+                "No block when no run turned dense.", blocks)
+    write_table(p("fig4a_fit.tsv"), "Fig. 4a: least-squares fit of ln(T/m) on N over the dense run's fitted samples,\n"
+                "T/m = a exp(-b N) (a in J/kg). No block when there is no fit.",
+                [("a_J_per_kg", ["b", "samples"], [(fit[0], fit[1], fit[2])])] if fit else [])
+    gnuplot("fig4a.gp", data=p("fig4a_runs.tsv"), dense=p("fig4a_dense.tsv"), fitdata=p("fig4a_fit.tsv"),
+            out=os.path.join(figs, "fig4a.png"))
+
+    # Fig. 4b, 4c: window sin^2 against time, the paper's width (23.5 d dilute, 24 d dense in the
+    # paper) and the dense run beside it.
     for tag, w in (("4b", 23.5), ("4c", 24.0)):
         folder, _ = by_width(w)
         if not folder:
             continue
-        extra = ""
-        if dense_dir:
-            extra = f", '{dense_dir}/timeseries.csv' using 1:11 every ::1 with lines lw 1 title '{width_d(dense_row):g} d (dense)'"
-        gnuplot(f"""set terminal pngcairo size 900,400 font 'DejaVu Sans,12'
-set output '{figs}/fig{tag}.png'
-set datafile separator ','
-set xlabel 't (s)'; set ylabel '<sin^2 alpha> in the window'; set yrange [0:1]
-set title 'Fig. {tag}: contact orientation, {w:g} d'
-plot '{folder}/timeseries.csv' using 1:11 every ::1 with lines lw 1 title '{w:g} d'{extra}, 0.5 dt 2 title 'isotropic'
-""")
+        blocks = [(f"{w:g} d", ["window_sin2"], [(num(s["t"]), num(s["window_sin2"])) for s in series(folder)])]
+        if dense_dir and dense_dir != folder:
+            blocks.append((dense_label, ["window_sin2"], [(num(s["t"]), num(s["window_sin2"])) for s in series(dense_dir)]))
+        write_table(p(f"fig{tag}.tsv"), f"Fig. {tag}: window <sin^2 alpha> against t (s): the paper_sweep run at {w:g} d, then the dense run.\n"
+                    "Columns: t (s), window_sin2 (nan: no contact in the window).", blocks)
+        gnuplot(f"fig{tag}.gp", data=p(f"fig{tag}.tsv"), out=os.path.join(figs, f"fig{tag}.png"))
 
-    # Fig. 5: the onset snapshot of the onset run.
+    # Fig. 5: the onset snapshot that the onset run drew itself, framed with a caption.
     snap = os.path.join(out, "onset", "onset_snapshot.png")
-    if os.path.exists(snap):
-        shutil.copy(snap, os.path.join(figs, "fig5.png"))
+    onset_summary = os.path.join(out, "onset", "summary.json")
+    if os.path.exists(snap) and os.path.exists(onset_summary):
+        s = json.load(open(onset_summary))
+        wpx, hpx = png_size(snap)
+        write_table(p("fig5.tsv"), "Fig. 5: the onset run's onset_snapshot.png: its size in pixels, and the run's channel width,\n"
+                    "seed and detected onset time (its summary.json).",
+                    [("image_width_px", ["image_height_px", "channel_width_d", "seed", "onset_time_s"],
+                      [(wpx, hpx, s["scene"]["channel"]["width"] / D, s["seed"], num(s["onset"]["time"]))])])
+        gnuplot("fig5.gp", data=p("fig5.tsv"), img=snap, out=os.path.join(figs, "fig5.png"))
 
     # The report's table.
     def mean(xs):
@@ -194,18 +256,20 @@ plot '{folder}/timeseries.csv' using 1:11 every ::1 with lines lw 1 title '{w:g}
         crossing = dense_row["contacts_crossing_time"]
         crossing = f"{num(crossing):.2f} s" if crossing != "none" else "never"
         lines.append(f"| onset time of the dense run | 2.2 s (24 d) | {num(dense_row['onset_time']):.2f} s ({width_d(dense_row):g} d); N = 1.2 reached at {crossing} | {dense_from} |")
-    onset_summary = os.path.join(out, "onset", "summary.json")
     if os.path.exists(onset_summary):
         s = json.load(open(onset_summary))
         t_on = s["onset"]["time"]
         n_on = float("nan")
         if t_on != "none":
+            # The window contact number of the timeseries sample nearest the onset time.
             rows_on = read_csv(os.path.join(out, "onset", "timeseries.csv"))
             near = min(rows_on, key=lambda r: abs(num(r["t"]) - t_on))
             n_on = num(near["window_contacts"])
         when = "no onset" if t_on == "none" else f"{t_on:.2f} s, window N = {n_on:.2f}"
         lines.append(f"| Fig. 5 onset snapshot | 24 d at 2.2 s, N = 1.24 | {s['scene']['channel']['width'] / D:g} d, seed {s['seed']}, at {when} | onset run |")
-    # Ensembles and variants: fraction of runs that turned dense, per width.
+    # Ensembles and variants: fraction p = k/n of the runs per width that turned dense, with the
+    # standard error of a binomial proportion, sqrt(p (1 - p) / n): the binomial distribution's
+    # variance of k is n p (1 - p), so that of k / n is p (1 - p) / n.
     for name, title in (("paper_ensemble", "five seeds"), ("paper_sweep_wall_gamma", "wall gamma = 100 gamma_n"),
                         ("paper_sweep_reading_a", "normal law reading A")):
         rows = sweep_rows(out, name)
@@ -217,8 +281,8 @@ plot '{folder}/timeseries.csv' using 1:11 every ::1 with lines lw 1 title '{w:g}
         parts = []
         for w in sorted(per):
             k, n = sum(per[w]), len(per[w])
-            p = k / n
-            parts.append(f"{w:g} d: {k}/{n}" + (f" ({p:.2f} +- {math.sqrt(p * (1 - p) / n):.2f})" if n > 1 else ""))
+            p_ = k / n
+            parts.append(f"{w:g} d: {k}/{n}" + (f" ({p_:.2f} +- {math.sqrt(p_ * (1 - p_) / n):.2f})" if n > 1 else ""))
         lines.append(f"| dense runs, {title} | | {'; '.join(parts)} | {name} |")
     with open(os.path.join(figs, "numbers.md"), "w") as f:
         f.write("\n".join(lines) + "\n")

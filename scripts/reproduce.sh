@@ -29,6 +29,8 @@ if [[ -n $onset ]]; then
         --set "channel.width=$width" --set "run.seed=$seed" --set movie.enabled=false \
         --set 'snapshots.times=[]' --set dump.enabled=false
 fi
+# The figures and the table: figures.py reads the logs, fits Fig. 4a's line, writes the plotted data
+# (docs/figures/data/*.tsv) and numbers.md, and draws each figure with scripts/figures/fig<N>.gp.
 python3 scripts/figures.py "$out" docs/figures
 # Splice the generated table into the report.
 python3 - docs/REPRODUCTION.md docs/figures/numbers.md <<'PY'

@@ -9,7 +9,7 @@ packages=(
   # renderer: OSMesa, PNG, FFmpeg (H.264 via libx264), FreeType with a font; ffprobe for tests
   libosmesa6-dev libpng-dev libavcodec-dev libavformat-dev libswscale-dev libavutil-dev
   libfreetype-dev fonts-dejavu-core ffmpeg
-  gnuplot-nox  # scripts/plot_accuracy.gp and scripts/figures.py: the plots
+  gnuplot-nox  # scripts/plot_accuracy.gp and scripts/figures/*.gp: the plots
   python3      # scripts/figures.py, tests/cli_interrupt.sh, bench scripts
 )
 missing=()
