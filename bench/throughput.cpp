@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <cstdint>
 #include <cstring>
 #include <string>
 
@@ -33,18 +34,20 @@ int main(int argc, char** argv) {
             physics::World w(cfg);
             physics::Sources src(s, w);
             w.compute_forces();
-            for (long k = 0; k < warmup; ++k) {
-                w.step();
+            // As in granflow run: one advance() call, the sources after each step.
+            w.advance(static_cast<std::uint64_t>(warmup), [&] {
                 src.after_step(w);
-            }
-            double gs = 0;
+                return true;
+            });
+            double gs = static_cast<double>(w.grains.size());
             const auto builds0 = w.neighbours().builds();
             const auto t0 = std::chrono::steady_clock::now();
-            for (long k = 0; k < steps; ++k) {
-                gs += static_cast<double>(w.grains.size());
-                w.step();
+            long done = 0;
+            w.advance(static_cast<std::uint64_t>(steps), [&] {
                 src.after_step(w);
-            }
+                if (++done < steps) gs += static_cast<double>(w.grains.size());
+                return true;
+            });
             const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
             std::printf("grains %zu  steps %ld  seconds %.4f  grain_steps_per_second %.4g  ns_per_grain_step %.2f"
                         "  list_builds %llu  listed_pairs %zu\n",

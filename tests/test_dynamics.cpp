@@ -296,3 +296,88 @@ TEST(Dynamics, BitIdenticalForAnyThreadCount) {
         EXPECT_EQ(one.grains.w, many.grains.w) << t << " threads";
     }
 }
+
+namespace {
+// The paper's 24 d channel filled with 900 grains, with inflow and the sink (so the set of grains
+// changes: insertions, removals, list rebuilds), run for `steps` steps in one advance() call
+// with the given thread count; the sources run in its after-step hook, as in granflow run.
+struct Flow {
+    std::vector<std::uint64_t> id;
+    std::vector<double> x, vy, w;
+    std::uint64_t steps = 0, inserted = 0;
+};
+Flow flow(int threads, std::uint64_t steps) {
+    auto s = test::paper_scene(
+        {"fill.kind=lattice", "fill.count=900", "grains.polydispersity=0.1", "inflow.rate=2000", "inflow.speed=0.4"});
+    physics::Config c = physics::configure(s);
+    c.threads = threads;
+    physics::World w(c);
+    physics::Sources src(s, w);
+    w.compute_forces();
+    Flow f;
+    f.steps = w.advance(steps, [&] {
+        src.after_step(w);
+        return true;
+    });
+    f.id = w.grains.id;
+    f.x = w.grains.x;
+    f.vy = w.grains.vy;
+    f.w = w.grains.w;
+    f.inserted = src.inserted();
+    return f;
+}
+}  // namespace
+
+TEST(Dynamics, ThreadTeamGivesTheSameBitsWithInflowAndOutflow) {
+    // 0.02 s: the lattice falls and collides while grains come in (about 40 at 2000/s), so the
+    // team's splits are remade many times on a changing set of grains.
+    const std::uint64_t n = 28000;
+    const Flow one = flow(1, n);
+    ASSERT_EQ(one.steps, n);
+    ASSERT_GT(one.inserted, 20u);  // the set of grains changed
+    for (int t : {2, 3}) {
+        const Flow many = flow(t, n);
+        EXPECT_EQ(many.steps, n);
+        EXPECT_EQ(one.inserted, many.inserted) << t << " threads";
+        EXPECT_EQ(one.id, many.id) << t << " threads";
+        EXPECT_EQ(one.x, many.x) << t << " threads";
+        EXPECT_EQ(one.vy, many.vy) << t << " threads";
+        EXPECT_EQ(one.w, many.w) << t << " threads";
+    }
+}
+
+TEST(Dynamics, AdvanceStopsWhenTheHookSaysSoAndPassesItsErrors) {
+    for (int t : {1, 2}) {
+        auto s = test::paper_scene({"fill.kind=lattice", "fill.count=700"});
+        physics::Config c = physics::configure(s);
+        c.threads = t;
+        physics::World w(c);
+        physics::Sources src(s, w);  // the lattice fill
+        ASSERT_GE(w.grains.size(), 600u);  // above kMinParallel, so a team shares the work
+        w.compute_forces();
+        int calls = 0;
+        EXPECT_EQ(w.advance(100, [&] { return ++calls < 7; }), 7u) << t << " threads";
+        EXPECT_EQ(calls, 7);
+        EXPECT_EQ(w.steps, 7u);
+        EXPECT_THROW(w.advance(100, [&]() -> bool { throw std::runtime_error("hook failed"); }), std::runtime_error)
+            << t << " threads";
+        EXPECT_EQ(w.steps, 8u);  // the step before the hook's error was taken
+    }
+}
+
+TEST(Dynamics, ThreadTeamReportsAGrainLeavingTheContainer) {
+    auto s = test::paper_scene({"fill.kind=lattice", "fill.count=700"});
+    physics::Config c = physics::configure(s);
+    c.threads = 2;
+    physics::World w(c);
+    physics::Sources src(s, w);  // the lattice fill
+    ASSERT_GE(w.grains.size(), 600u);  // above kMinParallel, so the team shares the work
+    w.compute_forces();
+    w.grains.vx[w.grains.size() / 2] = 1e6;  // leaves through the right wall within a step
+    try {
+        w.advance(10, {});
+        FAIL() << "no error";
+    } catch (const physics::PhysicsError& e) {
+        EXPECT_NE(std::string(e.what()).find("left the container"), std::string::npos) << e.what();
+    }
+}

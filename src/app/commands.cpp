@@ -123,6 +123,7 @@ int cmd_run(const RunArgs& a) {
     opt.scene_text = scene_text;
     opt.overrides = sets;
     opt.resume = a.resume;
+    opt.threads = a.threads;
     g_signal = 0;
     opt.stop = &g_signal;
     struct sigaction sa {};

@@ -12,6 +12,7 @@ struct RunArgs {
     std::vector<std::string> sets;
     bool progress = false, force = false;
     std::string resume;  // a checkpoint.bin to continue (then no scene)
+    int threads = 1;     // physics threads (same results for any number)
 };
 int cmd_run(const RunArgs& a);
 

@@ -16,6 +16,9 @@ int main(int argc, char** argv) {
     r->add_flag("--progress", run.progress, "Progress on stderr even when it is not a terminal");
     r->add_flag("--force", run.force, "Write into a non-empty output folder");
     r->add_option("--resume", run.resume, "Continue an interrupted run from its DIR/checkpoint.bin");
+    r->add_option("--threads", run.threads, "Threads for the physics; the logs are the same bits for any number")
+        ->capture_default_str()
+        ->check(CLI::Range(1, 64));
 
     granflow::app::RestitutionArgs rest;
     auto* re = app.add_subcommand("restitution", "Measure grain-grain and grain-wall restitution with the scene's laws");

@@ -166,7 +166,8 @@ CheckpointScene read_checkpoint_scene(const std::string& path) {
 }
 
 RunResult run_scene(const scene::Scene& s, const RunOptions& opt) {
-    const physics::Config cfg = physics::configure(s);
+    physics::Config cfg = physics::configure(s);
+    cfg.threads = std::max(1, opt.threads);
     const physics::Derived derived = physics::derive(s, cfg);
     physics::World world(cfg);
     physics::Sources sources(s, world);
@@ -294,32 +295,25 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& opt) {
         record(first);
         capture(0, &first);
     }
-    for (std::uint64_t k = k0 + 1; k <= total; ++k) {
+    // Everything a run does between two steps, on the calling thread: the sources, checkpoints,
+    // samples and captures. World::advance calls it after each step (its thread team waits).
+    std::uint64_t k = k0;
+    auto before_step = [&] {
         if (opt.stop && *opt.stop) {
             res.interrupted = true;
-            break;
+            return false;
         }
         res.grain_steps += static_cast<double>(world.grains.size());
-        try {
-            world.step();
-        } catch (const physics::PhysicsError&) {
-            // The step guard (or a coincident pair) stopped the run: keep the state as it was
-            // then, for inspection (same columns as state.csv; ts stays a .part file), and the
-            // rows so far.
-            AtomicFile f(opt.out_dir + "/failed_state.csv");
-            physics::write_state(f.out(), world.grains, format_double);
-            f.commit();
-            ts.out().flush();
-            throw;
-        }
+        return true;
+    };
+    auto after_step = [&]() -> bool {
+        ++k;
         sources.after_step(world);
         if (ckpt_every && k % ckpt_every == 0 && k != total) checkpoint();
         const bool sampling = slot(k) != slot(k - 1) || k == total;
         if (!sampling) {
             if (!dues.empty()) capture(k, nullptr);
-            continue;
-        }
-        {
+        } else {
             Sample smp = sampler.take(world, sources);
             record(smp);
             smp.onset_time = onset.result().onset.value_or(std::nan(""));
@@ -336,6 +330,21 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& opt) {
                     if (k == total) std::fprintf(stderr, "\n");
                 }
             }
+        }
+        return k == total || before_step();
+    };
+    if (k0 < total && before_step()) {
+        try {
+            world.advance(total - k0, after_step);
+        } catch (const physics::PhysicsError&) {
+            // The step guard (or a coincident pair) stopped the run: keep the state as it was
+            // then, for inspection (same columns as state.csv; ts stays a .part file), and the
+            // rows so far.
+            AtomicFile f(opt.out_dir + "/failed_state.csv");
+            physics::write_state(f.out(), world.grains, format_double);
+            f.commit();
+            ts.out().flush();
+            throw;
         }
     }
     res.wall_seconds = std::chrono::duration<double>(clock::now() - t0).count();
@@ -385,6 +394,7 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& opt) {
         {"steps", static_cast<std::int64_t>(res.steps)},
         {"simulated_seconds", world.time},
         {"wall_seconds", res.wall_seconds},
+        {"threads", static_cast<std::int64_t>(std::max(1, opt.threads))},
         {"grain_steps", res.grain_steps},
         {"capture_seconds", res.capture_seconds},
         {"grain_steps_per_second", res.grain_steps_per_second()},

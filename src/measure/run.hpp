@@ -59,6 +59,8 @@ struct RunOptions {
     std::vector<std::string> overrides;
     // A checkpoint (DIR/checkpoint.bin of an earlier run of this scene) to continue from.
     std::string resume;
+    // Threads of the physics (World::advance); the results are the same bits for any number.
+    int threads = 1;
     // Called after each timeseries sample with the world and the sample.
     std::function<void(const physics::World&, const Sample&)> on_sample;
     std::vector<Capture> captures;

@@ -1,8 +1,13 @@
 #include "physics/world.hpp"
 
+#include <algorithm>
+#include <array>
+#include <chrono>
 #include <cmath>
+#include <exception>
 #include <limits>
 #include <sstream>
+#include <utility>
 
 #include "physics/laws.hpp"
 #include "physics/parallel.hpp"
@@ -14,15 +19,15 @@ World::World(Config cfg) : cfg_(std::move(cfg)) {
     const bool f = cfg_.friction;
     switch (cfg_.laws.normal) {
         case NormalLaw::hertz:
-            step_fn_ = f ? &World::step_impl<HertzB, true> : &World::step_impl<HertzB, false>;
+            advance_fn_ = f ? &World::advance_impl<HertzB, true> : &World::advance_impl<HertzB, false>;
             forces_fn_ = f ? &World::forces_impl<HertzB, true> : &World::forces_impl<HertzB, false>;
             break;
         case NormalLaw::hertz_literal:
-            step_fn_ = f ? &World::step_impl<HertzA, true> : &World::step_impl<HertzA, false>;
+            advance_fn_ = f ? &World::advance_impl<HertzA, true> : &World::advance_impl<HertzA, false>;
             forces_fn_ = f ? &World::forces_impl<HertzA, true> : &World::forces_impl<HertzA, false>;
             break;
         case NormalLaw::linear:
-            step_fn_ = f ? &World::step_impl<Linear, true> : &World::step_impl<Linear, false>;
+            advance_fn_ = f ? &World::advance_impl<Linear, true> : &World::advance_impl<Linear, false>;
             forces_fn_ = f ? &World::forces_impl<Linear, true> : &World::forces_impl<Linear, false>;
             break;
     }
@@ -112,156 +117,170 @@ int pair_kernel(const PairArrays<Normal>& a, int k0, int k1) {
 }  // namespace
 
 template <class Normal, bool Friction>
-void World::forces_impl() {
+int World::pair_forces(int k0, int k1) {
+    Grains& g = grains;
+    const PairArrays<Normal> pa{g.x.data(),  g.y.data(),          g.px.data(),         g.py.data(),
+                                g.pw.data(), g.r.data(),          list_.first_.data(), list_.nbr_.data(),
+                                pfx_.data(), pfy_.data(),         pti_.data(),         ptj_.data(),
+                                Normal{cfg_.laws.k_n, cfg_.laws.gamma_n},
+                                cfg_.laws.gamma_s, cfg_.laws.mu};
+    return pair_kernel<Normal, Friction>(pa, k0, k1);
+}
+
+void World::size_pair_arrays() {
+    const std::size_t np = list_.nbr_.size();
+    pfx_.resize(np);
+    pfy_.resize(np);
+    if (cfg_.friction) {
+        pti_.resize(np);
+        ptj_.resize(np);
+    }
+}
+
+void World::throw_coincident() const {
+    const Grains& g = grains;
+    for (std::size_t k = 0; k < list_.nbr_.size(); ++k) {
+        const int i = list_.first_[k], j = list_.nbr_[k];
+        if (g.x[i] == g.x[j] && g.y[i] == g.y[j]) {
+            std::ostringstream m;
+            m << "grains " << g.id[i] << " and " << g.id[j] << " are at the same position (" << g.x[i]
+              << ", " << g.y[i] << ") m: the contact normal is undefined";
+            throw PhysicsError(m.str());
+        }
+    }
+    throw PhysicsError("two grains share a centre");  // not reached: the kernel saw one
+}
+
+// Pass 2 on one thread: scatter pair by pair, row by row. When row i starts, grain i holds its
+// pairs from earlier rows already (those where it is second), so summing its row in registers
+// keeps the ascending pair order.
+template <bool Friction>
+void World::sum_scatter() {
     Grains& g = grains;
     const int n = static_cast<int>(g.size());
     double* __restrict fx = g.fx.data();
     double* __restrict fy = g.fy.data();
     double* __restrict tq = g.tq.data();
-    const double* __restrict x = g.x.data();
-    const double* __restrict y = g.y.data();
-    const double* __restrict px = g.px.data();
-    const double* __restrict py = g.py.data();
-    const double* __restrict pw = g.pw.data();
-    const double* __restrict r = g.r.data();
-    const int* first = list_.first_.data();
-    const int* nbr = list_.nbr_.data();
+    const int* __restrict row = list_.row_.data();
+    const int* __restrict nbr = list_.nbr_.data();
+    const double* __restrict pfx = pfx_.data();
+    const double* __restrict pfy = pfy_.data();
+    const double* __restrict pti = pti_.data();
+    const double* __restrict ptj = ptj_.data();
+    for (int j = 0; j < n; ++j) fx[j] = fy[j] = 0;
+    if constexpr (Friction)
+        for (int j = 0; j < n; ++j) tq[j] = 0;
+    for (int i = 0; i < n; ++i) {
+        double fxi = fx[i], fyi = fy[i], tqi = 0;
+        if constexpr (Friction) tqi = tq[i];
+        for (int k = row[i]; k < row[i + 1]; ++k) {
+            const int j = nbr[k];
+            fxi += pfx[k];
+            fyi += pfy[k];
+            fx[j] -= pfx[k];
+            fy[j] -= pfy[k];
+            if constexpr (Friction) {
+                tqi += pti[k];
+                tq[j] += ptj[k];
+            }
+        }
+        fx[i] = fxi;
+        fy[i] = fyi;
+        if constexpr (Friction) tq[i] = tqi;
+    }
+}
+
+// Pass 2 for grains [b, e) of a team: each grain gathers its pairs through the transposed list
+// (those where it is second, ascending, then its own row): the same additions in the same order
+// as sum_scatter, so the same bits.
+template <bool Friction>
+void World::sum_gather(int b, int e) {
+    Grains& g = grains;
+    double* __restrict fx = g.fx.data();
+    double* __restrict fy = g.fy.data();
+    double* __restrict tq = g.tq.data();
     const int* __restrict row = list_.row_.data();
     const int* __restrict in_row = list_.in_row_.data();
     const int* __restrict in_pair = list_.in_pair_.data();
-    const int np = static_cast<int>(list_.nbr_.size());
-    pfx_.resize(np);
-    pfy_.resize(np);
-    if (Friction) {
-        pti_.resize(np);
-        ptj_.resize(np);
+    const double* __restrict pfx = pfx_.data();
+    const double* __restrict pfy = pfy_.data();
+    const double* __restrict pti = pti_.data();
+    const double* __restrict ptj = ptj_.data();
+    for (int j = b; j < e; ++j) {
+        double fxj = 0, fyj = 0, tqj = 0;
+        for (int q = in_row[j]; q < in_row[j + 1]; ++q) {
+            const int k = in_pair[q];
+            fxj -= pfx[k];
+            fyj -= pfy[k];
+            if constexpr (Friction) tqj += ptj[k];
+        }
+        for (int k = row[j]; k < row[j + 1]; ++k) {
+            fxj += pfx[k];
+            fyj += pfy[k];
+            if constexpr (Friction) tqj += pti[k];
+        }
+        fx[j] = fxj;
+        fy[j] = fyj;
+        if constexpr (Friction) tq[j] = tqj;
     }
-    double* __restrict pfx = pfx_.data();
-    double* __restrict pfy = pfy_.data();
-    double* __restrict pti = pti_.data();
-    double* __restrict ptj = ptj_.data();
+}
 
-    const Normal law{cfg_.laws.k_n, cfg_.laws.gamma_n};
-    const double gs = cfg_.laws.gamma_s, mu = cfg_.laws.mu;
-
+template <class Normal, bool Friction>
+void World::forces_impl() {
     // Pass 1: every listed pair, one flat loop without branches (non-contacts give exact zeros),
     // so that the compiler can vectorise it; each pair's force on its first grain and the torques
     // on both are stored by pair. Same arithmetic in every lane and in the scalar remainder, so
     // how the pairs are split between threads and lanes does not change any bit.
-    const PairArrays<Normal> pa{x, y, px, py, pw, r, first, nbr, pfx, pfy, pti, ptj, law, gs, mu};
-    const int coincident = parallel_reduce(
-        np, cfg_.threads, 0,
-        [&](int k0, int k1) { return pair_kernel<Normal, Friction>(pa, k0, k1); },
-        [](int a, int b) { return a | b; });
-    if (coincident) {
-        for (int k = 0; k < np; ++k) {
-            const int i = first[k], j = nbr[k];
-            if (g.x[i] == g.x[j] && g.y[i] == g.y[j]) {
-                std::ostringstream m;
-                m << "grains " << g.id[i] << " and " << g.id[j] << " are at the same position ("
-                  << x[i] << ", " << y[i] << ") m: the contact normal is undefined";
-                throw PhysicsError(m.str());
-            }
-        }
-    }
-
-    // Pass 2: each grain sums the forces of its pairs in ascending pair order (those where it is
-    // second all come before its own row, since rows are in grain order), then adds its walls.
-    // One thread scatters pair by pair; several threads gather per grain through the transposed
-    // list. Both perform the same additions in the same order on every grain: the same bits.
-    if (cfg_.threads <= 1 || n < kMinParallel) {
-        for (int j = 0; j < n; ++j) fx[j] = fy[j] = 0;
-        if constexpr (Friction)
-            for (int j = 0; j < n; ++j) tq[j] = 0;
-        // Row by row: when row i starts, grain i holds its pairs from earlier rows already, so
-        // summing its row in registers keeps the ascending pair order.
-        for (int i = 0; i < n; ++i) {
-            double fxi = fx[i], fyi = fy[i], tqi = 0;
-            if constexpr (Friction) tqi = tq[i];
-            for (int k = row[i]; k < row[i + 1]; ++k) {
-                const int j = nbr[k];
-                fxi += pfx[k];
-                fyi += pfy[k];
-                fx[j] -= pfx[k];
-                fy[j] -= pfy[k];
-                if constexpr (Friction) {
-                    tqi += pti[k];
-                    tq[j] += ptj[k];
-                }
-            }
-            fx[i] = fxi;
-            fy[i] = fyi;
-            if constexpr (Friction) tq[i] = tqi;
-        }
-    } else {
-        parallel_for(n, cfg_.threads, [&](int b, int e) {
-            for (int j = b; j < e; ++j) {
-                double fxj = 0, fyj = 0, tqj = 0;
-                for (int q = in_row[j]; q < in_row[j + 1]; ++q) {
-                    const int k = in_pair[q];
-                    fxj -= pfx[k];
-                    fyj -= pfy[k];
-                    if constexpr (Friction) tqj += ptj[k];
-                }
-                for (int k = row[j]; k < row[j + 1]; ++k) {
-                    fxj += pfx[k];
-                    fyj += pfy[k];
-                    if constexpr (Friction) tqj += pti[k];
-                }
-                fx[j] = fxj;
-                fy[j] = fyj;
-                if constexpr (Friction) tq[j] = tqj;
-            }
-        });
-    }
-    wall_forces<Friction>(n);
+    size_pair_arrays();
+    if (pair_forces<Normal, Friction>(0, static_cast<int>(list_.nbr_.size()))) throw_coincident();
+    // Pass 2: each grain sums the forces of its pairs in ascending pair order, then its walls.
+    sum_scatter<Friction>();
+    wall_forces<Friction>(0, static_cast<int>(grains.size()));
 }
 
 template <bool Friction>
-void World::wall_forces(int n) {
+void World::wall_forces(int b, int e) {
     Grains& g = grains;
     const Linear wall{cfg_.laws.wall_k, cfg_.laws.wall_gamma};
     const double gs = cfg_.laws.gamma_s, mu = cfg_.laws.mu;
     const Segment* walls = cfg_.walls.data();
     const int* wall_row = list_.wall_row_.data();
     const int* wall_seg = list_.wall_.data();
-    parallel_for(n, cfg_.threads, [&](int b, int e) {
-        for (int j = b; j < e; ++j) {
-            for (int q = wall_row[j]; q < wall_row[j + 1]; ++q) {
-                const Segment& sg = walls[wall_seg[q]];
-                const double xj = g.x[j], yj = g.y[j], rj = g.r[j];
-                double dx, dy;
-                const double d2 = nearest_on_segment(sg, xj, yj, dx, dy);
-                if (d2 >= rj * rj) continue;
-                const double dist = std::sqrt(d2);
-                double nx, ny;
-                // A centre (almost) on the wall line has no usable direction to the nearest point
-                // (it is rounding residue): push along the segment's left normal, its inner side.
-                if (dist > 1e-9 * rj) {
-                    nx = dx / dist;
-                    ny = dy / dist;
-                } else {
-                    const double ex = sg.x1 - sg.x0, ey = sg.y1 - sg.y0, l = std::hypot(ex, ey);
-                    nx = -ey / l;
-                    ny = ex / l;
-                }
-                const double vx = g.px[j], vy = g.py[j];
-                const double fn = wall(rj - dist, vx * nx + vy * ny);
-                double fxx = fn * nx, fyy = fn * ny;
-                if constexpr (Friction) {
-                    const double tx = -ny, ty = nx;
-                    // Lever arm: centre to the touched wall point.
-                    const double vs = vx * tx + vy * ty - dist * g.pw[j];
-                    const double ft = tangential(vs, gs, mu, fn);
-                    fxx += ft * tx;
-                    fyy += ft * ty;
-                    g.tq[j] -= dist * ft;
-                }
-                g.fx[j] += fxx;
-                g.fy[j] += fyy;
+    for (int j = b; j < e; ++j) {
+        for (int q = wall_row[j]; q < wall_row[j + 1]; ++q) {
+            const Segment& sg = walls[wall_seg[q]];
+            const double xj = g.x[j], yj = g.y[j], rj = g.r[j];
+            double dx, dy;
+            const double d2 = nearest_on_segment(sg, xj, yj, dx, dy);
+            if (d2 >= rj * rj) continue;
+            const double dist = std::sqrt(d2);
+            double nx, ny;
+            // A centre (almost) on the wall line has no usable direction to the nearest point
+            // (it is rounding residue): push along the segment's left normal, its inner side.
+            if (dist > 1e-9 * rj) {
+                nx = dx / dist;
+                ny = dy / dist;
+            } else {
+                const double ex = sg.x1 - sg.x0, ey = sg.y1 - sg.y0, l = std::hypot(ex, ey);
+                nx = -ey / l;
+                ny = ex / l;
             }
+            const double vx = g.px[j], vy = g.py[j];
+            const double fn = wall(rj - dist, vx * nx + vy * ny);
+            double fxx = fn * nx, fyy = fn * ny;
+            if constexpr (Friction) {
+                const double tx = -ny, ty = nx;
+                // Lever arm: centre to the touched wall point.
+                const double vs = vx * tx + vy * ty - dist * g.pw[j];
+                const double ft = tangential(vs, gs, mu, fn);
+                fxx += ft * tx;
+                fyy += ft * ty;
+                g.tq[j] -= dist * ft;
+            }
+            g.fx[j] += fxx;
+            g.fy[j] += fyy;
         }
-    });
+    }
 }
 
 namespace {
@@ -370,29 +389,187 @@ void World::step_impl() {
     Grains& g = grains;
     const int n = static_cast<int>(g.size());
     const double dt = cfg_.dt, grav = cfg_.gravity;
-    const double inf = std::numeric_limits<double>::infinity();
-    auto dmax = [](double a, double b) { return std::max(a, b); };
-    // The neighbour list's displacement check rides on the drift (max is exact, so the split
-    // between threads does not matter).
-    double disp2 = inf;
+    // The neighbour list's displacement check rides on the drift.
+    double disp2 = std::numeric_limits<double>::infinity();
     {
         const StepArrays a = step_arrays(g, list_);
         if (list_.matches(g))
-            disp2 = parallel_reduce(
-                n, cfg_.threads, 0.0, [&](int b, int e) { return drift<Friction, true>(a, b, e, dt, grav); }, dmax);
+            disp2 = drift<Friction, true>(a, 0, n, dt, grav);
         else
-            parallel_for(n, cfg_.threads, [&](int b, int e) { drift<Friction, false>(a, b, e, dt, grav); });
+            drift<Friction, false>(a, 0, n, dt, grav);
     }
     ensure_neighbours(disp2);  // may reorder the grains
     forces_impl<Normal, Friction>();
-    const StepArrays a = step_arrays(g, list_);
-    const KickOut out = parallel_reduce(
-        n, cfg_.threads, KickOut{inf, 0},
-        [&](int b, int e) { return kick<Friction>(a, b, e, dt, grav, cfg_.container); },
-        [](KickOut p, KickOut q) { return KickOut{std::min(p.ymin, q.ymin), p.bad | q.bad}; });
-    min_y_ = out.ymin;
-    time = static_cast<double>(++steps) * dt;
-    if (out.bad) report_bad_grain();
+    const KickOut out = kick<Friction>(step_arrays(g, list_), 0, n, dt, grav, cfg_.container);
+    finish_step(out.ymin, out.bad);
+}
+
+void World::finish_step(double ymin, int bad) {
+    min_y_ = ymin;
+    time = static_cast<double>(++steps) * cfg_.dt;
+    if (bad) report_bad_grain();
+}
+
+std::uint64_t World::advance(std::uint64_t n, const std::function<bool()>& after) {
+    return (this->*advance_fn_)(n, after);
+}
+
+namespace {
+// Thread t's share [b, e) of n items split in nt contiguous chunks; below kMinParallel items
+// thread 0 takes them all (a chunk that small costs less than the barrier that follows it).
+std::pair<int, int> share(int n, int t, int nt) {
+    if (n < kMinParallel) return t == 0 ? std::pair{0, n} : std::pair{0, 0};
+    return {static_cast<int>(static_cast<long>(n) * t / nt), static_cast<int>(static_cast<long>(n) * (t + 1) / nt)};
+}
+}  // namespace
+
+// A team's two splits of the grains, remade at each list build. Pair forces: thread t computes
+// the pairs of rows [at[t], at[t+1]) (cost: the row's length, plus one for the loop). Sums, walls
+// and kick: thread t takes grains [at[t], at[t+1]); a grain costs its integration and walls
+// (weight 5) plus 4 per pair it is in (measured on state A: 3.5 ns per grain, 5.6 ns per pair
+// shared by its two grains, bench/RESULTS.md). Each split is sized by the speeds its threads
+// showed in that phase since the last build (TeamSplit).
+void World::balance(int nt, const double* busy_pairs, const double* busy_grains) {
+    const int n = static_cast<int>(grains.size());
+    const int* row = list_.row_.data();
+    const int* in_row = list_.in_row_.data();
+    pair_split_.rebalance(n, nt, busy_pairs, [&](int i) { return 1.0 + (row[i + 1] - row[i]); });
+    grain_split_.rebalance(n, nt, busy_grains, [&](int i) {
+        return 5.0 + 4.0 * ((row[i + 1] - row[i]) + (in_row[i + 1] - in_row[i]));
+    });
+    split_build_ = list_.builds();
+}
+
+// The steps of a thread team. Per step: (1) all: drift own grains; (2) thread 0: list check and
+// rebuild; (3) all: pair forces of own pairs; (4) all: own grains' pair sums (gather), walls and
+// kick; (5) thread 0: the step's end (guard, time) and after(). A spin barrier separates the
+// phases. Every grain and pair is computed by the same arithmetic whatever thread does it, and the
+// per-thread results (largest displacement, lowest centre, flags) are combined by exact max, min
+// and or, so the bits do not depend on the number of threads. Exceptions are caught on the
+// thread that raised them and rethrown on the caller's after the team has stopped.
+template <class Normal, bool Friction>
+std::uint64_t World::advance_impl(std::uint64_t n, const std::function<bool()>& after) {
+    std::uint64_t done = 0;
+    const int threads = std::clamp(cfg_.threads, 1, kMaxThreads);
+    if (threads == 1) {
+        while (done < n) {
+            step_impl<Normal, Friction>();
+            ++done;
+            if (after && !after()) break;
+        }
+        return done;
+    }
+    struct alignas(64) Part {
+        double disp2 = 0, ymin = 0;
+        double busy_pairs = 0, busy_grains = 0;  // seconds in the two split phases since the last split
+        int coincident = 0, bad = 0;
+    };
+    std::array<Part, kMaxThreads> part{};
+    SpinBarrier barrier;
+    bool stop = false, first_split = true;
+    std::exception_ptr error;
+    const double dt = cfg_.dt, grav = cfg_.gravity;
+#pragma omp parallel num_threads(threads)
+    {
+        int t = 0, nt = 1;
+#ifdef _OPENMP
+        t = omp_get_thread_num();
+        nt = omp_get_num_threads();
+#endif
+#pragma omp single
+        barrier.reset(nt);
+        // (the single's implied barrier publishes the reset)
+        for (;;) {
+            const bool check = list_.matches(grains);
+            {
+                // The grains this thread kicked last step (their data is in its cache), unless
+                // the set of grains has changed since.
+                const bool same = check && split_build_ == list_.builds() && grain_split_.valid_for(nt);
+                const auto [b, e] = same ? std::pair{grain_split_.at[t], grain_split_.at[t + 1]}
+                                         : share(static_cast<int>(grains.size()), t, nt);
+                const StepArrays a = step_arrays(grains, list_);
+                if (check)
+                    part[t].disp2 = drift<Friction, true>(a, b, e, dt, grav);
+                else
+                    drift<Friction, false>(a, b, e, dt, grav);
+            }
+            barrier.wait();
+            if (t == 0) {
+                try {
+                    double disp2 = check ? 0.0 : std::numeric_limits<double>::infinity();
+                    if (check)
+                        for (int q = 0; q < nt; ++q) disp2 = std::max(disp2, part[q].disp2);
+                    ensure_neighbours(disp2);  // may reorder the grains
+                    size_pair_arrays();
+                    if (split_build_ != list_.builds() || !grain_split_.valid_for(nt)) {
+                        std::array<double, kMaxThreads> bp{}, bg{};
+                        for (int q = 0; q < nt; ++q) {
+                            bp[q] = std::exchange(part[q].busy_pairs, 0.0);
+                            bg[q] = std::exchange(part[q].busy_grains, 0.0);
+                        }
+                        balance(nt, first_split ? nullptr : bp.data(), first_split ? nullptr : bg.data());
+                        first_split = false;
+                    }
+                } catch (...) {
+                    error = std::current_exception();
+                    stop = true;
+                }
+            }
+            barrier.wait();
+            if (stop) break;
+            {
+                const auto t0 = std::chrono::steady_clock::now();
+                const int* row = list_.row_.data();
+                part[t].coincident = pair_forces<Normal, Friction>(row[pair_split_.at[t]], row[pair_split_.at[t + 1]]);
+                part[t].busy_pairs += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+            }
+            barrier.wait();
+            int coincident = 0;
+            for (int q = 0; q < nt; ++q) coincident |= part[q].coincident;
+            if (coincident) {
+                if (t == 0) {
+                    try {
+                        throw_coincident();
+                    } catch (...) {
+                        error = std::current_exception();
+                    }
+                }
+                break;
+            }
+            {
+                const auto t0 = std::chrono::steady_clock::now();
+                const int gb = grain_split_.at[t], ge = grain_split_.at[t + 1];
+                sum_gather<Friction>(gb, ge);
+                wall_forces<Friction>(gb, ge);
+                const KickOut out = kick<Friction>(step_arrays(grains, list_), gb, ge, dt, grav, cfg_.container);
+                part[t].ymin = out.ymin;
+                part[t].bad = out.bad;
+                part[t].busy_grains += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+            }
+            barrier.wait();
+            if (t == 0) {
+                try {
+                    double ymin = std::numeric_limits<double>::infinity();
+                    int bad = 0;
+                    for (int q = 0; q < nt; ++q) {
+                        ymin = std::min(ymin, part[q].ymin);
+                        bad |= part[q].bad;
+                    }
+                    finish_step(ymin, bad);
+                    ++done;
+                    const bool go_on = !after || after();  // after() runs after every step
+                    stop = !go_on || done >= n;
+                } catch (...) {
+                    error = std::current_exception();
+                    stop = true;
+                }
+            }
+            barrier.wait();
+            if (stop) break;
+        }
+    }
+    if (error) std::rethrow_exception(error);
+    return done;
 }
 
 void World::report_bad_grain() const {

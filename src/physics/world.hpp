@@ -19,6 +19,7 @@
 // f_ij = -f_ji holds exactly (one computation, two signs).
 #pragma once
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -27,6 +28,7 @@
 #include "physics/geometry.hpp"
 #include "physics/grains.hpp"
 #include "physics/neighbours.hpp"
+#include "physics/parallel.hpp"
 #include "scene/scene.hpp"
 
 namespace granflow::physics {
@@ -71,7 +73,12 @@ public:
     std::uint64_t steps = 0;
 
     // One step of dt: the state goes from time to time + dt.
-    void step() { (this->*step_fn_)(); }
+    void step() { advance(1, {}); }
+    // Up to n steps; after each one, after() (if given) runs on the calling thread while any
+    // other threads wait, and returning false stops there. Returns the steps taken. With
+    // config().threads > 1 the whole call runs in one thread team, with spin barriers between the
+    // phases of a step, so that a team is not started several times per step.
+    std::uint64_t advance(std::uint64_t n, const std::function<bool()>& after);
     // Forces and torques of the current state (velocities as they are), without moving: used to
     // start a run and by the tests.
     void compute_forces();
@@ -83,11 +90,23 @@ public:
 private:
     friend struct Checkpoint;
     template <class Normal, bool Friction>
+    std::uint64_t advance_impl(std::uint64_t n, const std::function<bool()>& after);
+    template <class Normal, bool Friction>
     void step_impl();
     template <class Normal, bool Friction>
     void forces_impl();
+    template <class Normal, bool Friction>
+    int pair_forces(int k0, int k1);
+    void size_pair_arrays();
+    [[noreturn]] void throw_coincident() const;
     template <bool Friction>
-    void wall_forces(int n);
+    void sum_scatter();
+    template <bool Friction>
+    void sum_gather(int b, int e);
+    template <bool Friction>
+    void wall_forces(int b, int e);
+    void finish_step(double ymin, int bad);
+    void balance(int nt, const double* busy_pairs, const double* busy_grains);
     [[noreturn]] void report_bad_grain() const;
     void ensure_neighbours(double max_disp2);
 
@@ -95,7 +114,10 @@ private:
     NeighbourList list_;
     std::vector<double> pfx_, pfy_, pti_, ptj_;  // per listed pair: force on its first grain, torques
     double min_y_ = -std::numeric_limits<double>::infinity();
-    void (World::*step_fn_)() = nullptr;
+    // A team's splits of the pair rows and of the grains (World::balance), for list build split_build_.
+    TeamSplit pair_split_, grain_split_;
+    std::uint64_t split_build_ = ~0ULL;
+    std::uint64_t (World::*advance_fn_)(std::uint64_t, const std::function<bool()>&) = nullptr;
     void (World::*forces_fn_)() = nullptr;
 };
 
