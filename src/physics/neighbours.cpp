@@ -1,5 +1,6 @@
 #include "physics/neighbours.hpp"
 
+#include <algorithm>
 #include <limits>
 
 namespace granflow::physics {
@@ -46,13 +47,26 @@ void NeighbourList::build(Grains& g, const Rect& bounds, double r_max, double sk
     std::vector<int> fill(in_row_.begin(), in_row_.end() - 1);
     for (int k = 0; k < static_cast<int>(nbr_.size()); ++k) in_pair_[fill[nbr_[k]]++] = k;
 
+    // Walls within r_i + skin. Most grains are far from every wall: a segment's bounding box,
+    // widened by a little more than that reach, rejects them without the exact test (a point
+    // outside the widened box is farther than the reach from the segment, so the list is the same).
+    struct Box {
+        double x0, y0, x1, y1;
+    };
+    std::vector<Box> box(walls.size());
+    for (std::size_t s = 0; s < walls.size(); ++s)
+        box[s] = {std::min(walls[s].x0, walls[s].x1), std::min(walls[s].y0, walls[s].y1),
+                  std::max(walls[s].x0, walls[s].x1), std::max(walls[s].y0, walls[s].y1)};
     wall_row_.assign(n + 1, 0);
     wall_.clear();
     for (int i = 0; i < n; ++i) {
-        const double c = g.r[i] + skin;
+        const double c = g.r[i] + skin, wide = 1.001 * c;
+        const double xi = g.x[i], yi = g.y[i];
         for (int s = 0; s < static_cast<int>(walls.size()); ++s) {
+            const Box& b = box[s];
+            if (xi < b.x0 - wide || xi > b.x1 + wide || yi < b.y0 - wide || yi > b.y1 + wide) continue;
             double dx, dy;
-            if (nearest_on_segment(walls[s], g.x[i], g.y[i], dx, dy) < c * c) wall_.push_back(s);
+            if (nearest_on_segment(walls[s], xi, yi, dx, dy) < c * c) wall_.push_back(s);
         }
         wall_row_[i + 1] = static_cast<int>(wall_.size());
     }

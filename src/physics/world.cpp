@@ -45,9 +45,11 @@ void World::compute_forces() {
 }
 
 void World::ensure_neighbours(double max_disp2) {
-    if (cfg_.brute_force || !list_.valid_for(grains, max_disp2))
-        list_.build(grains, cfg_.bounds, cfg_.r_max, cfg_.brute_force ? 0.0 : cfg_.skin,
-                    cfg_.brute_force, cfg_.walls);
+    if (cfg_.brute_force || !list_.valid_for(grains, max_disp2)) rebuild_neighbours();
+}
+
+void World::rebuild_neighbours() {
+    list_.build(grains, cfg_.bounds, cfg_.r_max, cfg_.brute_force ? 0.0 : cfg_.skin, cfg_.brute_force, cfg_.walls);
 }
 
 namespace {
@@ -480,11 +482,14 @@ std::uint64_t World::advance_impl(std::uint64_t n, const std::function<bool()>& 
         barrier.reset(nt);
         // (the single's implied barrier publishes the reset)
         for (;;) {
-            const bool check = list_.matches(grains);
+            // Read before the barrier below, after which thread 0 may rebuild the list: every
+            // thread decides on the rebuild from these and the displacements, so all agree.
+            const bool check = list_.matches(grains) && !cfg_.brute_force;
+            const bool splits_ok = split_build_ == list_.builds() && grain_split_.valid_for(nt);
             {
                 // The grains this thread kicked last step (their data is in its cache), unless
                 // the set of grains has changed since.
-                const bool same = check && split_build_ == list_.builds() && grain_split_.valid_for(nt);
+                const bool same = check && splits_ok;
                 const auto [b, e] = same ? std::pair{grain_split_.at[t], grain_split_.at[t + 1]}
                                          : share(static_cast<int>(grains.size()), t, nt);
                 const StepArrays a = step_arrays(grains, list_);
@@ -494,14 +499,16 @@ std::uint64_t World::advance_impl(std::uint64_t n, const std::function<bool()>& 
                     drift<Friction, false>(a, b, e, dt, grav);
             }
             barrier.wait();
-            if (t == 0) {
-                try {
-                    double disp2 = check ? 0.0 : std::numeric_limits<double>::infinity();
-                    if (check)
-                        for (int q = 0; q < nt; ++q) disp2 = std::max(disp2, part[q].disp2);
-                    ensure_neighbours(disp2);  // may reorder the grains
-                    size_pair_arrays();
-                    if (split_build_ != list_.builds() || !grain_split_.valid_for(nt)) {
+            double disp2 = 0;
+            for (int q = 0; q < nt; ++q) disp2 = std::max(disp2, part[q].disp2);
+            // As NeighbourList::valid_for, from values no thread changes until the next drift.
+            const bool rebuild = !check || !(disp2 <= 0.25 * cfg_.skin * cfg_.skin);
+            if (rebuild || !splits_ok) {
+                // Thread 0 rebuilds while the others wait; most steps skip this and its barrier.
+                if (t == 0) {
+                    try {
+                        if (rebuild) rebuild_neighbours();  // may reorder the grains
+                        size_pair_arrays();
                         std::array<double, kMaxThreads> bp{}, bg{};
                         for (int q = 0; q < nt; ++q) {
                             bp[q] = std::exchange(part[q].busy_pairs, 0.0);
@@ -509,14 +516,14 @@ std::uint64_t World::advance_impl(std::uint64_t n, const std::function<bool()>& 
                         }
                         balance(nt, first_split ? nullptr : bp.data(), first_split ? nullptr : bg.data());
                         first_split = false;
+                    } catch (...) {
+                        error = std::current_exception();
+                        stop = true;
                     }
-                } catch (...) {
-                    error = std::current_exception();
-                    stop = true;
                 }
+                barrier.wait();
+                if (stop) break;
             }
-            barrier.wait();
-            if (stop) break;
             {
                 const auto t0 = std::chrono::steady_clock::now();
                 const int* row = list_.row_.data();

@@ -109,6 +109,7 @@ private:
     void balance(int nt, const double* busy_pairs, const double* busy_grains);
     [[noreturn]] void report_bad_grain() const;
     void ensure_neighbours(double max_disp2);
+    void rebuild_neighbours();
 
     Config cfg_;
     NeighbourList list_;
