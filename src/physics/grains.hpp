@@ -44,17 +44,25 @@ struct Grains {
     }
 
     // Reorders every array: grain k of the result is grain order[k] of the input.
-    void permute(const std::vector<int>& order) {
-        std::vector<double> scratch(order.size());
-        auto p = [&](std::vector<double>& v) {
-            for (std::size_t k = 0; k < order.size(); ++k) scratch[k] = v[order[k]];
-            v.swap(scratch);
-        };
-        p(x); p(y); p(vx); p(vy); p(w); p(fx); p(fy); p(tq); p(px); p(py); p(pw);
-        p(r); p(inv_m); p(inv_I); p(m); p(t_insert);
-        std::vector<std::uint64_t> ids(order.size());
-        for (std::size_t k = 0; k < order.size(); ++k) ids[k] = id[order[k]];
-        id.swap(ids);
+    void permute(const std::vector<int>& order) { permute_part(order, 0, 1); }
+    // The same for arrays part, part + parts, ... of the kArrays: `parts` threads, one part each,
+    // reorder all arrays between them.
+    static constexpr int kArrays = 17;
+    void permute_part(const std::vector<int>& order, int part, int parts) {
+        std::vector<double>* doubles[] = {&x, &y, &vx, &vy, &w, &fx, &fy, &tq, &px, &py, &pw, &r, &inv_m, &inv_I, &m, &t_insert};
+        std::vector<double> scratch;
+        for (int a = part; a < kArrays; a += parts) {
+            if (a < kArrays - 1) {
+                std::vector<double>& v = *doubles[a];
+                scratch.resize(order.size());
+                for (std::size_t k = 0; k < order.size(); ++k) scratch[k] = v[order[k]];
+                v.swap(scratch);
+            } else {
+                std::vector<std::uint64_t> ids(order.size());
+                for (std::size_t k = 0; k < order.size(); ++k) ids[k] = id[order[k]];
+                id.swap(ids);
+            }
+        }
     }
 };
 

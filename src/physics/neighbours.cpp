@@ -7,34 +7,111 @@ namespace granflow::physics {
 
 void NeighbourList::build(Grains& g, const Rect& bounds, double r_max, double skin, bool brute_force,
                           const std::vector<Segment>& walls) {
-    const double reach = 2 * r_max + skin;
-    const int n = static_cast<int>(g.size());
-    row_.assign(n + 1, 0);
-    nbr_.clear();
-    auto near = [&](int i, int j) {
-        const double dx = g.x[i] - g.x[j], dy = g.y[i] - g.y[j], c = g.r[i] + g.r[j] + skin;
-        return dx * dx + dy * dy < c * c;
-    };
     if (brute_force) {
-        for (int i = 0; i < n; ++i) {
-            for (int j = i + 1; j < n; ++j)
-                if (near(i, j)) nbr_.push_back(j);
-            row_[i + 1] = static_cast<int>(nbr_.size());
-        }
-    } else {
-        cells_.build(g, bounds, reach);
-        g.permute(cells_.order());
-        cells_.renumber_to_order();
-        // Grains are now numbered in cell order and the half stencil (own cell after i, E, and the
-        // row above) only reaches cells later in that order, so every pair comes as (i, j > i)
-        // with i ascending: the rows fill in one pass.
-        int current = 0;
-        cells_.for_each_pair([&](int i, int j) {
-            if (!near(i, j)) return;
-            while (current < i) row_[++current] = static_cast<int>(nbr_.size());
-            nbr_.push_back(j);
+        build_brute_force(g, skin, walls);
+        return;
+    }
+    begin(g, bounds, r_max, skin, walls, 1);
+    g.permute(order());
+    search(g, 0);
+    finish(g);
+}
+
+void NeighbourList::build_brute_force(const Grains& g, double skin, const std::vector<Segment>& walls) {
+    const int n = static_cast<int>(g.size());
+    skin_ = skin;
+    walls_ = &walls;
+    boxes();
+    parts_.assign(1, {});
+    row_.assign(n + 1, 0);
+    wall_row_.assign(n + 1, 0);
+    Part& p = parts_[0];
+    // row_[i + 1] and wall_row_[i + 1] hold grain i's counts until finish() sums them.
+    for (int i = 0; i < n; ++i) {
+        const std::size_t before = p.nbr.size(), walls_before = p.wall.size();
+        for (int j = i + 1; j < n; ++j)
+            if (near(g, i, j)) p.nbr.push_back(j);
+        add_walls(g, i, p.wall);
+        row_[i + 1] = static_cast<int>(p.nbr.size() - before);
+        wall_row_[i + 1] = static_cast<int>(p.wall.size() - walls_before);
+    }
+    finish(g);
+}
+
+void NeighbourList::boxes() {
+    const std::vector<Segment>& walls = *walls_;
+    box_.resize(walls.size());
+    for (std::size_t s = 0; s < walls.size(); ++s)
+        box_[s] = {std::min(walls[s].x0, walls[s].x1), std::min(walls[s].y0, walls[s].y1),
+                   std::max(walls[s].x0, walls[s].x1), std::max(walls[s].y0, walls[s].y1)};
+}
+
+void NeighbourList::begin(const Grains& g, const Rect& bounds, double r_max, double skin,
+                          const std::vector<Segment>& walls, int parts) {
+    const int n = static_cast<int>(g.size());
+    skin_ = skin;
+    walls_ = &walls;
+    boxes();
+    cells_.build(g, bounds, 2 * r_max + skin);
+    order_ = cells_.order();
+    // After the caller's permute(order()), grain k is the k-th in cell order.
+    cells_.renumber_to_order();
+    parts_.resize(static_cast<std::size_t>(parts));
+    for (Part& p : parts_) {
+        p.nbr.clear();
+        p.wall.clear();
+    }
+    row_.assign(n + 1, 0);
+    wall_row_.assign(n + 1, 0);
+}
+
+// Walls within r_i + skin. Most grains are far from every wall: a segment's bounding box, widened
+// by a little more than that reach, rejects them without the exact test (a point outside the
+// widened box is farther than the reach from the segment, so the list is the same).
+void NeighbourList::add_walls(const Grains& g, int i, std::vector<int>& out) const {
+    const std::vector<Segment>& walls = *walls_;
+    const double c = g.r[i] + skin_, wide = 1.001 * c;
+    const double xi = g.x[i], yi = g.y[i];
+    for (int s = 0; s < static_cast<int>(walls.size()); ++s) {
+        const Box& b = box_[s];
+        if (xi < b.x0 - wide || xi > b.x1 + wide || yi < b.y0 - wide || yi > b.y1 + wide) continue;
+        double dx, dy;
+        if (nearest_on_segment(walls[s], xi, yi, dx, dy) < c * c) out.push_back(s);
+    }
+}
+
+void NeighbourList::search(const Grains& g, int part) {
+    const int n = static_cast<int>(g.size());
+    const int parts = static_cast<int>(parts_.size());
+    const int b = static_cast<int>(static_cast<long>(n) * part / parts);
+    const int e = static_cast<int>(static_cast<long>(n) * (part + 1) / parts);
+    Part& p = parts_[static_cast<std::size_t>(part)];
+    // Grains are numbered in cell order and the half stencil (own cell after i, E, and the row
+    // above) only reaches cells later in that order, so every pair comes as (i, j > i), and the
+    // parts, taken in order, list the rows in ascending i. row_[i + 1] holds row i's length
+    // until finish() sums them.
+    for (int i = b; i < e; ++i) {
+        const std::size_t before = p.nbr.size(), walls_before = p.wall.size();
+        cells_.for_each_partner(i, [&](int j) {
+            if (near(g, i, j)) p.nbr.push_back(j);
         });
-        while (current < n) row_[++current] = static_cast<int>(nbr_.size());
+        add_walls(g, i, p.wall);
+        row_[i + 1] = static_cast<int>(p.nbr.size() - before);
+        wall_row_[i + 1] = static_cast<int>(p.wall.size() - walls_before);
+    }
+}
+
+void NeighbourList::finish(const Grains& g) {
+    const int n = static_cast<int>(g.size());
+    for (int i = 0; i < n; ++i) {
+        row_[i + 1] += row_[i];
+        wall_row_[i + 1] += wall_row_[i];
+    }
+    nbr_.clear();
+    wall_.clear();
+    for (const Part& p : parts_) {
+        nbr_.insert(nbr_.end(), p.nbr.begin(), p.nbr.end());
+        wall_.insert(wall_.end(), p.wall.begin(), p.wall.end());
     }
     first_.resize(nbr_.size());
     for (int i = 0; i < n; ++i)
@@ -44,36 +121,11 @@ void NeighbourList::build(Grains& g, const Rect& bounds, double r_max, double sk
     for (int j : nbr_) ++in_row_[j + 1];
     for (int j = 0; j < n; ++j) in_row_[j + 1] += in_row_[j];
     in_pair_.resize(nbr_.size());
-    std::vector<int> fill(in_row_.begin(), in_row_.end() - 1);
-    for (int k = 0; k < static_cast<int>(nbr_.size()); ++k) in_pair_[fill[nbr_[k]]++] = k;
-
-    // Walls within r_i + skin. Most grains are far from every wall: a segment's bounding box,
-    // widened by a little more than that reach, rejects them without the exact test (a point
-    // outside the widened box is farther than the reach from the segment, so the list is the same).
-    struct Box {
-        double x0, y0, x1, y1;
-    };
-    std::vector<Box> box(walls.size());
-    for (std::size_t s = 0; s < walls.size(); ++s)
-        box[s] = {std::min(walls[s].x0, walls[s].x1), std::min(walls[s].y0, walls[s].y1),
-                  std::max(walls[s].x0, walls[s].x1), std::max(walls[s].y0, walls[s].y1)};
-    wall_row_.assign(n + 1, 0);
-    wall_.clear();
-    for (int i = 0; i < n; ++i) {
-        const double c = g.r[i] + skin, wide = 1.001 * c;
-        const double xi = g.x[i], yi = g.y[i];
-        for (int s = 0; s < static_cast<int>(walls.size()); ++s) {
-            const Box& b = box[s];
-            if (xi < b.x0 - wide || xi > b.x1 + wide || yi < b.y0 - wide || yi > b.y1 + wide) continue;
-            double dx, dy;
-            if (nearest_on_segment(walls[s], xi, yi, dx, dy) < c * c) wall_.push_back(s);
-        }
-        wall_row_[i + 1] = static_cast<int>(wall_.size());
-    }
+    fill_.assign(in_row_.begin(), in_row_.end() - 1);
+    for (int k = 0; k < static_cast<int>(nbr_.size()); ++k) in_pair_[fill_[nbr_[k]]++] = k;
 
     x0_ = g.x;
     y0_ = g.y;
-    skin_ = skin;
     generation_ = g.generation;
     ++builds_;
 }

@@ -63,6 +63,20 @@ public:
         for (std::size_t k = 0; k < items_.size(); ++k) items_[k] = static_cast<int>(k);
     }
 
+    // After renumber_to_order(): f(j) for each partner j of grain i in the half stencil, in the
+    // order for_each_pair visits them (own cell after i, E, NW, N, NE).
+    template <class F>
+    void for_each_partner(int i, F&& f) const {
+        const int c = cell_[i], cx = c % nx_, cy = c / nx_;
+        for (int k = i + 1; k < start_[c + 1]; ++k) f(k);
+        if (cx + 1 < nx_) visit_cell(c + 1, f);
+        if (cy + 1 < ny_) {
+            if (cx > 0) visit_cell(c + nx_ - 1, f);
+            visit_cell(c + nx_, f);
+            if (cx + 1 < nx_) visit_cell(c + nx_ + 1, f);
+        }
+    }
+
     // f(i, j) for each unordered pair of grains in the same or adjacent cells.
     template <class F>
     void for_each_pair(F&& f) const {
@@ -98,6 +112,10 @@ private:
     void visit(int i, int c, F& f) const {
         for (int k = start_[c]; k < start_[c + 1]; ++k) f(i, items_[k]);
     }
+    template <class F>
+    void visit_cell(int c, F& f) const {
+        for (int k = start_[c]; k < start_[c + 1]; ++k) f(items_[k]);
+    }
 
     double x0_ = 0, y0_ = 0, inv_hx_ = 1, inv_hy_ = 1;
     int nx_ = 1, ny_ = 1;
@@ -109,6 +127,17 @@ public:
     // Sorts the grains by cell (unless brute force) and lists every pair within r_i + r_j + skin.
     void build(Grains& g, const Rect& bounds, double r_max, double skin, bool brute_force,
                const std::vector<Segment>& walls);
+
+    // The same build in three parts, so that a thread team can share the middle one
+    // (World::advance): begin() bins the grains (one thread), the caller then permutes them into
+    // order() (Grains::permute_part, any split), search(g, p) lists the pairs and walls of part p
+    // of `parts` (each part once, on any thread), finish() joins the parts (one thread). The
+    // result does not depend on `parts`. Not for brute force.
+    void begin(const Grains& g, const Rect& bounds, double r_max, double skin, const std::vector<Segment>& walls,
+               int parts);
+    const std::vector<int>& order() const { return order_; }
+    void search(const Grains& g, int part);
+    void finish(const Grains& g);
 
     bool valid_for(const Grains& g, double max_disp2) const {
         return g.generation == generation_ && g.size() == x0_.size() && max_disp2 <= 0.25 * skin_ * skin_;
@@ -134,7 +163,25 @@ public:
 
 private:
     friend struct Checkpoint;
+    struct Part {
+        std::vector<int> nbr, wall;
+    };
+    struct Box {
+        double x0, y0, x1, y1;
+    };
+    bool near(const Grains& g, int i, int j) const {
+        const double dx = g.x[i] - g.x[j], dy = g.y[i] - g.y[j], c = g.r[i] + g.r[j] + skin_;
+        return dx * dx + dy * dy < c * c;
+    }
+    void build_brute_force(const Grains& g, double skin, const std::vector<Segment>& walls);
+    void boxes();
+    void add_walls(const Grains& g, int i, std::vector<int>& out) const;
+
     CellList cells_;
+    std::vector<int> order_, fill_;
+    std::vector<Part> parts_;
+    std::vector<Box> box_;
+    const std::vector<Segment>* walls_ = nullptr;
     std::vector<double> x0_, y0_;
     double skin_ = 0;
     std::uint64_t generation_ = ~0ULL, builds_ = 0;

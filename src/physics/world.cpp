@@ -503,11 +503,22 @@ std::uint64_t World::advance_impl(std::uint64_t n, const std::function<bool()>& 
             for (int q = 0; q < nt; ++q) disp2 = std::max(disp2, part[q].disp2);
             // As NeighbourList::valid_for, from values no thread changes until the next drift.
             const bool rebuild = !check || !(disp2 <= 0.25 * cfg_.skin * cfg_.skin);
+            if (rebuild && !cfg_.brute_force) {
+                // The list build, shared (NeighbourList::begin/search/finish): thread 0 bins the
+                // grains, all reorder the arrays and search their part, thread 0 joins the parts.
+                if (t == 0) list_.begin(grains, cfg_.bounds, cfg_.r_max, cfg_.skin, cfg_.walls, nt);
+                barrier.wait();
+                grains.permute_part(list_.order(), t, nt);
+                barrier.wait();
+                list_.search(grains, t);
+                barrier.wait();
+                if (t == 0) list_.finish(grains);
+            }
             if (rebuild || !splits_ok) {
-                // Thread 0 rebuilds while the others wait; most steps skip this and its barrier.
+                // Thread 0 rebalances while the others wait; most steps skip this and its barrier.
                 if (t == 0) {
                     try {
-                        if (rebuild) rebuild_neighbours();  // may reorder the grains
+                        if (rebuild && cfg_.brute_force) rebuild_neighbours();
                         size_pair_arrays();
                         std::array<double, kMaxThreads> bp{}, bg{};
                         for (int q = 0; q < nt; ++q) {
