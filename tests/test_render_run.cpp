@@ -1,13 +1,17 @@
 // The renderer wired into runs, through the app's commands in-process (app::cmd_run,
 // app::cmd_render): movie, snapshots and dumps of a short run, the movie of a failed run, contact
-// pixels from a known state, and the validation of the [render] and output keys.
+// pixels from a known state, the onset snapshot against the timeseries, and the validation of the
+// [render] and output keys.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <sstream>
 #include <string>
 
 #include "app/commands.hpp"
@@ -266,4 +270,95 @@ TEST(Captures, NoRendererUnlessAPictureIsAskedFor) {
     const auto snap = scene::parse_scene(short_scene(""), "c.toml",
                                          {"snapshots.times=[0.01]", "render.height=64"});
     EXPECT_TRUE(app::RunOutputs(snap, dir.string()).has_renderer());
+}
+
+namespace {
+
+// The window contact number as a picture shows it: the mean, over the grains whose centre is in
+// the frame's window (x0 <= x < x1, y0 <= y < y1, as physics::Rect::contains), of their contact
+// counts, each pair counted once per grain. NaN with no grain in the window.
+double pictured_window_contacts(const render::Frame& f) {
+    long n = 0, contacts = 0;
+    for (std::size_t i = 0; i < f.x.size(); ++i) {
+        const bool in_x = f.x[i] >= f.window.x0 && f.x[i] < f.window.x1;
+        if (in_x && f.y[i] >= f.window.y0 && f.y[i] < f.window.y1) {
+            ++n;
+            contacts += f.contacts[i];
+        }
+    }
+    return n ? static_cast<double>(contacts) / static_cast<double>(n) : std::nan("");
+}
+
+}  // namespace
+
+TEST(OnsetSnapshot, ShowsTheTimeseriesRowAtTheOnset) {
+    // A 24 d x 50 d channel with a 6 d opening fed at 4000 grains/s: grains pile up within
+    // 0.15 s, and with onset.window = 0.05 s the onset is found during the run. dt = 2e-4 tau =
+    // 4.04e-6 s, so a multiple of 0.01 s falls between steps: its timeseries row is at the first
+    // step at or past it, an onset capture at the nearest step, one step earlier where the multiple
+    // lies in the first half of its step (checked below for this run's onset).
+    const auto dir = fresh_dir("onset");
+    const auto s = scene::parse_scene(
+        "[channel]\nwidth = { reduced = 24 }\nlength = { reduced = 50 }\n"
+        "opening = { reduced = 6 }\n"
+        "[inflow]\nrate = 4000\nspeed = 0.8\n"
+        "[time]\ndt = { reduced = 2e-4 }\nuntil = 0.23\n"
+        "[onset]\nwindow = 0.05\nbefore = 0.02\nafter = 0.02\nheight = 128\n",
+        "onset.toml");
+    measure::RunOptions opt;
+    opt.out_dir = dir.string();
+    // At every row: the overlay value of a frame of this world equals the sampler's, and so does
+    // the contact number of the grains the frame draws in the window.
+    int rows = 0;
+    opt.on_sample = [&](const physics::World& w, const measure::Sample& smp) {
+        const render::Frame f = app::make_frame(w, s, smp);
+        EXPECT_EQ(f.time, smp.t);
+        if (std::isnan(smp.window.contacts)) {
+            EXPECT_TRUE(std::isnan(f.window_contacts)) << "t = " << smp.t;
+            EXPECT_TRUE(std::isnan(pictured_window_contacts(f))) << "t = " << smp.t;
+        } else {
+            EXPECT_EQ(f.window_contacts, smp.window.contacts) << "t = " << smp.t;
+            EXPECT_EQ(pictured_window_contacts(f), smp.window.contacts) << "t = " << smp.t;
+        }
+        ++rows;
+    };
+    app::RunOutputs outputs(s, dir.string());
+    outputs.attach(opt);
+    const auto res = measure::run_scene(s, opt);
+    outputs.finish();
+    EXPECT_GT(rows, 20);
+    ASSERT_TRUE(res.onset.onset.has_value());
+    const double t_on = *res.onset.onset;
+    ASSERT_TRUE(fs::exists(dir / "onset_snapshot.png"));
+    const render::Frame* snap = outputs.onset_snapshot_frame();
+    ASSERT_NE(snap, nullptr);
+
+    // The timeseries.csv row at the onset time (numbers are written in round-trip form).
+    std::ifstream ts(dir / "timeseries.csv");
+    std::string line;
+    std::getline(ts, line);
+    ASSERT_EQ(line.rfind("t,", 0), 0u);
+    std::vector<double> row;
+    while (std::getline(ts, line)) {
+        std::vector<double> v;
+        std::istringstream ls(line);
+        for (std::string f; std::getline(ls, f, ',');) v.push_back(std::strtod(f.c_str(), nullptr));
+        if (!v.empty() && v[0] == t_on) row = v;
+    }
+    ASSERT_EQ(row.size(), measure::kColumns.size()) << "no row at the onset time " << t_on;
+    auto col = [&](const std::string& name) {
+        const auto& c = measure::kColumns;
+        return row[static_cast<std::size_t>(std::find(c.begin(), c.end(), name) - c.begin())];
+    };
+    // This run's onset row is a step past the step nearest its multiple of 0.01 s, where the
+    // onset capture falls: the case the snapshot must not take its state from.
+    const double multiple = 0.01 * std::round(t_on / 0.01);
+    EXPECT_NE(std::llround(multiple / s.dt), std::llround(t_on / s.dt));
+
+    EXPECT_EQ(snap->time, t_on);
+    EXPECT_EQ(snap->window_contacts, col("window_contacts"));
+    EXPECT_EQ(snap->n_channel, static_cast<int>(col("n_channel")));
+    EXPECT_EQ(snap->outflow_rate, col("outflow_rate"));
+    // The cropped frame keeps every window grain and its contact count.
+    EXPECT_EQ(pictured_window_contacts(*snap), col("window_contacts"));
 }

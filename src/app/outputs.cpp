@@ -189,16 +189,31 @@ void RunOutputs::onset_frame(const physics::World& w, const measure::Sample& smp
         o.width = wd;
         o.height = ht;
         o.camera = onset_region_;
-        if (s_.onset.snapshot) {  // the kept frame nearest the onset time, in contact mode
-            const render::Frame* best = &onset_buffer_.front();
-            for (const auto& f : onset_buffer_)
-                if (std::abs(f.time - onset_time_) < std::abs(best->time - onset_time_)) best = &f;
+        if (s_.onset.snapshot) {
+            // In contact mode, the state of the timeseries row at the onset time (the onset is a
+            // row's time, and onset_row kept the rows of the last onset.window and more), so the
+            // overlay shows that row's values. The onset capture's frames are on another schedule
+            // (the step nearest each multiple of onset.movie_interval, a timeseries row being at
+            // the first step at or past each multiple of output.interval), and one of them can lie
+            // a step before the row of the same time: at 2.55 s with dt = 1.01e-6 s, steps
+            // 2524371 and 2524372. Only when the row is missing (a run resumed after it) is the
+            // kept frame nearest the onset time drawn.
+            const render::Frame* best = nullptr;
+            auto nearer = [&](const render::Frame& f) {
+                if (!best || std::abs(f.time - onset_time_) < std::abs(best->time - onset_time_))
+                    best = &f;
+            };
+            for (const auto& f : onset_rows_) nearer(f);
+            if (!best || best->time != onset_time_)
+                for (const auto& f : onset_buffer_) nearer(f);
             o.mode = render::ColourMode::contact;
             o.show_contacts = false;
             o.show_overlay = true;
             render::write_png(dir_ + "/onset_snapshot.png", onset_renderer_->render(*best, o));
+            onset_snapshot_frame_ = *best;
             onset_snapshot_written_ = true;
         }
+        onset_rows_.clear();
         if (s_.onset.movie) {
             render::Mp4Options mo;
             mo.fps = s_.movie.fps;
@@ -228,6 +243,15 @@ void RunOutputs::onset_frame(const physics::World& w, const measure::Sample& smp
     onset_movie_->frame(onset_renderer_->render(crop(frame(w, smp), onset_region_, s_.grains.diameter), o), w.time);
 }
 
+void RunOutputs::onset_row(const physics::World& w, const measure::Sample& smp) {
+    if (onset_done_ || onset_renderer_) return;  // the snapshot is drawn once the onset is known
+    onset_rows_.push_back(crop(frame(w, smp), onset_region_, s_.grains.diameter));
+    // The onset is found at the row that completes its window (onset.window after it, up to one
+    // row later) and drawn at the next onset capture (up to onset.movie_interval later).
+    const double keep = s_.onset.window + 2 * s_.output.interval + s_.onset.movie_interval;
+    while (onset_rows_.front().time < w.time - keep) onset_rows_.pop_front();
+}
+
 void RunOutputs::close_onset_movie() {
     if (onset_movie_) onset_movie_->end();
     onset_movie_.reset();
@@ -238,6 +262,13 @@ void RunOutputs::attach(measure::RunOptions& opt) {
     if (onset_outputs_)
         opt.captures.push_back({s_.onset.movie_interval, {},
                                 [this](const physics::World& w, const measure::Sample& smp) { onset_frame(w, smp); }});
+    if (onset_outputs_ && s_.onset.snapshot) {  // after any on_sample already set
+        auto before = std::move(opt.on_sample);
+        opt.on_sample = [this, before](const physics::World& w, const measure::Sample& smp) {
+            if (before) before(w, smp);
+            onset_row(w, smp);
+        };
+    }
     if (movie_)
         opt.captures.push_back(
             {s_.movie.interval, {}, [this](const physics::World& w, const measure::Sample& smp) {

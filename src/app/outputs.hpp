@@ -57,6 +57,12 @@ class RunOutputs {
     bool has_renderer() const { return renderer_ != nullptr; }
     // Snapshot times that lie after the end of the run (never reached; the app says so).
     std::vector<double> unreachable_snapshots() const;
+    // The frame onset_snapshot.png was drawn from (cropped to the region above the opening), or
+    // null when none was drawn. It is the state of the timeseries row at the onset time, so its
+    // time and overlay values are that row's.
+    const render::Frame* onset_snapshot_frame() const {
+        return onset_snapshot_frame_ ? &*onset_snapshot_frame_ : nullptr;
+    }
 
   private:
     const render::Image& picture(const physics::World& w, const measure::Sample& smp);
@@ -64,12 +70,18 @@ class RunOutputs {
     void movie_frame(const physics::World& w, const measure::Sample& smp);
 
     // The onset pictures (scene [onset]): frames of the region above the opening kept while the
-    // onset is not yet known, then the snapshot and the movie.
+    // onset is not yet known, then the snapshot and the movie. The movie's frames come from the
+    // onset capture (the step nearest each multiple of onset.movie_interval); the snapshot's
+    // from onset_row, called with every timeseries row (RunOptions::on_sample), because the
+    // onset time is a row's time and a capture near it can be a step away from that row.
     void onset_frame(const physics::World& w, const measure::Sample& smp);
+    void onset_row(const physics::World& w, const measure::Sample& smp);
     void close_onset_movie();
     bool onset_outputs_ = false, onset_done_ = false;
     render::Rect onset_region_{};
-    std::deque<render::Frame> onset_buffer_;
+    std::deque<render::Frame> onset_buffer_;  // onset-capture frames, for the movie
+    std::deque<render::Frame> onset_rows_;    // timeseries-row frames, for the snapshot
+    std::optional<render::Frame> onset_snapshot_frame_;
     std::unique_ptr<render::Renderer> onset_renderer_;
     std::unique_ptr<render::Mp4Sink> onset_movie_;
     double onset_time_ = 0;
