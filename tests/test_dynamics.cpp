@@ -2,9 +2,10 @@
 // an elastic gas, and the neighbour search against brute force.
 #include <gtest/gtest.h>
 
-#include <cmath>
 #include <array>
+#include <cmath>
 #include <map>
+#include <vector>
 
 #include "helpers.hpp"
 #include "physics/sources.hpp"
@@ -20,8 +21,8 @@ TEST(Dynamics, FreeFallFollowsTheParabola) {
     w.compute_forces();
     for (int k = 0; k < 200000; ++k) w.step();
     const double t = w.time;
-    // Velocity Verlet is exact for a constant force; what is left is rounding, about steps * eps * |y|
-    // = 2e5 * 1e-16 * 1 m, so 1e-9 m is a bound with a wide margin.
+    // Velocity Verlet is exact for a constant force; what is left is rounding, about steps * eps *
+    // |y| = 2e5 * 1e-16 * 1 m, so 1e-9 m is a bound with a wide margin.
     EXPECT_NEAR(w.grains.x[0], x0 + vx0 * t, 1e-9);
     EXPECT_NEAR(w.grains.y[0], y0 + vy0 * t - 0.5 * 4.9 * t * t, 1e-9);
     EXPECT_NEAR(w.grains.vy[0], vy0 - 4.9 * t, 1e-9);
@@ -94,7 +95,8 @@ namespace {
 // A bead resting on a long incline of angle theta (a wall segment), gravity -y; returns the
 // acceleration along the slope and the spin's angular acceleration, from t = 0.05 s to 0.25 s.
 void incline(const std::string& shape, double theta_deg, double mu, double& a, double& alpha) {
-    auto s = test::paper_scene({"contact.mu=" + std::to_string(mu), "grains.shape=\"" + shape + "\""});
+    auto s =
+        test::paper_scene({"contact.mu=" + std::to_string(mu), "grains.shape=\"" + shape + "\""});
     physics::Config c = physics::configure(s);
     const double th = theta_deg * M_PI / 180, L = 1.0;
     c.walls = {{0, 0, L * std::cos(th), -L * std::sin(th)}};
@@ -108,7 +110,9 @@ void incline(const std::string& shape, double theta_deg, double mu, double& a, d
     const double x0 = 0.01 * std::cos(th) + h * nx, y0 = -0.01 * std::sin(th) + h * ny;
     w.grains.add(0, x0, y0, 0, 0, gp.r, gp.m, gp.I, 0);
     w.compute_forces();
-    auto along = [&] { return (w.grains.x[0] - x0) * std::cos(th) - (w.grains.y[0] - y0) * std::sin(th); };
+    auto along = [&] {
+        return (w.grains.x[0] - x0) * std::cos(th) - (w.grains.y[0] - y0) * std::sin(th);
+    };
     while (w.time < 0.05) w.step();
     const double t1 = w.time, s1 = along(), w1 = w.grains.w[0];
     const double v1 = w.grains.vx[0] * std::cos(th) - w.grains.vy[0] * std::sin(th);
@@ -145,9 +149,10 @@ TEST(Dynamics, BeadOnInclineRollsOrSlidesAsCoulombPredicts) {
 
 TEST(Dynamics, ElasticFrictionlessGasConservesEnergy) {
     // Undamped Hertz grains in a closed box with undamped walls, no gravity, no friction.
-    auto s = scene::parse_scene(test::paper_text(), "gas.toml",
-                                {"contact.gamma_n=0", "contact.gamma_s=0", "contact.mu=0", "wall.gamma=0",
-                                 "channel.opening=0", "time.dt=1e-6", "channel.length=0.048"});
+    auto s = scene::parse_scene(
+        test::paper_text(), "gas.toml",
+        {"contact.gamma_n=0", "contact.gamma_s=0", "contact.mu=0", "wall.gamma=0",
+         "channel.opening=0", "time.dt=1e-6", "channel.length=0.048"});
     physics::Config c = physics::configure(s);
     c.gravity = 0;
     // Close the box with a lid.
@@ -172,7 +177,8 @@ TEST(Dynamics, ElasticFrictionlessGasConservesEnergy) {
             }
             for (const auto& seg : c.walls) {
                 double dx, dy;
-                const double dl = g.r[i] - std::sqrt(physics::nearest_on_segment(seg, g.x[i], g.y[i], dx, dy));
+                const double dl =
+                    g.r[i] - std::sqrt(physics::nearest_on_segment(seg, g.x[i], g.y[i], dx, dy));
                 if (dl > 0) e += 0.5 * s.wall.k_n * dl * dl;
             }
         }
@@ -189,8 +195,9 @@ TEST(Dynamics, ElasticFrictionlessGasConservesEnergy) {
     // oscillating at O((dt/t_c)^2) of the energy held in contacts, rather than drifting. Here
     // t_c / dt >= 60 (shortest collision, 2 m/s relative), so (1/60)^2 ~ 3e-4 of the ~10% of the
     // energy in contacts at any time gives ~3e-5; the Hertz force's infinite stiffness at
-    // delta -> 0 adds a small error at each contact onset. Measured: 5e-6. A bound of 1e-4 over 1e5 steps catches
-    // any drift (a damping left on, a sign error, the predictor mis-applied) by a wide margin.
+    // delta -> 0 adds a small error at each contact onset. Measured: 5e-6. A bound of 1e-4 over 1e5
+    // steps catches any drift (a damping left on, a sign error, the predictor mis-applied) by a
+    // wide margin.
     EXPECT_LT(worst, 1e-4);
     RecordProperty("worst_relative_energy_error", std::to_string(worst));
 }
@@ -206,8 +213,8 @@ TEST(Dynamics, CellListGivesTheBruteForceForces) {
             auto gp = physics::grain_props(s, d);
             // A dense random packing (overlaps allowed) over the channel's width, some grains
             // below the grid (under the sink) to exercise the clamping into edge cells.
-            cell.grains.add(i, rng.uniform(0, s.channel.width), rng.uniform(-0.01, 0.03), rng.uniform(-1, 1),
-                            rng.uniform(-1, 1), gp.r, gp.m, gp.I, 0);
+            cell.grains.add(i, rng.uniform(0, s.channel.width), rng.uniform(-0.01, 0.03),
+                            rng.uniform(-1, 1), rng.uniform(-1, 1), gp.r, gp.m, gp.I, 0);
             cell.grains.w.back() = rng.uniform(-50, 50);
         }
         // Two touching grains far above the grid: both clamped into the same top cell.
@@ -234,7 +241,8 @@ TEST(Dynamics, CellListGivesTheBruteForceForces) {
             // times the few contacts per grain.
             EXPECT_NEAR(cell.grains.fx[i], brute.grains.fx[b], 1e-12 * fmax) << b;
             EXPECT_NEAR(cell.grains.fy[i], brute.grains.fy[b], 1e-12 * fmax) << b;
-            EXPECT_NEAR(cell.grains.tq[i], brute.grains.tq[b], 1e-12 * fmax * s.grains.diameter) << b;
+            EXPECT_NEAR(cell.grains.tq[i], brute.grains.tq[b], 1e-12 * fmax * s.grains.diameter)
+                << b;
             touching += brute.grains.fx[b] != 0;
         }
         EXPECT_GT(touching, 300);
@@ -259,12 +267,13 @@ physics::World pile(bool brute, int threads, int steps, double skin_d = 0.1) {
         w.grains.vy[i] = rng.uniform(-0.5, 0.5);
     }
     w.compute_forces();
-    for (int k = 0; k < steps; ++k) w.step();
+    w.advance(static_cast<std::uint64_t>(steps), {});
     return w;
 }
 std::map<std::uint64_t, std::array<double, 3>> by_id(const physics::World& w) {
     std::map<std::uint64_t, std::array<double, 3>> m;
-    for (std::size_t i = 0; i < w.grains.size(); ++i) m[w.grains.id[i]] = {w.grains.x[i], w.grains.y[i], w.grains.w[i]};
+    for (std::size_t i = 0; i < w.grains.size(); ++i)
+        m[w.grains.id[i]] = {w.grains.x[i], w.grains.y[i], w.grains.w[i]};
     return m;
 }
 }  // namespace
@@ -272,12 +281,14 @@ std::map<std::uint64_t, std::array<double, 3>> by_id(const physics::World& w) {
 TEST(Dynamics, VerletListFollowsBruteForceOverManySteps) {
     // 3000 steps at 0.5 m/s move grains ~1.5e-3 m = 0.75 d, so the list is rebuilt many times.
     // The two runs sum forces in different orders, so they part by rounding (1e-16) amplified by
-    // the collisions' sensitivity; over this short window that stays below 1e-9 m (measured: see the test's worst_position_difference_m property),
-    // while a missed contact (a stale list) would shift a grain by ~1e-6 m or more.
+    // the collisions' sensitivity; over this short window that stays below 1e-9 m (measured: see
+    // the test's worst_position_difference_m property), while a missed contact (a stale list) would
+    // shift a grain by ~1e-6 m or more.
     const auto a = by_id(pile(true, 1, 3000)), b = by_id(pile(false, 1, 3000, 0.05));
     ASSERT_EQ(a.size(), b.size());
     double worst = 0;
-    for (const auto& [id, p] : a) worst = std::max({worst, std::abs(p[0] - b.at(id)[0]), std::abs(p[1] - b.at(id)[1])});
+    for (const auto& [id, p] : a)
+        worst = std::max({worst, std::abs(p[0] - b.at(id)[0]), std::abs(p[1] - b.at(id)[1])});
     EXPECT_LT(worst, 1e-9);
     char buf[32];
     std::snprintf(buf, sizeof buf, "%.3g", worst);
@@ -306,9 +317,10 @@ struct Flow {
     std::vector<double> x, vy, w;
     std::uint64_t steps = 0, inserted = 0;
 };
-Flow flow(int threads, std::uint64_t steps) {
-    auto s = test::paper_scene(
-        {"fill.kind=lattice", "fill.count=900", "grains.polydispersity=0.1", "inflow.rate=2000", "inflow.speed=0.4"});
+Flow flow(int threads, std::uint64_t steps, int fill) {
+    auto s =
+        test::paper_scene({"fill.kind=lattice", "fill.count=" + std::to_string(fill),
+                           "grains.polydispersity=0.1", "inflow.rate=2000", "inflow.speed=0.4"});
     physics::Config c = physics::configure(s);
     c.threads = threads;
     physics::World w(c);
@@ -328,50 +340,59 @@ Flow flow(int threads, std::uint64_t steps) {
 }
 }  // namespace
 
-TEST(Dynamics, ThreadTeamGivesTheSameBitsWithInflowAndOutflow) {
+TEST(Dynamics, ThreadTeamGivesTheSameBitsWithInflow) {
     // 0.02 s: the lattice falls and collides while grains come in (about 40 at 2000/s), so the
-    // team's splits are remade many times on a changing set of grains.
-    const std::uint64_t n = 28000;
-    const Flow one = flow(1, n);
-    ASSERT_EQ(one.steps, n);
-    ASSERT_GT(one.inserted, 20u);  // the set of grains changed
-    for (int t : {2, 3}) {
-        const Flow many = flow(t, n);
-        EXPECT_EQ(many.steps, n);
-        EXPECT_EQ(one.inserted, many.inserted) << t << " threads";
-        EXPECT_EQ(one.id, many.id) << t << " threads";
-        EXPECT_EQ(one.x, many.x) << t << " threads";
-        EXPECT_EQ(one.vy, many.vy) << t << " threads";
-        EXPECT_EQ(one.w, many.w) << t << " threads";
+    // team's splits are remade many times on a changing set of grains. 1300 grains: the team
+    // shares every step; 980: the first steps run on one thread (below World's kMinTeam = 1000),
+    // the later ones shared, once the inflow has passed 1000.
+    for (int fill : {1300, 980}) {
+        const std::uint64_t n = 28000;
+        const Flow one = flow(1, n, fill);
+        ASSERT_EQ(one.steps, n);
+        ASSERT_GT(one.inserted, 30u);  // the set of grains changed
+        if (fill < 1000) {
+            ASSERT_GT(one.id.size(), 1000u);
+        }
+        // Three threads on this 2-core machine are oversubscribed (slow, but the same bits): once.
+        for (int t : fill < 1000 ? std::vector<int>{2} : std::vector<int>{2, 3}) {
+            const Flow many = flow(t, n, fill);
+            EXPECT_EQ(many.steps, n);
+            EXPECT_EQ(one.inserted, many.inserted) << t << " threads";
+            EXPECT_EQ(one.id, many.id) << t << " threads";
+            EXPECT_EQ(one.x, many.x) << t << " threads";
+            EXPECT_EQ(one.vy, many.vy) << t << " threads";
+            EXPECT_EQ(one.w, many.w) << t << " threads";
+        }
     }
 }
 
 TEST(Dynamics, AdvanceStopsWhenTheHookSaysSoAndPassesItsErrors) {
     for (int t : {1, 2}) {
-        auto s = test::paper_scene({"fill.kind=lattice", "fill.count=700"});
+        auto s = test::paper_scene({"fill.kind=lattice", "fill.count=1200"});
         physics::Config c = physics::configure(s);
         c.threads = t;
         physics::World w(c);
-        physics::Sources src(s, w);  // the lattice fill
-        ASSERT_GE(w.grains.size(), 600u);  // above kMinParallel, so a team shares the work
+        physics::Sources src(s, w);         // the lattice fill
+        ASSERT_GE(w.grains.size(), 1100u);  // above World's kMinTeam, so a team shares the steps
         w.compute_forces();
         int calls = 0;
         EXPECT_EQ(w.advance(100, [&] { return ++calls < 7; }), 7u) << t << " threads";
         EXPECT_EQ(calls, 7);
         EXPECT_EQ(w.steps, 7u);
-        EXPECT_THROW(w.advance(100, [&]() -> bool { throw std::runtime_error("hook failed"); }), std::runtime_error)
+        EXPECT_THROW(w.advance(100, [&]() -> bool { throw std::runtime_error("hook failed"); }),
+                     std::runtime_error)
             << t << " threads";
         EXPECT_EQ(w.steps, 8u);  // the step before the hook's error was taken
     }
 }
 
 TEST(Dynamics, ThreadTeamReportsAGrainLeavingTheContainer) {
-    auto s = test::paper_scene({"fill.kind=lattice", "fill.count=700"});
+    auto s = test::paper_scene({"fill.kind=lattice", "fill.count=1200"});
     physics::Config c = physics::configure(s);
     c.threads = 2;
     physics::World w(c);
-    physics::Sources src(s, w);  // the lattice fill
-    ASSERT_GE(w.grains.size(), 600u);  // above kMinParallel, so the team shares the work
+    physics::Sources src(s, w);         // the lattice fill
+    ASSERT_GE(w.grains.size(), 1100u);  // above World's kMinTeam, so the team shares the step
     w.compute_forces();
     w.grains.vx[w.grains.size() / 2] = 1e6;  // leaves through the right wall within a step
     try {

@@ -417,6 +417,11 @@ std::uint64_t World::advance(std::uint64_t n, const std::function<bool()>& after
 }
 
 namespace {
+// Fewest grains for which a team shares a step. Measured with bench/threads.sh: state B (692
+// grains, dilute) took 6.6 ns per grain-step on one thread and 15.7 on a two-thread team (four
+// barriers of ~0.5 us against 4.6 us of work per step); state A (2400 grains) gains 1.4-1.6x.
+constexpr std::size_t kMinTeam = 1000;
+
 // Thread t's share [b, e) of n items split in nt contiguous chunks; below kMinParallel items
 // thread 0 takes them all (a chunk that small costs less than the barrier that follows it).
 std::pair<int, int> share(int n, int t, int nt) {
@@ -452,7 +457,8 @@ void World::balance(int nt, const double* busy_pairs, const double* busy_grains)
 template <class Normal, bool Friction>
 std::uint64_t World::advance_impl(std::uint64_t n, const std::function<bool()>& after) {
     std::uint64_t done = 0;
-    const int threads = std::clamp(cfg_.threads, 1, kMaxThreads);
+    // One step, or one thread: no team (starting one costs more than a step of most systems).
+    const int threads = n > 1 ? std::clamp(cfg_.threads, 1, kMaxThreads) : 1;
     if (threads == 1) {
         while (done < n) {
             step_impl<Normal, Friction>();
@@ -482,6 +488,26 @@ std::uint64_t World::advance_impl(std::uint64_t n, const std::function<bool()>& 
         barrier.reset(nt);
         // (the single's implied barrier publishes the reset)
         for (;;) {
+            // A small system runs its step on thread 0 alone (the serial step), the others
+            // waiting at the step's end: below kMinTeam grains the barriers of a shared step cost
+            // more than the work they share. All threads read the same count here (it changes
+            // only in after(), before the last barrier of a step).
+            if (grains.size() < kMinTeam) {
+                if (t == 0) {
+                    try {
+                        step_impl<Normal, Friction>();
+                        ++done;
+                        const bool go_on = !after || after();
+                        stop = !go_on || done >= n;
+                    } catch (...) {
+                        error = std::current_exception();
+                        stop = true;
+                    }
+                }
+                barrier.wait();
+                if (stop) break;
+                continue;
+            }
             // Read before the barrier below, after which thread 0 may rebuild the list: every
             // thread decides on the rebuild from these and the displacements, so all agree.
             const bool check = list_.matches(grains) && !cfg_.brute_force;

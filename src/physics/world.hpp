@@ -76,8 +76,8 @@ public:
     void step() { advance(1, {}); }
     // Up to n steps; after each one, after() (if given) runs on the calling thread while any
     // other threads wait, and returning false stops there. Returns the steps taken. With
-    // config().threads > 1 the whole call runs in one thread team, with spin barriers between the
-    // phases of a step, so that a team is not started several times per step.
+    // config().threads > 1 (and n > 1) the whole call runs in one thread team, with spin barriers
+    // between the phases of a step, so that a team is not started several times per step.
     std::uint64_t advance(std::uint64_t n, const std::function<bool()>& after);
     // Forces and torques of the current state (velocities as they are), without moving: used to
     // start a run and by the tests.
