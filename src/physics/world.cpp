@@ -12,6 +12,10 @@
 #include "physics/laws.hpp"
 #include "physics/parallel.hpp"
 
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
 namespace granflow::physics {
 
 World::World(Config cfg) : cfg_(std::move(cfg)) {
