@@ -129,12 +129,35 @@ def main(out, figs):
     gnuplot("fig2.gp", data=p("fig2_sweep.tsv"), ensemble=p("fig2_ensemble.tsv"), out=os.path.join(figs, "fig2.png"))
 
     # Fig. 3: outflow, window density, window T/m against width: the means over stats_from..until
-    # that granflow sweep writes into sweep.csv (README.md, "sweep").
-    rows = [(width_d(r), num(r["mean_outflow"]), num(r["window_density"]), num(r["window_T_over_m"]),
-             num(r["stats_from"]), num(r["stats_to"])) for r in main_rows]
-    write_table(p("fig3.tsv"), "Fig. 3: means over [stats_from, stats_to] per width, paper_sweep (sweep.csv).",
-                [("W_d", ["outflow_per_s", "window_density_per_d2", "window_T_over_m_J_per_kg", "stats_from_s", "stats_to_s"], rows)])
-    gnuplot("fig3.gp", data=p("fig3.tsv"), out=os.path.join(figs, "fig3.png"))
+    # that granflow sweep writes into sweep.csv (README.md, "sweep"), for the one-seed sweep and
+    # for every run of the five-seed ensembles, whose widths straddle our transition. Column dense:
+    # 1 for a run with a detected onset (onset_time in sweep.csv), else 0. The ensemble's runs are
+    # drawn at W + (seed - middle seed) x SEED_SHIFT_D, so that the seeds of one width sit side by
+    # side (W_plot); W_d is the width itself.
+    SEED_SHIFT_D = 0.12
+    means = ["outflow_per_s", "window_density_per_d2", "window_T_over_m_J_per_kg", "stats_from_s", "stats_to_s"]
+
+    def fig3_means(r):
+        return (num(r["mean_outflow"]), num(r["window_density"]), num(r["window_T_over_m"]),
+                num(r["stats_from"]), num(r["stats_to"]))
+
+    def is_dense(r):
+        return 1 if r["onset_time"] != "none" else 0
+
+    rows = [(width_d(r),) + fig3_means(r) + (is_dense(r),) for r in main_rows]
+    write_table(p("fig3.tsv"), "Fig. 3: means over [stats_from, stats_to] per width, paper_sweep (sweep.csv); dense: 1 when\n"
+                "the run's onset was detected (onset_time != none), else 0.",
+                [("W_d", means + ["dense"], rows)])
+    seeds = sorted({int(r["seed"]) for r in ens_rows})
+    mid = (seeds[0] + seeds[-1]) / 2 if seeds else 0
+    rows = [(width_d(r), width_d(r) + (int(r["seed"]) - mid) * SEED_SHIFT_D, int(r["seed"])) + fig3_means(r)
+            + (is_dense(r), num(r["onset_time"]))
+            for r in sorted(ens_rows, key=lambda r: (width_d(r), int(r["seed"])))]
+    write_table(p("fig3_ensemble.tsv"), "Fig. 3: means over [stats_from, stats_to] of every paper_ensemble run (sweep.csv), one row per\n"
+                f"run; W_plot = W_d + (seed - {mid:g}) x {SEED_SHIFT_D:g}, where the run is drawn; dense: 1 when its onset was\n"
+                "detected, else 0; onset_time_s: nan when none. Only the header when there is no ensemble.",
+                [("W_d", ["W_plot", "seed"] + means + ["dense", "onset_time_s"], rows)])
+    gnuplot("fig3.gp", data=p("fig3.tsv"), ensemble=p("fig3_ensemble.tsv"), out=os.path.join(figs, "fig3.png"))
 
     def by_width(w):
         for r in main_rows:
