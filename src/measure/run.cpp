@@ -199,11 +199,12 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& opt) {
         }
     };
     std::string rows;  // the timeseries so far, for checkpoints
-    auto record = [&](const Sample& smp) {
+    auto record = [&](Sample& smp) {
         const std::string line = row(smp);
         ts.out() << line;
         rows += line;
-        accumulate(values(smp));
+        accumulate(values(smp));  // feeds the onset detector
+        smp.onset_time = onset.result().onset.value_or(std::nan(""));
         if (opt.on_sample) opt.on_sample(world, smp);
     };
 
@@ -291,7 +292,7 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& opt) {
             while (d.next_time < d.steps.size() && d.steps[d.next_time] <= k0) ++d.next_time;
         }
     } else {
-        const Sample first = sampler.take(world, sources);
+        Sample first = sampler.take(world, sources);
         record(first);
         capture(0, &first);
     }
@@ -316,7 +317,6 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& opt) {
         } else {
             Sample smp = sampler.take(world, sources);
             record(smp);
-            smp.onset_time = onset.result().onset.value_or(std::nan(""));
             if (!dues.empty()) capture(k, &smp);
             if (opt.progress) {
                 const auto now = clock::now();
