@@ -367,22 +367,27 @@ TEST(Dynamics, ThreadTeamGivesTheSameBitsWithInflow) {
 }
 
 TEST(Dynamics, AdvanceStopsWhenTheHookSaysSoAndPassesItsErrors) {
-    for (int t : {1, 2}) {
-        auto s = test::paper_scene({"fill.kind=lattice", "fill.count=1200"});
-        physics::Config c = physics::configure(s);
-        c.threads = t;
-        physics::World w(c);
-        physics::Sources src(s, w);         // the lattice fill
-        ASSERT_GE(w.grains.size(), 1100u);  // above World's kMinTeam, so a team shares the steps
-        w.compute_forces();
-        int calls = 0;
-        EXPECT_EQ(w.advance(100, [&] { return ++calls < 7; }), 7u) << t << " threads";
-        EXPECT_EQ(calls, 7);
-        EXPECT_EQ(w.steps, 7u);
-        EXPECT_THROW(w.advance(100, [&]() -> bool { throw std::runtime_error("hook failed"); }),
-                     std::runtime_error)
-            << t << " threads";
-        EXPECT_EQ(w.steps, 8u);  // the step before the hook's error was taken
+    // 1200 grains: a team shares the steps; 700: thread 0 steps alone inside the team (below
+    // World's kMinTeam = 1000); one thread: no team.
+    for (int fill : {1200, 700}) {
+        for (int t : {1, 2}) {
+            auto s = test::paper_scene({"fill.kind=lattice", "fill.count=" + std::to_string(fill)});
+            physics::Config c = physics::configure(s);
+            c.threads = t;
+            physics::World w(c);
+            physics::Sources src(s, w);  // the lattice fill
+            ASSERT_EQ(w.grains.size(), static_cast<std::size_t>(fill));
+            w.compute_forces();
+            int calls = 0;
+            EXPECT_EQ(w.advance(100, [&] { return ++calls < 7; }), 7u) << t << " threads";
+            EXPECT_EQ(calls, 7);
+            EXPECT_EQ(w.steps, 7u);
+            EXPECT_THROW(w.advance(100, [&]() -> bool { throw std::runtime_error("hook failed"); }),
+                         std::runtime_error)
+                << t << " threads";
+            EXPECT_EQ(w.steps, 8u);  // the step before the hook's error was taken
+            EXPECT_EQ(w.advance(5, {}), 5u);  // and the world goes on after it
+        }
     }
 }
 

@@ -423,7 +423,7 @@ std::uint64_t World::advance(std::uint64_t n, const std::function<bool()>& after
 namespace {
 // Fewest grains for which a team shares a step. Measured with bench/threads.sh: state B (692
 // grains, dilute) took 6.6 ns per grain-step on one thread and 15.7 on a two-thread team (four
-// barriers of ~0.5 us against 4.6 us of work per step); state A (2400 grains) gains 1.4-1.6x.
+// barriers of ~0.5 us against 4.6 us of work per step); state A (2400 grains) gains about 1.5x.
 constexpr std::size_t kMinTeam = 1000;
 
 // Thread t's share [b, e) of n items split in nt contiguous chunks; below kMinParallel items
@@ -478,7 +478,7 @@ std::uint64_t World::advance_impl(std::uint64_t n, const std::function<bool()>& 
     };
     std::array<Part, kMaxThreads> part{};
     SpinBarrier barrier;
-    bool stop = false, first_split = true;
+    bool stop = false, first_split = true, solo = grains.size() < kMinTeam;
     std::exception_ptr error;
     const double dt = cfg_.dt, grav = cfg_.gravity;
 #pragma omp parallel num_threads(threads)
@@ -492,21 +492,25 @@ std::uint64_t World::advance_impl(std::uint64_t n, const std::function<bool()>& 
         barrier.reset(nt);
         // (the single's implied barrier publishes the reset)
         for (;;) {
-            // A small system runs its step on thread 0 alone (the serial step), the others
-            // waiting at the step's end: below kMinTeam grains the barriers of a shared step cost
-            // more than the work they share. All threads read the same count here (it changes
-            // only in after(), before the last barrier of a step).
-            if (grains.size() < kMinTeam) {
+            // A small system steps on thread 0 alone (the serial step) while the others wait,
+            // asleep after a while, at one barrier: below kMinTeam grains the barriers of a shared
+            // step cost more than the work they share. Thread 0 goes on alone until the system
+            // has grown past kMinTeam (or the call ends). `solo` is written by thread 0 only
+            // before a barrier and read by all after it.
+            if (solo) {
                 if (t == 0) {
                     try {
-                        step_impl<Normal, Friction>();
-                        ++done;
-                        const bool go_on = !after || after();
-                        stop = !go_on || done >= n;
+                        do {
+                            step_impl<Normal, Friction>();
+                            ++done;
+                            const bool go_on = !after || after();
+                            stop = !go_on || done >= n;
+                        } while (!stop && grains.size() < kMinTeam);
                     } catch (...) {
                         error = std::current_exception();
                         stop = true;
                     }
+                    solo = grains.size() < kMinTeam;
                 }
                 barrier.wait();
                 if (stop) break;
@@ -607,6 +611,7 @@ std::uint64_t World::advance_impl(std::uint64_t n, const std::function<bool()>& 
                     ++done;
                     const bool go_on = !after || after();  // after() runs after every step
                     stop = !go_on || done >= n;
+                    solo = grains.size() < kMinTeam;
                 } catch (...) {
                     error = std::current_exception();
                     stop = true;
