@@ -3,8 +3,8 @@
 # the transition, the two modelling variants, the onset run with its Figure 5 snapshot and movie,
 # the figures (docs/figures/) and the table of docs/REPRODUCTION.md.
 #   bash scripts/reproduce.sh [OUT]        (default OUT = out/reproduction)
-# Sweeps continue where they stopped when the command is given again. Wall time on this 2-core
-# machine: about 45 minutes (see docs/REPRODUCTION.md).
+# Sweeps continue where they stopped when the command is given again. Wall time on a 2-core
+# machine: see docs/REPRODUCTION.md (each sweep's time is printed).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=${1:-out/reproduction}
@@ -13,7 +13,9 @@ bash scripts/build.sh
 mkdir -p "$out"
 start=$(date +%s)
 for sweep in paper_sweep paper_ensemble paper_sweep_wall_gamma paper_sweep_reading_a; do
+    t0=$(date +%s)
     ./build/granflow sweep "examples/$sweep.toml" --out "$out/$sweep"
+    echo "reproduce: $sweep took $(( $(date +%s) - t0 )) s (wall, $(nproc) cores)"
 done
 # The onset run: the first width and seed of the ensembles whose run turned dense, with pictures.
 onset=$(python3 - "$out/paper_ensemble/sweep.csv" <<'PY'
