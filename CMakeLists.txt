@@ -55,3 +55,11 @@ endif()
 # Benchmarks (not tests): bench/throughput.cpp measures grain-steps per second on a fixed state.
 add_executable(bench_throughput bench/throughput.cpp)
 target_link_libraries(bench_throughput PRIVATE granflow_core granflow_warnings)
+# bench/micro.cpp: Google Benchmark micro-benchmarks of the force loop, list build, step, barrier.
+find_package(benchmark QUIET)
+if(benchmark_FOUND)
+  add_executable(bench_micro bench/micro.cpp)
+  target_link_libraries(bench_micro PRIVATE granflow_core granflow_warnings benchmark::benchmark OpenMP::OpenMP_CXX)
+else()
+  message(STATUS "Google Benchmark not found (libbenchmark-dev): bench_micro not built")
+endif()

@@ -1,0 +1,93 @@
+// Micro-benchmarks (Google Benchmark) of the engine's parts on benchmark state A (bench/bench_A.toml:
+// the 24 d channel, 2400 grains packed in its lower half): the force computation of one step
+// (pair kernel, pair sums, walls), the neighbour-list build, a whole step, and the cost of one
+// meeting of a two-thread team (SpinBarrier against OpenMP's barrier).
+//   ./build/bench_micro [--benchmark_repetitions=5]     (run from the repository root)
+#include <benchmark/benchmark.h>
+#include <omp.h>
+
+#include "physics/parallel.hpp"
+#include "physics/sources.hpp"
+#include "physics/world.hpp"
+#include "scene/reader.hpp"
+
+using namespace granflow;
+
+namespace {
+struct StateA {
+    scene::Scene s = scene::load_scene("bench/bench_A.toml");
+    physics::World w{physics::configure(s)};
+    physics::Sources src{s, w};
+    StateA() {
+        w.compute_forces();
+        for (int k = 0; k < 200; ++k) w.step();  // a list and forces of a moving state
+    }
+};
+StateA& state() {
+    static StateA a;
+    return a;
+}
+}  // namespace
+
+static void BM_Forces(benchmark::State& st) {
+    auto& a = state();
+    for (auto _ : st) a.w.compute_forces();  // the list stays valid: no rebuild
+    st.SetItemsProcessed(st.iterations() * static_cast<long>(a.w.grains.size()));
+    st.counters["pairs"] = static_cast<double>(a.w.neighbours().pairs());
+}
+BENCHMARK(BM_Forces);
+
+static void BM_NeighbourBuild(benchmark::State& st) {
+    auto& a = state();
+    physics::Grains g = a.w.grains;
+    physics::NeighbourList list;
+    const physics::Config& c = a.w.config();
+    for (auto _ : st) list.build(g, c.bounds, c.r_max, c.skin, false, c.walls);
+    st.SetItemsProcessed(st.iterations() * static_cast<long>(g.size()));
+}
+BENCHMARK(BM_NeighbourBuild);
+
+static void BM_Step(benchmark::State& st) {
+    auto& a = state();
+    for (auto _ : st) {
+        a.w.step();
+        a.src.after_step(a.w);
+    }
+    st.SetItemsProcessed(st.iterations() * static_cast<long>(a.w.grains.size()));
+}
+BENCHMARK(BM_Step);
+
+static void BM_SpinBarrier2(benchmark::State& st) {
+    physics::SpinBarrier b;
+    b.reset(2);
+    const long n = 100000;
+    for (auto _ : st) {
+#pragma omp parallel num_threads(2)
+        for (long k = 0; k < n; ++k) b.wait();
+    }
+    st.SetItemsProcessed(st.iterations() * n);  // items/s = meetings per second
+}
+BENCHMARK(BM_SpinBarrier2)->UseRealTime();
+
+static void BM_OmpBarrier2(benchmark::State& st) {
+    const long n = 100000;
+    for (auto _ : st) {
+#pragma omp parallel num_threads(2)
+        for (long k = 0; k < n; ++k) {
+#pragma omp barrier
+        }
+    }
+    st.SetItemsProcessed(st.iterations() * n);
+}
+BENCHMARK(BM_OmpBarrier2)->UseRealTime();
+
+static void BM_OmpRegion2(benchmark::State& st) {
+    for (auto _ : st) {
+#pragma omp parallel num_threads(2)
+        benchmark::ClobberMemory();
+    }
+    st.SetItemsProcessed(st.iterations());
+}
+BENCHMARK(BM_OmpRegion2)->UseRealTime();
+
+BENCHMARK_MAIN();
