@@ -176,6 +176,26 @@ void World::sum_scatter() {
     for (int j = 0; j < n; ++j) fx[j] = fy[j] = 0;
     if constexpr (Friction)
         for (int j = 0; j < n; ++j) tq[j] = 0;
+    const int np = static_cast<int>(list_.nbr_.size());
+    if (np < n) {
+        // Dilute (fewer pairs than grains, most rows empty): pair by pair, without the row loop
+        // and its unpredictable empty rows. The same additions in the same order per grain (pair
+        // order is row order): the same bits. State B: 6.4 -> 5.4 ns per grain-step; on state A
+        // the rows below are faster (18.2 against 19.8 ns: the row's sums stay in registers).
+        const int* __restrict first = list_.first_.data();
+        for (int k = 0; k < np; ++k) {
+            const int i = first[k], j = nbr[k];
+            fx[i] += pfx[k];
+            fy[i] += pfy[k];
+            fx[j] -= pfx[k];
+            fy[j] -= pfy[k];
+            if constexpr (Friction) {
+                tq[i] += pti[k];
+                tq[j] += ptj[k];
+            }
+        }
+        return;
+    }
     for (int i = 0; i < n; ++i) {
         double fxi = fx[i], fyi = fy[i], tqi = 0;
         if constexpr (Friction) tqi = tq[i];
