@@ -116,6 +116,9 @@ void NeighbourList::finish(const Grains& g) {
     first_.resize(nbr_.size());
     for (int i = 0; i < n; ++i)
         for (int k = row_[i]; k < row_[i + 1]; ++k) first_[k] = i;
+    wall_first_.resize(wall_.size());
+    for (int i = 0; i < n; ++i)
+        for (int q = wall_row_[i]; q < wall_row_[i + 1]; ++q) wall_first_[q] = i;
     // Transpose by counting sort: pair indices ascending within each j.
     in_row_.assign(n + 1, 0);
     for (int j : nbr_) ++in_row_[j + 1];

@@ -158,8 +158,9 @@ public:
     // Transpose: for grain j, in_pair_[in_row_[j] .. in_row_[j+1]) are the pair indices k with
     // nbr_[k] == j, ascending.
     std::vector<int> in_row_, in_pair_;
-    // Walls within r_i + skin of grain i: wall_[wall_row_[i] .. wall_row_[i+1]) (segment indices).
-    std::vector<int> wall_row_, wall_;
+    // Walls within r_i + skin of grain i: wall_[wall_row_[i] .. wall_row_[i+1]) (segment indices);
+    // wall_first_[q] is the grain of candidate q.
+    std::vector<int> wall_row_, wall_, wall_first_;
 
 private:
     friend struct Checkpoint;

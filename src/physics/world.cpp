@@ -272,8 +272,12 @@ void World::wall_forces(int b, int e) {
     const Segment* walls = cfg_.walls.data();
     const int* wall_row = list_.wall_row_.data();
     const int* wall_seg = list_.wall_.data();
-    for (int j = b; j < e; ++j) {
-        for (int q = wall_row[j]; q < wall_row[j + 1]; ++q) {
+    const int* wall_grain = list_.wall_first_.data();
+    // One flat loop over the wall candidates of grains [b, e) (most grains have none, and a loop
+    // per grain would branch on each), in grain order: each grain gets its walls in list order.
+    for (int q = wall_row[b]; q < wall_row[e]; ++q) {
+        const int j = wall_grain[q];
+        {
             const Segment& sg = walls[wall_seg[q]];
             const double xj = g.x[j], yj = g.y[j], rj = g.r[j];
             double dx, dy;
