@@ -1,7 +1,7 @@
-// Micro-benchmarks (Google Benchmark) of the engine's parts on benchmark state A (bench/bench_A.toml:
-// the 24 d channel, 2400 grains packed in its lower half): the force computation of one step
-// (pair kernel, pair sums, walls), the neighbour-list build, a whole step, and the cost of one
-// meeting of a two-thread team (SpinBarrier against OpenMP's barrier).
+// Micro-benchmarks (Google Benchmark) of the engine's parts on benchmark state A
+// (bench/bench_A.toml: the 24 d channel, 2400 grains packed in its lower half): the force
+// computation of one step (pair kernel, pair sums, walls), the neighbour-list build, a whole step,
+// and the cost of one meeting of a two-thread team (SpinBarrier against OpenMP's barrier).
 //   ./build/bench_micro [--benchmark_repetitions=5]     (run from the repository root)
 #include <benchmark/benchmark.h>
 #include <omp.h>

@@ -2,9 +2,9 @@
 // after a warm-up, the steps including the sources (inflow, sink) as in a run, no logging.
 // Usage: bench_throughput SCENE.toml [--steps N] [--warmup W] [--repeat R] [--threads T]
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
-#include <cstdint>
 #include <cstring>
 #include <string>
 
@@ -16,15 +16,21 @@ using namespace granflow;
 
 int main(int argc, char** argv) {
     if (argc < 2) {
-        std::fprintf(stderr, "usage: %s SCENE.toml [--steps N] [--warmup W] [--repeat R] [--threads T]\n", argv[0]);
+        std::fprintf(stderr,
+                     "usage: %s SCENE.toml [--steps N] [--warmup W] [--repeat R] [--threads T]\n",
+                     argv[0]);
         return 2;
     }
     long steps = 5000, warmup = 500, repeat = 1, threads = 1;
     for (int i = 2; i + 1 < argc; i += 2) {
-        if (!std::strcmp(argv[i], "--steps")) steps = std::atol(argv[i + 1]);
-        else if (!std::strcmp(argv[i], "--warmup")) warmup = std::atol(argv[i + 1]);
-        else if (!std::strcmp(argv[i], "--repeat")) repeat = std::atol(argv[i + 1]);
-        else if (!std::strcmp(argv[i], "--threads")) threads = std::atol(argv[i + 1]);
+        if (!std::strcmp(argv[i], "--steps"))
+            steps = std::atol(argv[i + 1]);
+        else if (!std::strcmp(argv[i], "--warmup"))
+            warmup = std::atol(argv[i + 1]);
+        else if (!std::strcmp(argv[i], "--repeat"))
+            repeat = std::atol(argv[i + 1]);
+        else if (!std::strcmp(argv[i], "--threads"))
+            threads = std::atol(argv[i + 1]);
     }
     try {
         const scene::Scene s = scene::load_scene(argv[1]);
@@ -48,11 +54,15 @@ int main(int argc, char** argv) {
                 if (++done < steps) gs += static_cast<double>(w.grains.size());
                 return true;
             });
-            const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-            std::printf("grains %zu  steps %ld  seconds %.4f  grain_steps_per_second %.4g  ns_per_grain_step %.2f"
-                        "  list_builds %llu  listed_pairs %zu\n",
-                        w.grains.size(), steps, sec, gs / sec, 1e9 * sec / gs,
-                        static_cast<unsigned long long>(w.neighbours().builds() - builds0), w.neighbours().pairs());
+            const double sec =
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+            std::printf(
+                "grains %zu  steps %ld  seconds %.4f  grain_steps_per_second %.4g  "
+                "ns_per_grain_step %.2f"
+                "  list_builds %llu  listed_pairs %zu\n",
+                w.grains.size(), steps, sec, gs / sec, 1e9 * sec / gs,
+                static_cast<unsigned long long>(w.neighbours().builds() - builds0),
+                w.neighbours().pairs());
         }
     } catch (const std::exception& e) {
         std::fprintf(stderr, "bench_throughput: %s\n", e.what());

@@ -1,32 +1,31 @@
 #include "measure/run.hpp"
 
+#include <toml++/toml.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <stdexcept>
-#include <fstream>
-#include <cstring>
-#include <limits>
 #include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <limits>
 #include <optional>
 #include <sstream>
-
-#include <toml++/toml.h>
+#include <stdexcept>
 
 #include "measure/logs.hpp"
 #include "physics/checkpoint.hpp"
 #include "scene/reader.hpp"
-
-
 
 namespace granflow::measure {
 
 // Defined in the build directory's build_id.cpp (src/build_id.cmake), rewritten at each build.
 extern const char* const build_id_text;
 
-const char* build_id() { return build_id_text; }
+const char* build_id() {
+    return build_id_text;
+}
 
 std::vector<double> values(const Sample& s) {
     return {s.t,
@@ -46,7 +45,7 @@ std::vector<double> values(const Sample& s) {
 namespace {
 
 class Sampler {
-public:
+  public:
     Sampler(const scene::Scene& s, const physics::Config& cfg)
         : s_(s),
           window_{s.window.x_center - s.window.width / 2, s.window.y_bottom,
@@ -66,7 +65,8 @@ public:
         while (first_ < ex.size() && ex[first_].t_exit <= w.time - span) ++first_;
         out.outflow_rate = span > 0 ? static_cast<double>(ex.size() - first_) / span : 0.0;
         if (s_.window.enabled) {
-            out.window = window_stats(w.grains, window_, r_max_, s_.grains.diameter, s_.grains.mass);
+            out.window =
+                window_stats(w.grains, window_, r_max_, s_.grains.diameter, s_.grains.mass);
         } else {  // not asked for: not computed
             const double nan = std::numeric_limits<double>::quiet_NaN();
             out.window = {0, nan, nan, nan, nan};
@@ -75,7 +75,7 @@ public:
         return out;
     }
 
-private:
+  private:
     const scene::Scene& s_;
     physics::Rect window_;
     double r_max_;
@@ -111,12 +111,14 @@ std::string get_string(std::istream& in, const std::string& path) {
     if (!in.read(reinterpret_cast<char*>(&n), sizeof n) || n > (1ULL << 34))
         throw std::runtime_error(path + ": damaged or truncated checkpoint");
     std::string v(n, '\0');
-    if (!in.read(v.data(), static_cast<std::streamsize>(n))) throw std::runtime_error(path + ": truncated checkpoint");
+    if (!in.read(v.data(), static_cast<std::streamsize>(n)))
+        throw std::runtime_error(path + ": truncated checkpoint");
     return v;
 }
 
-void write_checkpoint(std::ostream& o, const RunOptions& opt, const std::string& rows, double grain_steps,
-                      const physics::World& w, const physics::Sources& src, const std::string& source) {
+void write_checkpoint(std::ostream& o, const RunOptions& opt, const std::string& rows,
+                      double grain_steps, const physics::World& w, const physics::Sources& src,
+                      const std::string& source) {
     o.write(kRunMagic, sizeof kRunMagic);
     put_string(o, source);
     put_string(o, opt.scene_text);
@@ -181,8 +183,9 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& opt) {
     res.columns = kColumns;
     std::vector<double> sum(kColumns.size(), 0.0);
     std::vector<long> count(kColumns.size(), 0);
-    OnsetDetector onset(s.inflow.rate, OnsetCriterion{s.onset.window, s.onset.rise_fraction,
-                                                      s.onset.outflow_fraction, s.onset.contacts_level});
+    OnsetDetector onset(s.inflow.rate,
+                        OnsetCriterion{s.onset.window, s.onset.rise_fraction,
+                                       s.onset.outflow_fraction, s.onset.contacts_level});
     // Onset and means from one row's values (kColumns order): fed by the run, and on resume by
     // the rows of the checkpoint, so both see the same sequence.
     auto accumulate = [&](const std::vector<double>& v) {
@@ -212,12 +215,13 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& opt) {
     const auto total = static_cast<std::uint64_t>(std::llround(s.until / s.dt));
     // A row at the first step at or past each multiple of output.interval, and at the end.
     auto slot = [&](std::uint64_t k) {
-        return static_cast<std::uint64_t>(std::floor(static_cast<double>(k) * s.dt / s.output.interval + 1e-9));
+        return static_cast<std::uint64_t>(
+            std::floor(static_cast<double>(k) * s.dt / s.output.interval + 1e-9));
     };
     // Each capture's due steps, in order: the step nearest each multiple and each listed time.
     struct Due {
         const Capture* c;
-        std::uint64_t next_multiple = 0;  // k of the next k * interval
+        std::uint64_t next_multiple = 0;   // k of the next k * interval
         std::vector<std::uint64_t> steps;  // of the listed times, ascending
         std::size_t next_time = 0;
     };
@@ -254,7 +258,8 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& opt) {
             }
             const auto c0 = std::chrono::steady_clock::now();
             d.c->fn(world, *sample);
-            res.capture_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - c0).count();
+            res.capture_seconds +=
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - c0).count();
         }
     };
 
@@ -280,7 +285,8 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& opt) {
         for (std::string line; std::getline(rs, line);) {
             std::vector<double> v;
             std::istringstream ls(line);
-            for (std::string f; std::getline(ls, f, ',');) v.push_back(std::strtod(f.c_str(), nullptr));
+            for (std::string f; std::getline(ls, f, ',');)
+                v.push_back(std::strtod(f.c_str(), nullptr));
             accumulate(v);
         }
         k0 = world.steps;
@@ -288,7 +294,8 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& opt) {
         // Captures due up to the checkpoint's step happened before it was written.
         for (auto& d : dues) {
             if (d.c->interval > 0)
-                while (step_of(static_cast<double>(d.next_multiple) * d.c->interval) <= k0) ++d.next_multiple;
+                while (step_of(static_cast<double>(d.next_multiple) * d.c->interval) <= k0)
+                    ++d.next_multiple;
             while (d.next_time < d.steps.size() && d.steps[d.next_time] <= k0) ++d.next_time;
         }
     } else {
@@ -324,9 +331,11 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& opt) {
                     last_report = now;
                     const double el = std::chrono::duration<double>(now - t0).count();
                     const double eta = el / static_cast<double>(k) * static_cast<double>(total - k);
-                    std::fprintf(stderr, "\rt = %.3f / %.3f s  grains %zu  %.3g grain-steps/s  ETA %.0f s   ",
-                                 world.time, s.until, world.grains.size(),
-                                 res.grain_steps / std::max(1e-9, el - res.capture_seconds), eta);
+                    std::fprintf(
+                        stderr,
+                        "\rt = %.3f / %.3f s  grains %zu  %.3g grain-steps/s  ETA %.0f s   ",
+                        world.time, s.until, world.grains.size(),
+                        res.grain_steps / std::max(1e-9, el - res.capture_seconds), eta);
                     if (k == total) std::fprintf(stderr, "\n");
                 }
             }
@@ -363,8 +372,8 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& opt) {
         AtomicFile f(opt.out_dir + "/exits.csv");
         f.out() << "id,t_insert,t_exit,x_exit\n";
         for (const auto& e : sources.exits())
-            f.out() << e.id << ',' << format_double(e.t_insert) << ',' << format_double(e.t_exit) << ','
-                    << format_double(e.x) << '\n';
+            f.out() << e.id << ',' << format_double(e.t_insert) << ',' << format_double(e.t_exit)
+                    << ',' << format_double(e.x) << '\n';
         f.commit();
     }
 
@@ -376,8 +385,10 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& opt) {
 
     toml::table means;
     for (std::size_t c = 0; c < kColumns.size(); ++c) {
-        if (std::isnan(res.means[c])) means.insert(kColumns[c], "nan");
-        else means.insert(kColumns[c], res.means[c]);
+        if (std::isnan(res.means[c]))
+            means.insert(kColumns[c], "nan");
+        else
+            means.insert(kColumns[c], res.means[c]);
     }
     toml::table summary{
         {"scene_file", s.source},
@@ -408,8 +419,10 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& opt) {
     // The onset: a time in s, or "none" when the criterion never held (docs/REPRODUCTION.md).
     toml::table onset_tbl;
     auto put_time = [&](const char* key, const std::optional<double>& t) {
-        if (t) onset_tbl.insert(key, *t);
-        else onset_tbl.insert(key, "none");
+        if (t)
+            onset_tbl.insert(key, *t);
+        else
+            onset_tbl.insert(key, "none");
     };
     put_time("time", res.onset.onset);
     put_time("contacts_crossing", res.onset.contacts_crossing);

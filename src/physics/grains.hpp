@@ -9,10 +9,10 @@ namespace granflow::physics {
 
 struct Grains {
     // hot
-    std::vector<double> x, y, vx, vy, w;   // m, m/s, rad/s
-    std::vector<double> fx, fy, tq;        // contact force (N) and torque (N m) of the last step
-    std::vector<double> px, py, pw;        // velocities predicted at t + dt (see World::step)
-    std::vector<double> r, inv_m, inv_I;   // radius, 1/mass, 1/moment of inertia
+    std::vector<double> x, y, vx, vy, w;  // m, m/s, rad/s
+    std::vector<double> fx, fy, tq;       // contact force (N) and torque (N m) of the last step
+    std::vector<double> px, py, pw;       // velocities predicted at t + dt (see World::step)
+    std::vector<double> r, inv_m, inv_I;  // radius, 1/mass, 1/moment of inertia
     // cold
     std::vector<double> m;
     std::vector<std::uint64_t> id;
@@ -25,11 +25,23 @@ struct Grains {
 
     void add(std::uint64_t gid, double xi, double yi, double vxi, double vyi, double radius,
              double mass, double inertia, double t) {
-        x.push_back(xi); y.push_back(yi); vx.push_back(vxi); vy.push_back(vyi); w.push_back(0);
-        fx.push_back(0); fy.push_back(0); tq.push_back(0);
-        px.push_back(vxi); py.push_back(vyi); pw.push_back(0);
-        r.push_back(radius); inv_m.push_back(1 / mass); inv_I.push_back(1 / inertia);
-        m.push_back(mass); id.push_back(gid); t_insert.push_back(t);
+        x.push_back(xi);
+        y.push_back(yi);
+        vx.push_back(vxi);
+        vy.push_back(vyi);
+        w.push_back(0);
+        fx.push_back(0);
+        fy.push_back(0);
+        tq.push_back(0);
+        px.push_back(vxi);
+        py.push_back(vyi);
+        pw.push_back(0);
+        r.push_back(radius);
+        inv_m.push_back(1 / mass);
+        inv_I.push_back(1 / inertia);
+        m.push_back(mass);
+        id.push_back(gid);
+        t_insert.push_back(t);
         ++generation;
     }
 
@@ -38,8 +50,23 @@ struct Grains {
             v[i] = v.back();
             v.pop_back();
         };
-        sr(x); sr(y); sr(vx); sr(vy); sr(w); sr(fx); sr(fy); sr(tq); sr(px); sr(py); sr(pw);
-        sr(r); sr(inv_m); sr(inv_I); sr(m); sr(id); sr(t_insert);
+        sr(x);
+        sr(y);
+        sr(vx);
+        sr(vy);
+        sr(w);
+        sr(fx);
+        sr(fy);
+        sr(tq);
+        sr(px);
+        sr(py);
+        sr(pw);
+        sr(r);
+        sr(inv_m);
+        sr(inv_I);
+        sr(m);
+        sr(id);
+        sr(t_insert);
         ++generation;
     }
 
@@ -49,7 +76,8 @@ struct Grains {
     // reorder all arrays between them.
     static constexpr int kArrays = 17;
     void permute_part(const std::vector<int>& order, int part, int parts) {
-        std::vector<double>* doubles[] = {&x, &y, &vx, &vy, &w, &fx, &fy, &tq, &px, &py, &pw, &r, &inv_m, &inv_I, &m, &t_insert};
+        std::vector<double>* doubles[] = {&x,  &y,  &vx, &vy, &w,     &fx,    &fy, &tq,
+                                          &px, &py, &pw, &r,  &inv_m, &inv_I, &m,  &t_insert};
         std::vector<double> scratch;
         for (int a = part; a < kArrays; a += parts) {
             if (a < kArrays - 1) {

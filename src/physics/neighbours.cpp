@@ -5,8 +5,8 @@
 
 namespace granflow::physics {
 
-void NeighbourList::build(Grains& g, const Rect& bounds, double r_max, double skin, bool brute_force,
-                          const std::vector<Segment>& walls) {
+void NeighbourList::build(Grains& g, const Rect& bounds, double r_max, double skin,
+                          bool brute_force, const std::vector<Segment>& walls) {
     if (brute_force) {
         build_brute_force(g, skin, walls);
         return;
@@ -17,7 +17,8 @@ void NeighbourList::build(Grains& g, const Rect& bounds, double r_max, double sk
     finish(g);
 }
 
-void NeighbourList::build_brute_force(const Grains& g, double skin, const std::vector<Segment>& walls) {
+void NeighbourList::build_brute_force(const Grains& g, double skin,
+                                      const std::vector<Segment>& walls) {
     const int n = static_cast<int>(g.size());
     skin_ = skin;
     walls_ = &walls;
@@ -134,7 +135,8 @@ void NeighbourList::finish(const Grains& g) {
 }
 
 double NeighbourList::max_displacement2(const Grains& g) const {
-    if (g.size() != x0_.size() || g.generation != generation_) return std::numeric_limits<double>::infinity();
+    if (g.size() != x0_.size() || g.generation != generation_)
+        return std::numeric_limits<double>::infinity();
     double worst = 0;
     for (std::size_t i = 0; i < g.size(); ++i) {
         const double dx = g.x[i] - x0_[i], dy = g.y[i] - y0_[i];

@@ -10,8 +10,9 @@
 // grain can sum the forces of its pairs in a fixed order whatever thread computed them. It stays
 // valid until some grain has moved more than skin / 2 since the build (then no pair outside the
 // list can touch) or the set of grains changes. The same holds for the wall segments listed per
-// grain (segments within r_i + skin), so the force loop visits only walls a grain may touch. At each build the grains are sorted by cell, for
-// memory locality. brute_force_pairs is the O(N^2) reference the tests compare against.
+// grain (segments within r_i + skin), so the force loop visits only walls a grain may touch. At
+// each build the grains are sorted by cell, for memory locality. brute_force_pairs is the O(N^2)
+// reference the tests compare against.
 #pragma once
 #include <algorithm>
 #include <cmath>
@@ -23,7 +24,7 @@
 namespace granflow::physics {
 
 class CellList {
-public:
+  public:
     static constexpr int kMaxCells = 1 << 22;
     void build(const Grains& g, const Rect& bounds, double min_cell) {
         x0_ = bounds.x0;
@@ -99,7 +100,7 @@ public:
         }
     }
 
-private:
+  private:
     // Clamped in double before the conversion, so a grain far outside (or at 1e300, or NaN,
     // which the step guard then reports) is no overflow.
     static double clamp_cell(double c, int n) { return c > 0 ? (c < n - 1 ? c : n - 1.0) : 0.0; }
@@ -123,7 +124,7 @@ private:
 };
 
 class NeighbourList {
-public:
+  public:
     // Sorts the grains by cell (unless brute force) and lists every pair within r_i + r_j + skin.
     void build(Grains& g, const Rect& bounds, double r_max, double skin, bool brute_force,
                const std::vector<Segment>& walls);
@@ -133,19 +134,22 @@ public:
     // order() (Grains::permute_part, any split), search(g, p) lists the pairs and walls of part p
     // of `parts` (each part once, on any thread), finish() joins the parts (one thread). The
     // result does not depend on `parts`. Not for brute force.
-    void begin(const Grains& g, const Rect& bounds, double r_max, double skin, const std::vector<Segment>& walls,
-               int parts);
+    void begin(const Grains& g, const Rect& bounds, double r_max, double skin,
+               const std::vector<Segment>& walls, int parts);
     const std::vector<int>& order() const { return order_; }
     void search(const Grains& g, int part);
     void finish(const Grains& g);
 
     bool valid_for(const Grains& g, double max_disp2) const {
-        return g.generation == generation_ && g.size() == x0_.size() && max_disp2 <= 0.25 * skin_ * skin_;
+        return g.generation == generation_ && g.size() == x0_.size() &&
+               max_disp2 <= 0.25 * skin_ * skin_;
     }
     // Reference positions of the build (for the displacement check fused into the integrator).
     const double* x0() const { return x0_.data(); }
     const double* y0() const { return y0_.data(); }
-    bool matches(const Grains& g) const { return g.generation == generation_ && g.size() == x0_.size(); }
+    bool matches(const Grains& g) const {
+        return g.generation == generation_ && g.size() == x0_.size();
+    }
     // Largest squared displacement since the build.
     double max_displacement2(const Grains& g) const;
 
@@ -162,7 +166,7 @@ public:
     // wall_first_[q] is the grain of candidate q.
     std::vector<int> wall_row_, wall_, wall_first_;
 
-private:
+  private:
     friend struct Checkpoint;
     struct Part {
         std::vector<int> nbr, wall;

@@ -23,7 +23,7 @@ inline constexpr int kMinParallel = 512;
 // new generation and wakes sleepers if there are any; all writes made before wait() are visible
 // after it (release/acquire on the generation, sequentially consistent for the sleeper count).
 class SpinBarrier {
-public:
+  public:
     void reset(int n) {
         n_ = n;
         count_.store(0, std::memory_order_relaxed);
@@ -43,11 +43,12 @@ public:
 #endif
         }
         sleepers_.fetch_add(1, std::memory_order_seq_cst);
-        while (gen_.load(std::memory_order_seq_cst) == gen) gen_.wait(gen, std::memory_order_seq_cst);
+        while (gen_.load(std::memory_order_seq_cst) == gen)
+            gen_.wait(gen, std::memory_order_seq_cst);
         sleepers_.fetch_sub(1, std::memory_order_seq_cst);
     }
 
-private:
+  private:
     static constexpr int kSpins = 2000;  // x ~20 ns per pause here
     int n_ = 1;
     alignas(64) std::atomic<int> count_{0};

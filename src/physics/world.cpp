@@ -23,15 +23,18 @@ World::World(Config cfg) : cfg_(std::move(cfg)) {
     const bool f = cfg_.friction;
     switch (cfg_.laws.normal) {
         case NormalLaw::hertz:
-            advance_fn_ = f ? &World::advance_impl<HertzB, true> : &World::advance_impl<HertzB, false>;
+            advance_fn_ =
+                f ? &World::advance_impl<HertzB, true> : &World::advance_impl<HertzB, false>;
             forces_fn_ = f ? &World::forces_impl<HertzB, true> : &World::forces_impl<HertzB, false>;
             break;
         case NormalLaw::hertz_literal:
-            advance_fn_ = f ? &World::advance_impl<HertzA, true> : &World::advance_impl<HertzA, false>;
+            advance_fn_ =
+                f ? &World::advance_impl<HertzA, true> : &World::advance_impl<HertzA, false>;
             forces_fn_ = f ? &World::forces_impl<HertzA, true> : &World::forces_impl<HertzA, false>;
             break;
         case NormalLaw::linear:
-            advance_fn_ = f ? &World::advance_impl<Linear, true> : &World::advance_impl<Linear, false>;
+            advance_fn_ =
+                f ? &World::advance_impl<Linear, true> : &World::advance_impl<Linear, false>;
             forces_fn_ = f ? &World::forces_impl<Linear, true> : &World::forces_impl<Linear, false>;
             break;
     }
@@ -53,7 +56,8 @@ void World::ensure_neighbours(double max_disp2) {
 }
 
 void World::rebuild_neighbours() {
-    list_.build(grains, cfg_.bounds, cfg_.r_max, cfg_.brute_force ? 0.0 : cfg_.skin, cfg_.brute_force, cfg_.walls);
+    list_.build(grains, cfg_.bounds, cfg_.r_max, cfg_.brute_force ? 0.0 : cfg_.skin,
+                cfg_.brute_force, cfg_.walls);
 }
 
 namespace {
@@ -125,11 +129,21 @@ int pair_kernel(const PairArrays<Normal>& a, int k0, int k1) {
 template <class Normal, bool Friction>
 int World::pair_forces(int k0, int k1) {
     Grains& g = grains;
-    const PairArrays<Normal> pa{g.x.data(),  g.y.data(),          g.px.data(),         g.py.data(),
-                                g.pw.data(), g.r.data(),          list_.first_.data(), list_.nbr_.data(),
-                                pfx_.data(), pfy_.data(),         pti_.data(),         ptj_.data(),
+    const PairArrays<Normal> pa{g.x.data(),
+                                g.y.data(),
+                                g.px.data(),
+                                g.py.data(),
+                                g.pw.data(),
+                                g.r.data(),
+                                list_.first_.data(),
+                                list_.nbr_.data(),
+                                pfx_.data(),
+                                pfy_.data(),
+                                pti_.data(),
+                                ptj_.data(),
                                 Normal{cfg_.laws.k_n, cfg_.laws.gamma_n},
-                                cfg_.laws.gamma_s, cfg_.laws.mu};
+                                cfg_.laws.gamma_s,
+                                cfg_.laws.mu};
     return pair_kernel<Normal, Friction>(pa, k0, k1);
 }
 
@@ -149,8 +163,8 @@ void World::throw_coincident() const {
         const int i = list_.first_[k], j = list_.nbr_[k];
         if (g.x[i] == g.x[j] && g.y[i] == g.y[j]) {
             std::ostringstream m;
-            m << "grains " << g.id[i] << " and " << g.id[j] << " are at the same position (" << g.x[i]
-              << ", " << g.y[i] << ") m: the contact normal is undefined";
+            m << "grains " << g.id[i] << " and " << g.id[j] << " are at the same position ("
+              << g.x[i] << ", " << g.y[i] << ") m: the contact normal is undefined";
             throw PhysicsError(m.str());
         }
     }
@@ -322,9 +336,9 @@ struct StepArrays {
 };
 
 StepArrays step_arrays(Grains& g, const NeighbourList& list) {
-    return {g.x.data(),  g.y.data(),  g.vx.data(), g.vy.data(),    g.w.data(),     g.px.data(), g.py.data(),
-            g.pw.data(), g.fx.data(), g.fy.data(), g.tq.data(), g.inv_m.data(), g.inv_I.data(), list.x0(),
-            list.y0()};
+    return {g.x.data(),  g.y.data(),     g.vx.data(),    g.vy.data(), g.w.data(),
+            g.px.data(), g.py.data(),    g.pw.data(),    g.fx.data(), g.fy.data(),
+            g.tq.data(), g.inv_m.data(), g.inv_I.data(), list.x0(),   list.y0()};
 }
 
 // First half kick and drift, with the predicted velocity v(t+dt) = v(t+dt/2) + a(t) dt/2 for
@@ -405,7 +419,8 @@ KickOut kick(const StepArrays& a, int b, int e, double dt, double grav, const Re
             ok += w[i] * 0;
         }
         // Bitwise & (no short-circuit branches), so the loop vectorises.
-        const bool inside = (x[i] >= box.x0) & (x[i] <= box.x1) & (y[i] >= box.y0) & (y[i] <= box.y1);
+        const bool inside =
+            (x[i] >= box.x0) & (x[i] <= box.x1) & (y[i] >= box.y0) & (y[i] <= box.y1);
         bad |= static_cast<int>(!(inside & (ok == 0)));
         ymin = std::min(ymin, y[i]);
     }
@@ -454,7 +469,8 @@ constexpr std::size_t kMinTeam = 1000;
 // thread 0 takes them all (a chunk that small costs less than the barrier that follows it).
 std::pair<int, int> share(int n, int t, int nt) {
     if (n < kMinParallel) return t == 0 ? std::pair{0, n} : std::pair{0, 0};
-    return {static_cast<int>(static_cast<long>(n) * t / nt), static_cast<int>(static_cast<long>(n) * (t + 1) / nt)};
+    return {static_cast<int>(static_cast<long>(n) * t / nt),
+            static_cast<int>(static_cast<long>(n) * (t + 1) / nt)};
 }
 }  // namespace
 
@@ -497,7 +513,8 @@ std::uint64_t World::advance_impl(std::uint64_t n, const std::function<bool()>& 
     }
     struct alignas(64) Part {
         double disp2 = 0, ymin = 0;
-        double busy_pairs = 0, busy_grains = 0;  // seconds in the two split phases since the last split
+        double busy_pairs = 0,
+               busy_grains = 0;  // seconds in the two split phases since the last split
         int coincident = 0, bad = 0;
     };
     std::array<Part, kMaxThreads> part{};
@@ -583,7 +600,8 @@ std::uint64_t World::advance_impl(std::uint64_t n, const std::function<bool()>& 
                             bp[q] = std::exchange(part[q].busy_pairs, 0.0);
                             bg[q] = std::exchange(part[q].busy_grains, 0.0);
                         }
-                        balance(nt, first_split ? nullptr : bp.data(), first_split ? nullptr : bg.data());
+                        balance(nt, first_split ? nullptr : bp.data(),
+                                first_split ? nullptr : bg.data());
                         first_split = false;
                     } catch (...) {
                         error = std::current_exception();
@@ -596,8 +614,10 @@ std::uint64_t World::advance_impl(std::uint64_t n, const std::function<bool()>& 
             {
                 const auto t0 = std::chrono::steady_clock::now();
                 const int* row = list_.row_.data();
-                part[t].coincident = pair_forces<Normal, Friction>(row[pair_split_.at[t]], row[pair_split_.at[t + 1]]);
-                part[t].busy_pairs += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+                part[t].coincident = pair_forces<Normal, Friction>(row[pair_split_.at[t]],
+                                                                   row[pair_split_.at[t + 1]]);
+                part[t].busy_pairs +=
+                    std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
             }
             barrier.wait();
             int coincident = 0;
@@ -617,10 +637,12 @@ std::uint64_t World::advance_impl(std::uint64_t n, const std::function<bool()>& 
                 const int gb = grain_split_.at[t], ge = grain_split_.at[t + 1];
                 sum_gather<Friction>(gb, ge);
                 wall_forces<Friction>(gb, ge);
-                const KickOut out = kick<Friction>(step_arrays(grains, list_), gb, ge, dt, grav, cfg_.container);
+                const KickOut out =
+                    kick<Friction>(step_arrays(grains, list_), gb, ge, dt, grav, cfg_.container);
                 part[t].ymin = out.ymin;
                 part[t].bad = out.bad;
-                part[t].busy_grains += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+                part[t].busy_grains +=
+                    std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
             }
             barrier.wait();
             if (t == 0) {
@@ -653,8 +675,9 @@ void World::report_bad_grain() const {
     const Grains& g = grains;
     const Rect& c = cfg_.container;
     for (std::size_t i = 0; i < g.size(); ++i) {
-        const bool finite = std::isfinite(g.x[i]) && std::isfinite(g.y[i]) && std::isfinite(g.vx[i]) &&
-                            std::isfinite(g.vy[i]) && std::isfinite(g.w[i]);
+        const bool finite = std::isfinite(g.x[i]) && std::isfinite(g.y[i]) &&
+                            std::isfinite(g.vx[i]) && std::isfinite(g.vy[i]) &&
+                            std::isfinite(g.w[i]);
         const bool inside = g.x[i] >= c.x0 && g.x[i] <= c.x1 && g.y[i] >= c.y0 && g.y[i] <= c.y1;
         if (finite && inside) continue;
         std::ostringstream m;
@@ -664,10 +687,12 @@ void World::report_bad_grain() const {
           << " m, y = " << g.y[i] << " m, vx = " << g.vx[i] << " m/s, vy = " << g.vy[i]
           << " m/s, w = " << g.w[i] << " rad/s, r = " << g.r[i] << " m";
         if (!inside && finite)
-            m << " (container: x in [" << c.x0 << ", " << c.x1 << "], y in [" << c.y0 << ", " << c.y1 << "])";
+            m << " (container: x in [" << c.x0 << ", " << c.x1 << "], y in [" << c.y0 << ", "
+              << c.y1 << "])";
         throw PhysicsError(m.str());
     }
-    throw PhysicsError("step " + std::to_string(steps) + ": the step guard fired but no grain is out of bounds");
+    throw PhysicsError("step " + std::to_string(steps) +
+                       ": the step guard fired but no grain is out of bounds");
 }
 
 GrainProps grain_props(const scene::Scene& s, double diameter) {
@@ -812,11 +837,12 @@ Config configure(const scene::Scene& s) {
         const GrainProps gp = grain_props(s, s.grains.diameter * (1 - s.grains.polydispersity));
         const double rate = s.contact.gamma_s * (1 / gp.m + 2 * 6 * gp.r * gp.r / gp.I);
         if (s.dt * rate > 1)
-            s.fail("time.dt", fmt(s.dt),
-                   "too large for the tangential damping contact.gamma_s = " + fmt(s.contact.gamma_s) +
-                       " kg/s: explicit damping in a packing needs dt gamma_s (1/m + 12 r^2/I) < 1, so dt < " +
-                       fmt(1 / rate) +
-                       " s (or lower contact.gamma_s)");
+            s.fail(
+                "time.dt", fmt(s.dt),
+                "too large for the tangential damping contact.gamma_s = " + fmt(s.contact.gamma_s) +
+                    " kg/s: explicit damping in a packing needs dt gamma_s (1/m + 12 r^2/I) < 1, "
+                    "so dt < " +
+                    fmt(1 / rate) + " s (or lower contact.gamma_s)");
     }
     if (s.inflow.rate > 0 && s.inflow.speed == 0 && s.gravity == 0)
         s.fail("inflow.speed", "0",
@@ -835,13 +861,16 @@ std::string dt_warning(const scene::Scene& s) {
     c.laws.k_n = s.contact.k_n;
     c.laws.wall_k = s.wall.k_n;
     const Derived d = derive(s, c);
-    if (d.steps_per_collision >= kRecommendedStepsPerCollision || d.steps_per_collision < kMinStepsPerCollision)
+    if (d.steps_per_collision >= kRecommendedStepsPerCollision ||
+        d.steps_per_collision < kMinStepsPerCollision)
         return "";
     const double tc = std::min(d.collision_time, d.wall_collision_time);
     return "time.dt = " + fmt(s.dt) + " s gives " + fmt(d.steps_per_collision) +
-           " steps per collision (shortest collision " + fmt(tc) + " s at the largest expected impact speed " +
-           fmt(d.impact_speed) + " m/s), fewer than the recommended " + fmt(kRecommendedStepsPerCollision) +
-           ": recommended dt <= " + fmt(tc / kRecommendedStepsPerCollision) + " s (docs/ACCURACY.md)";
+           " steps per collision (shortest collision " + fmt(tc) +
+           " s at the largest expected impact speed " + fmt(d.impact_speed) +
+           " m/s), fewer than the recommended " + fmt(kRecommendedStepsPerCollision) +
+           ": recommended dt <= " + fmt(tc / kRecommendedStepsPerCollision) +
+           " s (docs/ACCURACY.md)";
 }
 
 }  // namespace granflow::physics

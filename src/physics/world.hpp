@@ -45,7 +45,7 @@ struct Config {
     Laws laws;
     double gravity = 0;  // m/s^2 along -y
     double dt = 0;
-    bool friction = true;  // tangential force and spin; off when mu = 0 or gamma_s = 0
+    bool friction = true;      // tangential force and spin; off when mu = 0 or gamma_s = 0
     bool brute_force = false;  // O(N^2) neighbour search, rebuilt every step (test reference)
     double skin = 0;           // Verlet-list skin, m
     int threads = 1;           // OpenMP threads; results are the same bits for any count
@@ -60,12 +60,12 @@ struct Config {
 // step's output, a non-finite value or a grain outside the container (message: step, grain id,
 // its state).
 class PhysicsError : public std::runtime_error {
-public:
+  public:
     using std::runtime_error::runtime_error;
 };
 
 class World {
-public:
+  public:
     explicit World(Config cfg);
 
     Grains grains;
@@ -87,7 +87,7 @@ public:
     // Lowest grain centre after the last step (the sink skips its scan when nothing is low).
     double min_y() const { return min_y_; }
 
-private:
+  private:
     friend struct Checkpoint;
     template <class Normal, bool Friction>
     std::uint64_t advance_impl(std::uint64_t n, const std::function<bool()>& after);
@@ -113,9 +113,11 @@ private:
 
     Config cfg_;
     NeighbourList list_;
-    std::vector<double> pfx_, pfy_, pti_, ptj_;  // per listed pair: force on its first grain, torques
+    std::vector<double> pfx_, pfy_, pti_,
+        ptj_;  // per listed pair: force on its first grain, torques
     double min_y_ = -std::numeric_limits<double>::infinity();
-    // A team's splits of the pair rows and of the grains (World::balance), for list build split_build_.
+    // A team's splits of the pair rows and of the grains (World::balance), for list build
+    // split_build_.
     TeamSplit pair_split_, grain_split_;
     std::uint64_t split_build_ = ~0ULL;
     std::uint64_t (World::*advance_fn_)(std::uint64_t, const std::function<bool()>&) = nullptr;
@@ -141,11 +143,11 @@ GrainProps grain_props(const scene::Scene& s, double diameter);
 
 // What configure() derived, for the summary.
 struct Derived {
-    double collision_time = 0;     // s, grain-grain, at the largest expected impact speed
+    double collision_time = 0;       // s, grain-grain, at the largest expected impact speed
     double wall_collision_time = 0;  // s
-    double impact_speed = 0;       // m/s, inflow speed plus free fall over the channel
+    double impact_speed = 0;         // m/s, inflow speed plus free fall over the channel
     double steps_per_collision = 0;
-    double inflow_packing = 0;     // area fraction the inflow band holds on average
+    double inflow_packing = 0;  // area fraction the inflow band holds on average
 };
 Derived derive(const scene::Scene& s, const Config& cfg);
 
