@@ -35,6 +35,13 @@ endif()
 add_subdirectory(hard)
 add_subdirectory(fuzz)
 
+# The same logs for any --threads, with captures between the steps (needs the renderer).
+if(GRANFLOW_RENDER)
+  add_test(NAME cli_threads_same_logs
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_threads.sh $<TARGET_FILE:granflow>
+                   ${CMAKE_SOURCE_DIR}/examples/paper_24d.toml)
+endif()
+
 # Interruption by signals and resuming (needs the renderer for the movie check).
 if(GRANFLOW_RENDER)
   add_test(NAME cli_interrupt_and_resume
