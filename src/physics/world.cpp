@@ -519,7 +519,12 @@ std::uint64_t World::advance_impl(std::uint64_t n, const std::function<bool()>& 
     };
     std::array<Part, kMaxThreads> part{};
     SpinBarrier barrier;
-    bool stop = false, first_split = true, solo = grains.size() < kMinTeam;
+    // Flags thread 0 sets for all: each exists twice, by the parity of the loop's round, so that
+    // thread 0 writing a round's flag never meets another thread still reading the same flag of
+    // an earlier round (two rounds apart there is always a barrier between them). stop[r]: the
+    // team stops in round r; solo[r]: round r is stepped by thread 0 alone.
+    bool stop[2] = {false, false}, solo[2] = {grains.size() < kMinTeam, false};
+    bool first_split = true;
     std::exception_ptr error;
     const double dt = cfg_.dt, grav = cfg_.gravity;
 #pragma omp parallel num_threads(threads)
@@ -532,29 +537,29 @@ std::uint64_t World::advance_impl(std::uint64_t n, const std::function<bool()>& 
 #pragma omp single
         barrier.reset(nt);
         // (the single's implied barrier publishes the reset)
-        for (;;) {
+        for (unsigned round = 0;; ++round) {
+            const int cur = static_cast<int>(round & 1), nxt = cur ^ 1;
             // A small system steps on thread 0 alone (the serial step) while the others wait,
             // asleep after a while, at one barrier: below kMinTeam grains the barriers of a shared
             // step cost more than the work they share. Thread 0 goes on alone until the system
-            // has grown past kMinTeam (or the call ends). `solo` is written by thread 0 only
-            // before a barrier and read by all after it.
-            if (solo) {
+            // has grown past kMinTeam (or the call ends).
+            if (solo[cur]) {
                 if (t == 0) {
                     try {
                         do {
                             step_impl<Normal, Friction>();
                             ++done;
                             const bool go_on = !after || after();
-                            stop = !go_on || done >= n;
-                        } while (!stop && grains.size() < kMinTeam);
+                            stop[cur] = !go_on || done >= n;
+                        } while (!stop[cur] && grains.size() < kMinTeam);
                     } catch (...) {
                         error = std::current_exception();
-                        stop = true;
+                        stop[cur] = true;
                     }
-                    solo = grains.size() < kMinTeam;
+                    solo[nxt] = grains.size() < kMinTeam;
                 }
                 barrier.wait();
-                if (stop) break;
+                if (stop[cur]) break;
                 continue;
             }
             // Read before the barrier below, after which thread 0 may rebuild the list: every
@@ -605,11 +610,11 @@ std::uint64_t World::advance_impl(std::uint64_t n, const std::function<bool()>& 
                         first_split = false;
                     } catch (...) {
                         error = std::current_exception();
-                        stop = true;
+                        stop[cur] = true;
                     }
                 }
                 barrier.wait();
-                if (stop) break;
+                if (stop[cur]) break;
             }
             {
                 const auto t0 = std::chrono::steady_clock::now();
@@ -656,15 +661,15 @@ std::uint64_t World::advance_impl(std::uint64_t n, const std::function<bool()>& 
                     finish_step(ymin, bad);
                     ++done;
                     const bool go_on = !after || after();  // after() runs after every step
-                    stop = !go_on || done >= n;
-                    solo = grains.size() < kMinTeam;
+                    stop[cur] = !go_on || done >= n;
+                    solo[nxt] = grains.size() < kMinTeam;
                 } catch (...) {
                     error = std::current_exception();
-                    stop = true;
+                    stop[cur] = true;
                 }
             }
             barrier.wait();
-            if (stop) break;
+            if (stop[cur]) break;
         }
     }
     if (error) std::rethrow_exception(error);
