@@ -491,13 +491,14 @@ void World::balance(int nt, const double* busy_pairs, const double* busy_grains)
     split_build_ = list_.builds();
 }
 
-// The steps of a thread team. Per step: (1) all: drift own grains; (2) thread 0: list check and
-// rebuild; (3) all: pair forces of own pairs; (4) all: own grains' pair sums (gather), walls and
-// kick; (5) thread 0: the step's end (guard, time) and after(). A spin barrier separates the
-// phases. Every grain and pair is computed by the same arithmetic whatever thread does it, and the
-// per-thread results (largest displacement, lowest centre, flags) are combined by exact max, min
-// and or, so the bits do not depend on the number of threads. Exceptions are caught on the
-// thread that raised them and rethrown on the caller's after the team has stopped.
+// The steps of a thread team. Per step: (1) all: drift own grains; (2) when the list is stale,
+// its rebuild (shared: NeighbourList::begin/search/finish) and a new split; (3) all: pair forces
+// of own rows; (4) all: own grains' pair sums (gather), walls and kick; (5) thread 0: the step's
+// end (guard, time) and after(). A spin barrier separates the phases. Every grain and pair is
+// computed by the same arithmetic whatever thread does it, and the per-thread results (largest
+// displacement, lowest centre, flags) are combined by exact max, min and or, so the bits do not
+// depend on the number of threads. Exceptions are caught on the thread that raised them and
+// rethrown on the caller's after the team has stopped.
 template <class Normal, bool Friction>
 std::uint64_t World::advance_impl(std::uint64_t n, const std::function<bool()>& after) {
     std::uint64_t done = 0;
@@ -516,6 +517,7 @@ std::uint64_t World::advance_impl(std::uint64_t n, const std::function<bool()>& 
         double busy_pairs = 0,
                busy_grains = 0;  // seconds in the two split phases since the last split
         int coincident = 0, bad = 0;
+        std::exception_ptr error;  // from this thread's part of a shared list build
     };
     std::array<Part, kMaxThreads> part{};
     SpinBarrier barrier;
@@ -586,18 +588,36 @@ std::uint64_t World::advance_impl(std::uint64_t n, const std::function<bool()>& 
             if (rebuild && !cfg_.brute_force) {
                 // The list build, shared (NeighbourList::begin/search/finish): thread 0 bins the
                 // grains, all reorder the arrays and search their part, thread 0 joins the parts.
-                if (t == 0) list_.begin(grains, cfg_.bounds, cfg_.r_max, cfg_.skin, cfg_.walls, nt);
+                // A thread's failure (an allocation) is kept in its part; the later parts skip.
+                auto guarded = [&](auto&& f) {
+                    try {
+                        f();
+                    } catch (...) {
+                        part[t].error = std::current_exception();
+                    }
+                };
+                auto failed = [&] {
+                    for (int q = 0; q < nt; ++q)
+                        if (part[q].error) return true;
+                    return false;
+                };
+                if (t == 0)
+                    guarded([&] {
+                        list_.begin(grains, cfg_.bounds, cfg_.r_max, cfg_.skin, cfg_.walls, nt);
+                    });
                 barrier.wait();
-                grains.permute_part(list_.order(), t, nt);
+                if (!failed()) guarded([&] { grains.permute_part(list_.order(), t, nt); });
                 barrier.wait();
-                list_.search(grains, t);
+                if (!failed()) guarded([&] { list_.search(grains, t); });
                 barrier.wait();
-                if (t == 0) list_.finish(grains);
+                if (t == 0 && !failed()) guarded([&] { list_.finish(grains); });
             }
             if (rebuild || !splits_ok) {
                 // Thread 0 rebalances while the others wait; most steps skip this and its barrier.
                 if (t == 0) {
                     try {
+                        for (int q = 0; q < nt; ++q)
+                            if (part[q].error) std::rethrow_exception(part[q].error);
                         if (rebuild && cfg_.brute_force) rebuild_neighbours();
                         size_pair_arrays();
                         std::array<double, kMaxThreads> bp{}, bg{};
