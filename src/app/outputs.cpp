@@ -44,8 +44,8 @@ render::Frame make_frame(const physics::World& w, const scene::Scene& s,
     for (const auto& seg : cfg.walls) f.walls.push_back({seg.x0, seg.y0, seg.x1, seg.y1});
     f.domain = {0.0, 0.0, s.channel.width, s.channel.length};
     f.has_window = s.window.enabled;  // no outline for a window the scene turned off
-    f.window = {s.window.x_center - s.window.width / 2, s.window.y_bottom,
-                s.window.x_center + s.window.width / 2, s.window.y_bottom + s.window.height};
+    const physics::Rect win = measure::window_rect(s);
+    f.window = {win.x0, win.y0, win.x1, win.y1};
     f.channel_width = s.channel.width;
     f.grain_diameter = s.grains.diameter;
     f.n_channel = smp.n_channel;
@@ -124,8 +124,8 @@ RunOutputs::RunOutputs(const scene::Scene& s, std::string dir) : s_(s), dir_(std
     onset_outputs_ = (s_.onset.snapshot || s_.onset.movie) && s_.inflow.rate > 0;
     {
         const double d = s_.grains.diameter;
-        const double wx0 = s_.window.x_center - s_.window.width / 2, wx1 = s_.window.x_center + s_.window.width / 2;
-        onset_region_ = {wx0 - 6 * d, -3 * d, wx1 + 6 * d, s_.window.y_bottom + s_.window.height + 6 * d};
+        const physics::Rect win = measure::window_rect(s_);
+        onset_region_ = {win.x0 - 6 * d, -3 * d, win.x1 + 6 * d, win.y1 + 6 * d};
     }
     if (!s_.renders()) return;  // no OSMesa context unless a picture is asked for
     ropt_ = render_options(s_);

@@ -17,6 +17,7 @@
 
 #include "physics/geometry.hpp"
 #include "physics/grains.hpp"
+#include "scene/scene.hpp"
 
 namespace granflow::measure {
 
@@ -24,6 +25,12 @@ struct WindowStats {
     int n = 0;
     double density = 0, T_over_m = 0, contacts = 0, sin2 = 0;
 };
+
+// The scene's observation window (the [window] keys: centre x, width, bottom y, height), m.
+inline physics::Rect window_rect(const scene::Scene& s) {
+    return {s.window.x_center - s.window.width / 2, s.window.y_bottom, s.window.x_center + s.window.width / 2,
+            s.window.y_bottom + s.window.height};
+}
 
 WindowStats window_stats(const physics::Grains& g, const physics::Rect& window, double r_max,
                          double d_ref, double m_ref);

@@ -48,8 +48,7 @@ class Sampler {
   public:
     Sampler(const scene::Scene& s, const physics::Config& cfg)
         : s_(s),
-          window_{s.window.x_center - s.window.width / 2, s.window.y_bottom,
-                  s.window.x_center + s.window.width / 2, s.window.y_bottom + s.window.height},
+          window_(window_rect(s)),
           r_max_(cfg.r_max) {}
 
     Sample take(const physics::World& w, const physics::Sources& src) {
