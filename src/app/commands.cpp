@@ -12,6 +12,7 @@
 #include <iostream>
 #include <memory>
 #include <sstream>
+#include <thread>
 
 #ifdef GRANFLOW_HAVE_RENDER
 #include "app/outputs.hpp"
@@ -124,6 +125,10 @@ int cmd_run(const RunArgs& a) {
     opt.overrides = sets;
     opt.resume = a.resume;
     opt.threads = a.threads;
+    if (const unsigned cores = std::thread::hardware_concurrency(); cores > 0 && static_cast<unsigned>(a.threads) > cores)
+        std::cerr << "granflow: warning: --threads " << a.threads << " is more than this machine's " << cores
+                  << " cores; the threads of a step wait for the slowest one, so this runs slower than --threads "
+                  << cores << " (the results are the same)\n";
     g_signal = 0;
     opt.stop = &g_signal;
     struct sigaction sa {};
