@@ -64,12 +64,13 @@ class CellList {
         for (std::size_t k = 0; k < items_.size(); ++k) items_[k] = static_cast<int>(k);
     }
 
-    // After renumber_to_order(): f(j) for each partner j of grain i in the half stencil, in the
-    // order for_each_pair visits them (own cell after i, E, NW, N, NE).
+    // f(j) for each partner j in the half stencil of the grain at position a of order(): the
+    // grains after it in its own cell, then those of the cells E, NW, N and NE. After
+    // renumber_to_order() position a is grain a.
     template <class F>
-    void for_each_partner(int i, F&& f) const {
-        const int c = cell_[i], cx = c % nx_, cy = c / nx_;
-        for (int k = i + 1; k < start_[c + 1]; ++k) f(k);
+    void for_each_partner(int a, F&& f) const {
+        const int c = cell_[items_[a]], cx = c % nx_, cy = c / nx_;
+        for (int k = a + 1; k < start_[c + 1]; ++k) f(items_[k]);
         if (cx + 1 < nx_) visit_cell(c + 1, f);
         if (cy + 1 < ny_) {
             if (cx > 0) visit_cell(c + nx_ - 1, f);
@@ -78,25 +79,12 @@ class CellList {
         }
     }
 
-    // f(i, j) for each unordered pair of grains in the same or adjacent cells.
+    // f(i, j) for each unordered pair of grains in the same or adjacent cells, cell by cell.
     template <class F>
     void for_each_pair(F&& f) const {
-        for (int cy = 0; cy < ny_; ++cy) {
-            for (int cx = 0; cx < nx_; ++cx) {
-                const int c = cy * nx_ + cx;
-                const int b = start_[c], e = start_[c + 1];
-                for (int a = b; a < e; ++a) {
-                    const int i = items_[a];
-                    for (int k = a + 1; k < e; ++k) f(i, items_[k]);
-                    // E, then the row above: NW, N, NE.
-                    if (cx + 1 < nx_) visit(i, c + 1, f);
-                    if (cy + 1 < ny_) {
-                        if (cx > 0) visit(i, c + nx_ - 1, f);
-                        visit(i, c + nx_, f);
-                        if (cx + 1 < nx_) visit(i, c + nx_ + 1, f);
-                    }
-                }
-            }
+        for (int a = 0; a < static_cast<int>(items_.size()); ++a) {
+            const int i = items_[a];
+            for_each_partner(a, [&](int j) { f(i, j); });
         }
     }
 
@@ -108,10 +96,6 @@ class CellList {
         const double cx = clamp_cell(std::floor((x - x0_) * inv_hx_), nx_);
         const double cy = clamp_cell(std::floor((y - y0_) * inv_hy_), ny_);
         return static_cast<int>(cy) * nx_ + static_cast<int>(cx);
-    }
-    template <class F>
-    void visit(int i, int c, F& f) const {
-        for (int k = start_[c]; k < start_[c + 1]; ++k) f(i, items_[k]);
     }
     template <class F>
     void visit_cell(int c, F& f) const {
