@@ -10,13 +10,10 @@
 namespace granflow::physics {
 
 inline constexpr int kMaxThreads = 64;
-// Below this many elements a split gives them all to thread 0: a barrier costs about half a
-// microsecond here, more than ~500 elements of our loops take.
-inline constexpr int kMinParallel = 512;
 
 // A barrier for a team that meets thousands of times a second (World::advance): the threads
-// spin on a generation counter instead of sleeping, which on this kind of VM costs about 0.25 us
-// per meeting against 1.5 us for OpenMP's barrier (measured, bench/RESULTS.md). A waiter that has
+// spin on a generation counter instead of sleeping, which on this kind of VM costs 0.35-0.44 us
+// per meeting against 1.36-1.41 us for OpenMP's barrier (bench_micro, bench/RESULTS.md). A waiter that has
 // spun for about 40 us (a long serial phase such as a movie frame, or a core taken by another
 // process) goes to sleep on the counter (futex) instead, so it neither burns a core nor holds one
 // that the thread it waits for needs. The last thread to arrive resets the count, publishes a
@@ -78,10 +75,6 @@ struct TeamSplit {
         at.assign(nt + 1, n);
         at[0] = 0;
         cost.assign(nt, 0.0);
-        if (n < kMinParallel) {  // too little to share: thread 0 takes it all
-            for (int t = 1; t < nt; ++t) at[t] = n;
-            return;
-        }
         double total = 0, speed_sum = 0;
         for (int i = 0; i < n; ++i) total += cost_of(i);
         for (int t = 0; t < nt; ++t) speed_sum += speed[t];

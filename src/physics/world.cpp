@@ -465,10 +465,9 @@ namespace {
 // barriers of ~0.5 us against 4.6 us of work per step); state A (2400 grains) gains about 1.5x.
 constexpr std::size_t kMinTeam = 1000;
 
-// Thread t's share [b, e) of n items split in nt contiguous chunks; below kMinParallel items
-// thread 0 takes them all (a chunk that small costs less than the barrier that follows it).
+// Thread t's share [b, e) of n items split in nt equal contiguous chunks (a team step always
+// has at least kMinTeam grains to share).
 std::pair<int, int> share(int n, int t, int nt) {
-    if (n < kMinParallel) return t == 0 ? std::pair{0, n} : std::pair{0, 0};
     return {static_cast<int>(static_cast<long>(n) * t / nt),
             static_cast<int>(static_cast<long>(n) * (t + 1) / nt)};
 }
