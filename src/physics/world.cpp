@@ -513,8 +513,8 @@ std::uint64_t World::advance_impl(std::uint64_t n, const std::function<bool()>& 
     }
     struct alignas(64) Part {
         double disp2 = 0, ymin = 0;
-        double busy_pairs = 0,
-               busy_grains = 0;  // seconds in the two split phases since the last split
+        // Seconds in the two split phases since the last split.
+        double busy_pairs = 0, busy_grains = 0;
         int coincident = 0, bad = 0;
         std::exception_ptr error;  // from this thread's part of a shared list build
     };

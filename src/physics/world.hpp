@@ -113,8 +113,8 @@ class World {
 
     Config cfg_;
     NeighbourList list_;
-    std::vector<double> pfx_, pfy_, pti_,
-        ptj_;  // per listed pair: force on its first grain, torques
+    // Per listed pair: the force on its first grain, and the torques on both.
+    std::vector<double> pfx_, pfy_, pti_, ptj_;
     double min_y_ = -std::numeric_limits<double>::infinity();
     // A team's splits of the pair rows and of the grains (World::balance), for list build
     // split_build_.
