@@ -1,11 +1,13 @@
 // Micro-benchmarks (Google Benchmark) of the engine's parts on benchmark state A
 // (bench/bench_A.toml: the 24 d channel, 2400 grains packed in its lower half): the force
-// computation of one step (pair kernel, pair sums, walls), the neighbour-list build, a whole step,
+// computation of one step (pair kernel, pair sums, walls), the pair kernel alone (portable and,
+// where built, AVX-512), the neighbour-list build, a whole step,
 // and the cost of one meeting of a two-thread team (SpinBarrier against OpenMP's barrier).
 //   ./build/bench_micro [--benchmark_repetitions=5]     (run from the repository root)
 #include <benchmark/benchmark.h>
 #include <omp.h>
 
+#include "physics/pair_kernel.hpp"
 #include "physics/parallel.hpp"
 #include "physics/sources.hpp"
 #include "physics/world.hpp"
@@ -36,6 +38,40 @@ static void BM_Forces(benchmark::State& st) {
     st.counters["pairs"] = static_cast<double>(a.w.neighbours().pairs());
 }
 BENCHMARK(BM_Forces);
+
+// Pass 1 of the forces alone, on state A's grains and list (its own output arrays and records).
+template <int (*Kernel)(const physics::PairArrays<physics::HertzB>&, int, int)>
+static void BM_PairKernel(benchmark::State& st) {
+    auto& a = state();
+    const physics::Grains& g = a.w.grains;
+    const physics::NeighbourList& l = a.w.neighbours();
+    const int np = static_cast<int>(l.pairs());
+    std::vector<double> f(4 * static_cast<std::size_t>(np));
+    physics::GrainRecords rec;
+    rec.resize(g.size());
+    rec.pack(g, 0, static_cast<int>(g.size()));
+    const physics::Laws& laws = a.w.config().laws;
+    const physics::PairArrays<physics::HertzB> pa{g.x.data(),        g.y.data(),
+                                                  g.px.data(),       g.py.data(),
+                                                  g.pw.data(),       g.r.data(),
+                                                  l.first_.data(),   l.nbr_.data(),
+                                                  int(g.size()),     f.data(),
+                                                  f.data() + np,     f.data() + 2 * np,
+                                                  f.data() + 3 * np, {laws.k_n, laws.gamma_n},
+                                                  laws.gamma_s,      laws.mu,
+                                                  rec.data()};
+    for (auto _ : st) {
+        benchmark::DoNotOptimize(Kernel(pa, 0, np));
+        benchmark::ClobberMemory();
+    }
+    st.SetItemsProcessed(st.iterations() * np);
+}
+BENCHMARK(BM_PairKernel<physics::pair_kernel_portable<physics::HertzB, true>>)
+    ->Name("BM_PairKernelPortable");
+#if defined(GRANFLOW_PAIR_KERNEL_AVX512)
+BENCHMARK(BM_PairKernel<physics::pair_kernel_avx512<physics::HertzB, true>>)
+    ->Name("BM_PairKernelAvx512");
+#endif
 
 static void BM_NeighbourBuild(benchmark::State& st) {
     auto& a = state();

@@ -4,10 +4,13 @@
 // unit vector from j to i, delta > 0 the overlap, v_n = (v_i - v_j) . n (negative while the bodies
 // approach), t = (-n_y, n_x), and the sliding speed of i's surface against j's at the contact
 // point is v_s = (v_i - v_j) . t - (a_i w_i + a_j w_j), the paper's V_ij with its lever arms d/2
-// taken to the middle of the overlap, a = r - delta/2 (see World::forces_impl). A positive normal force pushes i away from j.
+// taken to the middle of the overlap, a = r - delta/2 (see World::forces_impl). A positive normal
+// force pushes i away from j.
 //
 // Each normal law is an evaluator struct (HOOMD-style) so the force loop is a template over it and
-// the law is inlined: never a virtual call per contact.
+// the law is inlined: never a virtual call per contact. The laws are templates over the value
+// type, so one formula serves a double and a vector of eight (physics/simd.hpp, the pair
+// kernel's AVX-512 path); positive() and clamp_sym() are the only operations that need a select.
 #pragma once
 #include <algorithm>
 #include <cmath>
@@ -16,13 +19,24 @@
 
 namespace granflow::physics {
 
+// max(0, x) as std::max(0.0, x) computes it: 0 for a NaN or either zero.
+inline double positive(double x) {
+    return 0.0 < x ? x : 0.0;
+}
+// std::clamp(v, -cap, cap).
+inline double clamp_sym(double v, double cap) {
+    return v < -cap ? -cap : (cap < v ? cap : v);
+}
+
 // Reading B of MODEL.md (default, "hertz"): Hertz spring with Kuwabara-Kono-type damping,
 // F = k delta^(3/2) - gamma v_n delta^(1/2) = sqrt(delta) (k delta - gamma v_n).
 struct HertzB {
     double k, gamma;
     static constexpr double p = 1.5, q = 0.5;
-    double operator()(double delta, double vn) const {
-        return std::max(0.0, std::sqrt(delta) * (k * delta - gamma * vn));
+    template <class T>
+    T operator()(T delta, T vn) const {
+        using std::sqrt;
+        return positive(sqrt(delta) * (T(k) * delta - T(gamma) * vn));
     }
 };
 
@@ -30,8 +44,9 @@ struct HertzB {
 struct HertzA {
     double k, gamma;
     static constexpr double p = 2.0, q = 1.0;
-    double operator()(double delta, double vn) const {
-        return std::max(0.0, delta * (k * delta - gamma * vn));
+    template <class T>
+    T operator()(T delta, T vn) const {
+        return positive(delta * (T(k) * delta - T(gamma) * vn));
     }
 };
 
@@ -40,7 +55,10 @@ struct HertzA {
 struct Linear {
     double k, gamma;
     static constexpr double p = 1.0, q = 0.0;
-    double operator()(double delta, double vn) const { return std::max(0.0, k * delta - gamma * vn); }
+    template <class T>
+    T operator()(T delta, T vn) const {
+        return positive(T(k) * delta - T(gamma) * vn);
+    }
 };
 
 // The force never turns attractive (max(0, .)): the grains are cohesionless. With the paper's
@@ -49,10 +67,11 @@ struct Linear {
 
 // Tangential law (paper's F_s, MODEL.md): viscous sliding capped by Coulomb, no spring:
 // F_t = -sign(v_s) min(gamma_s |v_s|, mu F_n), along t.
-inline double tangential(double vs, double gamma_s, double mu, double fn) {
-    double visc = gamma_s * vs;
-    double cap = mu * fn;
-    return -std::clamp(visc, -cap, cap);
+template <class T>
+T tangential(T vs, double gamma_s, double mu, T fn) {
+    const T visc = T(gamma_s) * vs;
+    const T cap = T(mu) * fn;
+    return -clamp_sym(visc, cap);
 }
 
 // Exponents of the law (p of the spring, q of the damping).
@@ -60,9 +79,10 @@ void exponents(scene::NormalLaw law, double& p, double& q);
 
 // Duration of an undamped collision F = k delta^p, reduced mass m_eff, impact speed v (analytic):
 // delta_max = ((p+1) m v^2 / (2k))^(1/(p+1)) and
-// t_c = 2 (delta_max / v) int_0^1 du / sqrt(1 - u^(p+1)) = 2 (delta_max / v) sqrt(pi) Gamma(1+a^-1) / Gamma(a^-1 + 1/2),
-// a = p + 1 (energy conservation m v'^2/2 + k delta^(p+1)/(p+1) = m v^2/2; Beta-function integral).
-// For p = 3/2 this is the textbook Hertz time 2.9432 delta_max / v (Johnson, Contact Mechanics, 11.2).
+// t_c = 2 (delta_max / v) int_0^1 du / sqrt(1 - u^(p+1)) = 2 (delta_max / v) sqrt(pi) Gamma(1+a^-1)
+// / Gamma(a^-1 + 1/2), a = p + 1 (energy conservation m v'^2/2 + k delta^(p+1)/(p+1) = m v^2/2;
+// Beta-function integral). For p = 3/2 this is the textbook Hertz time 2.9432 delta_max / v
+// (Johnson, Contact Mechanics, 11.2).
 double collision_time(double p, double k, double m_eff, double v);
 
 // Restitution of a head-on collision with normal force f(delta, v_n) (already clipped at 0), body

@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "physics/laws.hpp"
+#include "physics/pair_kernel.hpp"
 #include "physics/parallel.hpp"
 
 #ifdef _OPENMP
@@ -60,72 +61,6 @@ void World::rebuild_neighbours() {
                 cfg_.brute_force, cfg_.walls);
 }
 
-namespace {
-
-template <class Normal>
-struct PairArrays {
-    const double *x, *y, *px, *py, *pw, *r;
-    const int *first, *nbr;
-    double *pfx, *pfy, *pti, *ptj;
-    Normal law;
-    double gs, mu;
-};
-
-// Forces of pairs [k0, k1) of the list; returns 1 if two touching grains share a centre.
-template <class Normal, bool Friction>
-int pair_kernel(const PairArrays<Normal>& a, int k0, int k1) {
-    const double* __restrict x = a.x;
-    const double* __restrict y = a.y;
-    const double* __restrict px = a.px;
-    const double* __restrict py = a.py;
-    const double* __restrict pw = a.pw;
-    const double* __restrict r = a.r;
-    const int* __restrict first = a.first;
-    const int* __restrict nbr = a.nbr;
-    double* __restrict pfx = a.pfx;
-    double* __restrict pfy = a.pfy;
-    double* __restrict pti = a.pti;
-    double* __restrict ptj = a.ptj;
-    const Normal law = a.law;
-    const double gs = a.gs, mu = a.mu;
-    int coincident = 0;
-#pragma omp simd reduction(| : coincident)
-    for (int k = k0; k < k1; ++k) {
-        const int i = first[k], j = nbr[k];
-        const double dx = x[i] - x[j], dy = y[i] - y[j];
-        const double rs = r[i] + r[j];
-        const double d2 = dx * dx + dy * dy;
-        const bool touch = d2 < rs * rs;
-        coincident |= (touch && d2 == 0) ? 1 : 0;
-        const double dist = std::sqrt(d2);
-        const double inv = 1 / (dist > 0 ? dist : 1.0);
-        const double nx = dx * inv, ny = dy * inv;
-        const double dvx = px[i] - px[j], dvy = py[i] - py[j];
-        const double delta = touch ? rs - dist : 0.0;
-        const double fn = touch ? law(delta, dvx * nx + dvy * ny) : 0.0;
-        double fxx = fn * nx, fyy = fn * ny;
-        if constexpr (Friction) {
-            // The contact point is the middle of the overlap: lever arms a_i = r_i - delta/2 and
-            // a_j = r_j - delta/2 add up to the distance of the centres, so the pair's torques
-            // cancel its orbital torque and angular momentum is conserved exactly.
-            const double ai = r[i] - 0.5 * delta, aj = r[j] - 0.5 * delta;
-            const double tx = -ny, ty = nx;
-            const double vs = dvx * tx + dvy * ty - (ai * pw[i] + aj * pw[j]);
-            const double ft = tangential(vs, gs, mu, fn);  // 0 when fn = 0 (cap mu fn)
-            fxx += ft * tx;
-            fyy += ft * ty;
-            // Torque of f t applied at -a_i n on i and of -f t at +a_j n on j: -a f on both.
-            pti[k] = -ai * ft;
-            ptj[k] = -aj * ft;
-        }
-        pfx[k] = fxx;
-        pfy[k] = fyy;
-    }
-    return coincident;
-}
-
-}  // namespace
-
 template <class Normal, bool Friction>
 int World::pair_forces(int k0, int k1) {
     Grains& g = grains;
@@ -137,13 +72,15 @@ int World::pair_forces(int k0, int k1) {
                                 g.r.data(),
                                 list_.first_.data(),
                                 list_.nbr_.data(),
+                                static_cast<int>(g.size()),
                                 pfx_.data(),
                                 pfy_.data(),
                                 pti_.data(),
                                 ptj_.data(),
                                 Normal{cfg_.laws.k_n, cfg_.laws.gamma_n},
                                 cfg_.laws.gamma_s,
-                                cfg_.laws.mu};
+                                cfg_.laws.mu,
+                                rec_.data()};
     return pair_kernel<Normal, Friction>(pa, k0, k1);
 }
 
@@ -272,6 +209,8 @@ void World::forces_impl() {
     // on both are stored by pair. Same arithmetic in every lane and in the scalar remainder, so
     // how the pairs are split between threads and lanes does not change any bit.
     size_pair_arrays();
+    size_records();
+    pack_records(0, static_cast<int>(grains.size()));
     if (pair_forces<Normal, Friction>(0, static_cast<int>(list_.nbr_.size()))) throw_coincident();
     // Pass 2: each grain sums the forces of its pairs in ascending pair order, then its walls.
     sum_scatter<Friction>();
@@ -520,6 +459,7 @@ std::uint64_t World::advance_impl(std::uint64_t n, const std::function<bool()>& 
     };
     std::array<Part, kMaxThreads> part{};
     SpinBarrier barrier;
+    size_records();
     // Flags thread 0 sets for all: each exists twice, by the parity of the loop's round, so that
     // thread 0 writing a round's flag never meets another thread still reading the same flag of
     // an earlier round (two rounds apart there is always a barrier between them). stop[r]: the
@@ -553,6 +493,7 @@ std::uint64_t World::advance_impl(std::uint64_t n, const std::function<bool()>& 
                             const bool go_on = !after || after();
                             stop[cur] = !go_on || done >= n;
                         } while (!stop[cur] && grains.size() < kMinTeam);
+                        size_records();  // after() may have added or removed grains
                     } catch (...) {
                         error = std::current_exception();
                         stop[cur] = true;
@@ -578,6 +519,7 @@ std::uint64_t World::advance_impl(std::uint64_t n, const std::function<bool()>& 
                     part[t].disp2 = drift<Friction, true>(a, b, e, dt, grav);
                 else
                     drift<Friction, false>(a, b, e, dt, grav);
+                pack_records(b, e);  // (packed again below if the list build reorders)
             }
             barrier.wait();
             double disp2 = 0;
@@ -607,7 +549,12 @@ std::uint64_t World::advance_impl(std::uint64_t n, const std::function<bool()>& 
                 barrier.wait();
                 if (!failed()) guarded([&] { grains.permute_part(list_.order(), t, nt); });
                 barrier.wait();
-                if (!failed()) guarded([&] { list_.search(grains, t); });
+                if (!failed())
+                    guarded([&] {
+                        list_.search(grains, t);
+                        const auto [b, e] = share(static_cast<int>(grains.size()), t, nt);
+                        pack_records(b, e);
+                    });
                 barrier.wait();
                 if (t == 0 && !failed()) guarded([&] { list_.finish(grains); });
             }
@@ -682,6 +629,7 @@ std::uint64_t World::advance_impl(std::uint64_t n, const std::function<bool()>& 
                     const bool go_on = !after || after();  // after() runs after every step
                     stop[cur] = !go_on || done >= n;
                     solo[nxt] = grains.size() < kMinTeam;
+                    size_records();
                 } catch (...) {
                     error = std::current_exception();
                     stop[cur] = true;

@@ -28,6 +28,7 @@
 #include "physics/geometry.hpp"
 #include "physics/grains.hpp"
 #include "physics/neighbours.hpp"
+#include "physics/pair_kernel.hpp"
 #include "physics/parallel.hpp"
 #include "scene/scene.hpp"
 
@@ -115,6 +116,15 @@ class World {
     NeighbourList list_;
     // Per listed pair: the force on its first grain, and the torques on both.
     std::vector<double> pfx_, pfy_, pti_, ptj_;
+    // The grains' data packed for the pair kernel (when it reads records): sized by
+    // size_records() while one thread runs, packed after each drift and each reordering.
+    GrainRecords rec_;
+    void size_records() {
+        if constexpr (kPairKernelReadsRecords) rec_.resize(grains.size());
+    }
+    void pack_records(int b, int e) {
+        if constexpr (kPairKernelReadsRecords) rec_.pack(grains, b, e);
+    }
     double min_y_ = -std::numeric_limits<double>::infinity();
     // A team's splits of the pair rows and of the grains (World::balance), for list build
     // split_build_.

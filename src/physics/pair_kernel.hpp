@@ -1,0 +1,231 @@
+// Pass 1 of the force computation (World::forces_impl): the force of each listed pair, stored by
+// pair. One formula, pair_math(), written over the value type: the portable kernel runs it on
+// doubles in a loop the compiler vectorises; with AVX-512 the kernel below runs it on eight pairs
+// at a time, loading the first grains' data from a contiguous window and the second grains' from
+// packed per-grain records (GrainRecords) instead of gathering them array by array.
+// Every lane computes the scalar formula with the same IEEE operations in the same order, so
+// either kernel gives the same bits for any split of the pairs into threads and lanes (tested:
+// tests/test_pair_kernel.cpp compares them on random pairs).
+#pragma once
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include "physics/grains.hpp"
+#include "physics/laws.hpp"
+#include "physics/simd.hpp"
+
+namespace granflow::physics {
+
+// What the pair kernel reads of each grain, packed in one 64-byte record (one cache line):
+// x, y, px, py, pw, r, and two unused slots. Written by pack() after the grains move (the drift)
+// or are reordered (a list build), read by the AVX-512 kernel for the second grain of each pair:
+// eight records and a transpose in registers cost about half of six 8-lane gathers
+// (bench_micro BM_PairKernel*, bench/RESULTS.md).
+class GrainRecords {
+  public:
+    static constexpr int kStride = 8;
+    // Room for n grains (contents undefined until packed).
+    void resize(std::size_t n) {
+        buf_.resize(kStride * n + kStride);
+        const auto addr = reinterpret_cast<std::uintptr_t>(buf_.data());
+        base_ = buf_.data() + ((64 - addr % 64) % 64) / sizeof(double);
+    }
+    // Records of grains [b, e) from their arrays.
+    void pack(const Grains& g, int b, int e) {
+        double* __restrict q = base_ + static_cast<std::ptrdiff_t>(kStride) * b;
+        for (int i = b; i < e; ++i, q += kStride) {
+            q[0] = g.x[i];
+            q[1] = g.y[i];
+            q[2] = g.px[i];
+            q[3] = g.py[i];
+            q[4] = g.pw[i];
+            q[5] = g.r[i];
+        }
+    }
+    const double* data() const { return base_; }
+
+  private:
+    std::vector<double> buf_;
+    double* base_ = nullptr;
+};
+
+template <class Normal>
+struct PairArrays {
+    const double *x, *y, *px, *py, *pw, *r;
+    const int *first, *nbr;  // pair k is (first[k], nbr[k]); first[] ascending
+    int n;                   // grains
+    double *pfx, *pfy, *pti, *ptj;
+    Normal law;
+    double gs, mu;
+    const double* rec;  // GrainRecords of the same grains (read by the AVX-512 kernel)
+};
+
+// The scalar selects of pair_math (simd.hpp has the eight-lane ones).
+inline bool less(double a, double b) {
+    return a < b;
+}
+inline bool is_zero(double a) {
+    return a == 0;
+}
+inline double select(bool m, double a, double b) {
+    return m ? a : b;
+}
+
+template <class T>
+struct PairForce {
+    T fx, fy, ti, tj;  // force on the first grain, torques on both
+};
+
+// One pair, first grain i, second j (MODEL.md "Contact forces", laws.hpp for the conventions):
+// n from j to i, overlap delta = r_i + r_j - |x_i - x_j|, normal force law(delta, v_n) along n,
+// tangential force (viscous, capped by Coulomb) along t = (-n_y, n_x). Pairs apart (not
+// touching) give exact zeros; coincident centres (d2 == 0 while touching) are flagged in `bad`.
+template <bool Friction, class T, class Normal, class Mask>
+inline PairForce<T> pair_math(T xi, T yi, T ri, T pxi, T pyi, T pwi, T xj, T yj, T rj, T pxj, T pyj,
+                              T pwj, const Normal& law, double gs, double mu, Mask& bad) {
+    PairForce<T> o;
+    const T dx = xi - xj, dy = yi - yj;
+    const T rs = ri + rj;
+    const T d2 = dx * dx + dy * dy;
+    const auto touch = less(d2, rs * rs);
+    bad = static_cast<Mask>(touch & is_zero(d2));
+    using std::sqrt;
+    const T dist = sqrt(d2);
+    const T inv = T(1.0) / select(less(0.0, dist), dist, T(1.0));
+    const T nx = dx * inv, ny = dy * inv;
+    const T dvx = pxi - pxj, dvy = pyi - pyj;
+    const T delta = select(touch, rs - dist, T(0.0));
+    const T fn = select(touch, law(delta, dvx * nx + dvy * ny), T(0.0));
+    o.fx = fn * nx;
+    o.fy = fn * ny;
+    if constexpr (Friction) {
+        // The contact point is the middle of the overlap: lever arms a_i = r_i - delta/2 and
+        // a_j = r_j - delta/2 add up to the distance of the centres, so the pair's torques
+        // cancel its orbital torque and angular momentum is conserved exactly.
+        const T ai = ri - T(0.5) * delta, aj = rj - T(0.5) * delta;
+        const T tx = -ny, ty = nx;
+        const T vs = dvx * tx + dvy * ty - (ai * pwi + aj * pwj);
+        const T ft = tangential(vs, gs, mu, fn);  // 0 when fn = 0 (cap mu fn)
+        o.fx = o.fx + ft * tx;
+        o.fy = o.fy + ft * ty;
+        // Torque of f t applied at -a_i n on i and of -f t at +a_j n on j: -a f on both.
+        o.ti = -ai * ft;
+        o.tj = -aj * ft;
+    }
+    return o;
+}
+
+// Forces of pairs [k0, k1) of the list, portable: returns 1 if two touching grains share a
+// centre.
+template <class Normal, bool Friction>
+int pair_kernel_portable(const PairArrays<Normal>& a, int k0, int k1) {
+    const double* __restrict x = a.x;
+    const double* __restrict y = a.y;
+    const double* __restrict px = a.px;
+    const double* __restrict py = a.py;
+    const double* __restrict pw = a.pw;
+    const double* __restrict r = a.r;
+    const int* __restrict first = a.first;
+    const int* __restrict nbr = a.nbr;
+    double* __restrict pfx = a.pfx;
+    double* __restrict pfy = a.pfy;
+    double* __restrict pti = a.pti;
+    double* __restrict ptj = a.ptj;
+    const Normal law = a.law;
+    const double gs = a.gs, mu = a.mu;
+    int coincident = 0;
+#pragma omp simd reduction(| : coincident)
+    for (int k = k0; k < k1; ++k) {
+        const int i = first[k], j = nbr[k];
+        // Without friction the spins are not read (pw may be empty).
+        const double pwi = Friction ? pw[i] : 0.0, pwj = Friction ? pw[j] : 0.0;
+        bool bad = false;
+        const PairForce<double> o =
+            pair_math<Friction>(x[i], y[i], r[i], px[i], py[i], pwi, x[j], y[j], r[j], px[j], py[j],
+                                pwj, law, gs, mu, bad);
+        coincident |= bad ? 1 : 0;
+        if constexpr (Friction) {
+            pti[k] = o.ti;
+            ptj[k] = o.tj;
+        }
+        pfx[k] = o.fx;
+        pfy[k] = o.fy;
+    }
+    return coincident;
+}
+
+#if defined(GRANFLOW_SIMD_AVX512) && defined(__AVX512VL__)
+#define GRANFLOW_PAIR_KERNEL_AVX512 1
+// The same forces, eight pairs at a time. The first grains of eight consecutive pairs are
+// consecutive rows of the list, so their indices usually lie within 16 of each other: their data
+// comes from two contiguous loads and one permute per array (otherwise from gathers). The second
+// grains are scattered over the neighbouring cells: their eight records are loaded and transposed
+// in registers. A short last block is masked (its idle lanes repeat lane 0's pair, never stored).
+template <class Normal, bool Friction>
+int pair_kernel_avx512(const PairArrays<Normal>& a, int k0, int k1) {
+    using simd::V8;
+    const int n = a.n;
+    __mmask8 coincident = 0;
+    for (int k = k0; k < k1; k += 8) {
+        const int cnt = k1 - k < 8 ? k1 - k : 8;
+        const auto m = static_cast<__mmask8>((1u << cnt) - 1);
+        // Masked-off lanes repeat lane 0's pair (computed, never stored).
+        const __m256i vi = _mm256_mask_loadu_epi32(_mm256_set1_epi32(a.first[k]), m, a.first + k);
+        const __m256i vj = _mm256_mask_loadu_epi32(_mm256_set1_epi32(a.nbr[k]), m, a.nbr + k);
+        const int lo = a.first[k] < n - 16 ? a.first[k] : n - 16;  // window [lo, lo + 16)
+        V8 xi, yi, ri, pxi, pyi, pwi(0.0);
+        if (lo >= 0 && a.first[k + cnt - 1] - lo < 16) {
+            const __m512i idx = simd::widen(_mm256_sub_epi32(vi, _mm256_set1_epi32(lo)));
+            auto window = [&](const double* p) {
+                return V8(_mm512_permutex2var_pd(_mm512_loadu_pd(p + lo), idx,
+                                                 _mm512_loadu_pd(p + lo + 8)));
+            };
+            xi = window(a.x);
+            yi = window(a.y);
+            ri = window(a.r);
+            pxi = window(a.px);
+            pyi = window(a.py);
+            if constexpr (Friction) pwi = window(a.pw);
+        } else {
+            auto gather = [&](const double* p) { return simd::gather(p, vi); };
+            xi = gather(a.x);
+            yi = gather(a.y);
+            ri = gather(a.r);
+            pxi = gather(a.px);
+            pyi = gather(a.py);
+            if constexpr (Friction) pwi = gather(a.pw);
+        }
+        const simd::Fields6 j = simd::transpose_records(a.rec, vj);
+        __mmask8 bad = 0;
+        const PairForce<V8> o =
+            pair_math<Friction>(xi, yi, ri, pxi, pyi, pwi, j.f[0], j.f[1], j.f[5], j.f[2], j.f[3],
+                                j.f[4], a.law, a.gs, a.mu, bad);
+        coincident |= bad & m;
+        _mm512_mask_storeu_pd(a.pfx + k, m, o.fx.v);
+        _mm512_mask_storeu_pd(a.pfy + k, m, o.fy.v);
+        if constexpr (Friction) {
+            _mm512_mask_storeu_pd(a.pti + k, m, o.ti.v);
+            _mm512_mask_storeu_pd(a.ptj + k, m, o.tj.v);
+        }
+    }
+    return coincident != 0;
+}
+#endif
+
+// The kernel this build uses, and whether it reads GrainRecords (which must then be packed).
+#if defined(GRANFLOW_PAIR_KERNEL_AVX512)
+inline constexpr bool kPairKernelReadsRecords = true;
+#else
+inline constexpr bool kPairKernelReadsRecords = false;
+#endif
+template <class Normal, bool Friction>
+int pair_kernel(const PairArrays<Normal>& a, int k0, int k1) {
+#if defined(GRANFLOW_PAIR_KERNEL_AVX512)
+    return pair_kernel_avx512<Normal, Friction>(a, k0, k1);
+#else
+    return pair_kernel_portable<Normal, Friction>(a, k0, k1);
+#endif
+}
+
+}  // namespace granflow::physics

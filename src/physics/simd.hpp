@@ -1,0 +1,106 @@
+// Eight doubles in one AVX-512 register, with the few operations the pair kernel's laws use
+// (physics/laws.hpp is written once over the value type). Each operation is the IEEE operation
+// of the scalar code lane by lane (add, subtract, multiply, divide and square root are correctly
+// rounded in both; negation flips the sign bit; the selects reproduce the scalar ternaries,
+// NaN included), so a lane computes the same bits as the scalar loop. Only with AVX-512F.
+#pragma once
+#if defined(__AVX512F__)
+#include <immintrin.h>
+
+#define GRANFLOW_SIMD_AVX512 1
+
+namespace granflow::physics::simd {
+
+struct V8 {
+    __m512d v;
+    V8() = default;
+    V8(double d) : v(_mm512_set1_pd(d)) {}  // NOLINT: broadcast, as a scalar constant reads
+    explicit V8(__m512d x) : v(x) {}
+};
+
+inline V8 operator+(V8 a, V8 b) {
+    return V8(_mm512_add_pd(a.v, b.v));
+}
+inline V8 operator-(V8 a, V8 b) {
+    return V8(_mm512_sub_pd(a.v, b.v));
+}
+inline V8 operator*(V8 a, V8 b) {
+    return V8(_mm512_mul_pd(a.v, b.v));
+}
+inline V8 operator/(V8 a, V8 b) {
+    return V8(_mm512_div_pd(a.v, b.v));
+}
+inline V8 operator-(V8 a) {
+    return V8(_mm512_castsi512_pd(
+        _mm512_xor_si512(_mm512_castpd_si512(a.v), _mm512_set1_epi64(INT64_MIN))));
+}
+// The masked forms with every lane on: the plain intrinsics start from _mm512_undefined_pd(),
+// which GCC 12 reports as maybe-uninitialized.
+inline V8 sqrt(V8 a) {
+    return V8(_mm512_maskz_sqrt_pd(0xFF, a.v));
+}
+inline V8 gather(const double* p, __m256i idx) {
+    return V8(_mm512_mask_i32gather_pd(_mm512_setzero_pd(), 0xFF, idx, p, 8));
+}
+inline __m512i widen(__m256i i) {
+    return _mm512_maskz_cvtepi32_epi64(0xFF, i);
+}
+// Lanes where a < b (ordered: false for a NaN), as the scalar `a < b`.
+inline __mmask8 less(V8 a, V8 b) {
+    return _mm512_cmp_pd_mask(a.v, b.v, _CMP_LT_OQ);
+}
+inline __mmask8 is_zero(V8 a) {
+    return _mm512_cmp_pd_mask(a.v, _mm512_setzero_pd(), _CMP_EQ_OQ);
+}
+// m ? a : b per lane.
+inline V8 select(__mmask8 m, V8 a, V8 b) {
+    return V8(_mm512_mask_blend_pd(m, b.v, a.v));
+}
+
+// Fields 0-5 of the eight 64-byte records rec + 8 idx[l] (GrainRecords), lane l of f[k] being
+// field k of record idx[l]: eight loads and a transpose in registers (14 two-source permutes
+// after 8 unpacks).
+struct Fields6 {
+    V8 f[6];
+};
+inline Fields6 transpose_records(const double* rec, __m256i idx) {
+    alignas(32) int at[8];
+    _mm256_store_si256(reinterpret_cast<__m256i*>(at), idx);
+    __m512d rr[8];
+    for (int l = 0; l < 8; ++l) rr[l] = _mm512_load_pd(rec + 8 * static_cast<long>(at[l]));
+    // t[2p] = fields 0, 2, 4, 6 of records 2p and 2p+1 interleaved; t[2p+1] = fields 1, 3, 5, 7.
+    __m512d t[8];
+    for (int p = 0; p < 4; ++p) {
+        t[2 * p] = _mm512_maskz_unpacklo_pd(0xFF, rr[2 * p], rr[2 * p + 1]);
+        t[2 * p + 1] = _mm512_maskz_unpackhi_pd(0xFF, rr[2 * p], rr[2 * p + 1]);
+    }
+    const __m512i pair01 = _mm512_setr_epi64(0, 1, 8, 9, 2, 3, 10, 11);
+    const __m512i pair2 = _mm512_setr_epi64(4, 5, 12, 13, 4, 5, 12, 13);
+    const __m512i low = _mm512_setr_epi64(0, 1, 2, 3, 8, 9, 10, 11);
+    const __m512i high = _mm512_setr_epi64(4, 5, 6, 7, 12, 13, 14, 15);
+    Fields6 o;
+    for (int odd = 0; odd < 2; ++odd) {  // fields 0, 2, 4, then 1, 3, 5
+        const __m512d a = _mm512_permutex2var_pd(t[odd], pair01, t[2 + odd]);
+        const __m512d b = _mm512_permutex2var_pd(t[4 + odd], pair01, t[6 + odd]);
+        const __m512d c = _mm512_permutex2var_pd(t[odd], pair2, t[2 + odd]);
+        const __m512d d = _mm512_permutex2var_pd(t[4 + odd], pair2, t[6 + odd]);
+        o.f[odd] = V8(_mm512_permutex2var_pd(a, low, b));
+        o.f[2 + odd] = V8(_mm512_permutex2var_pd(a, high, b));
+        o.f[4 + odd] = V8(_mm512_permutex2var_pd(c, low, d));
+    }
+    return o;
+}
+
+// The laws' selects (laws.hpp has the scalar versions; found by argument-dependent lookup from
+// the law templates).
+inline V8 positive(V8 x) {
+    return select(less(0.0, x), x, 0.0);
+}
+inline V8 clamp_sym(V8 v, V8 cap) {
+    const V8 lo = -cap;
+    return select(less(v, lo), lo, select(less(cap, v), cap, v));
+}
+
+}  // namespace granflow::physics::simd
+
+#endif
