@@ -5,7 +5,9 @@
 # Usage: bench/compare_lammps.sh [REPEATS] [STEPS] [WARMUP]      (defaults 5, 5000, 500)
 #
 # Each repeat runs, in turn, granflow's bench_throughput and LAMMPS's bench/lammps/in.granflow_state
-# on A, then both on B, so that the two codes see the same machine load. Each run is WARMUP steps
+# on A, then both on B, so that the two codes see the same machine load, both pinned to the same
+# CPU (the last one): this VM's two vCPUs differ in speed by up to 30% at times (bench/threads.sh),
+# and an unpinned run would land on either. Each run is WARMUP steps
 # untimed, then STEPS steps timed. Printed: the median over the repeats of granflow's ns per
 # grain-step, of LAMMPS's loop time and of each row of its timing breakdown in ns per atom-step
 # (atoms: the mean of the counts before and after the timed run), and the ratios LAMMPS / granflow.
@@ -17,6 +19,7 @@ repeats=${1:-5}
 steps=${2:-5000}
 warmup=${3:-500}
 ncpu="$(nproc) (nproc --all $(nproc --all))"   # before OMP_NUM_THREADS, which nproc obeys
+cpu=$(($(nproc) - 1))      # the last CPU this process may use
 export OMP_NUM_THREADS=1   # both codes single-threaded
 
 if ! command -v lmp >/dev/null 2>&1; then
@@ -44,7 +47,7 @@ echo "nproc: $ncpu"
 echo "cpu: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2- | sed 's/^ *//')"
 echo "granflow: build/bench_throughput built $(date -u -r build/bench_throughput '+%Y-%m-%d %H:%M UTC'), working tree $(git describe --always --dirty --abbrev=12 2>/dev/null || echo unknown)"
 echo "lammps: $(lmp -h 2>/dev/null | grep -m1 'Simulator - ' | sed 's/.*Simulator - //') (Debian lammps $(dpkg-query -W -f='${Version}' lammps 2>/dev/null || echo '?')), plain lmp, 1 MPI task"
-echo "runs: $repeats repeats x {A, B} x {granflow, LAMMPS}, $warmup warm-up + $steps timed steps each, OMP_NUM_THREADS=1"
+echo "runs: $repeats repeats x {A, B} x {granflow, LAMMPS}, $warmup warm-up + $steps timed steps each, OMP_NUM_THREADS=1, both pinned to CPU $cpu"
 lmp -in bench/lammps/in.check_restitution -var here bench/lammps -log none -screen "$tmp/check.txt" \
     -nocite >/dev/null
 sed -n 's/^CHECK /lammps model check: /p' "$tmp/check.txt"
@@ -52,9 +55,9 @@ echo
 
 for ((r = 1; r <= repeats; r++)); do
     for s in A B; do
-        ./build/bench_throughput "bench/bench_$s.toml" --steps "$steps" --warmup "$warmup" \
+        taskset -c "$cpu" ./build/bench_throughput "bench/bench_$s.toml" --steps "$steps" --warmup "$warmup" \
             >"$tmp/gf_${s}_$r.txt"
-        lmp -in bench/lammps/in.granflow_state -var here bench/lammps -var data "$tmp/$s.data" \
+        taskset -c "$cpu" lmp -in bench/lammps/in.granflow_state -var here bench/lammps -var data "$tmp/$s.data" \
             -var steps "$steps" -var warmup "$warmup" -log "$tmp/lmp_${s}_$r.log" -screen none \
             -nocite >/dev/null
     done

@@ -58,7 +58,7 @@ struct PairArrays {
     double *pfx, *pfy, *pti, *ptj;
     Normal law;
     double gs, mu;
-    const double* rec;  // GrainRecords of the same grains (read by the AVX-512 kernel)
+    const double* rec;  // GrainRecords of the same grains for the AVX-512 kernel, or nullptr
 };
 
 // The scalar selects of pair_math (simd.hpp has the eight-lane ones).
@@ -162,8 +162,8 @@ int pair_kernel_portable(const PairArrays<Normal>& a, int k0, int k1) {
 // comes from two contiguous loads and one permute per array (otherwise from gathers). The second
 // grains are scattered over the neighbouring cells: their eight records are loaded and transposed
 // in registers. A short last block is masked (its idle lanes repeat lane 0's pair, never stored).
-template <class Normal, bool Friction>
-int pair_kernel_avx512(const PairArrays<Normal>& a, int k0, int k1) {
+template <class Normal, bool Friction, bool Records>
+int pair_kernel_avx512_impl(const PairArrays<Normal>& a, int k0, int k1) {
     using simd::V8;
     const int n = a.n;
     __mmask8 coincident = 0;
@@ -196,7 +196,14 @@ int pair_kernel_avx512(const PairArrays<Normal>& a, int k0, int k1) {
             pyi = gather(a.py);
             if constexpr (Friction) pwi = gather(a.pw);
         }
-        const simd::Fields6 j = simd::transpose_records(a.rec, vj);
+        simd::Fields6 j;
+        if constexpr (Records) {
+            j = simd::transpose_records(a.rec, vj);
+        } else {
+            const double* arrays[6] = {a.x, a.y, a.px, a.py, a.pw, a.r};
+            for (int f = 0; f < 6; ++f)
+                j.f[f] = (f == 4 && !Friction) ? V8(0.0) : simd::gather(arrays[f], vj);
+        }
         __mmask8 bad = 0;
         const PairForce<V8> o =
             pair_math<Friction>(xi, yi, ri, pxi, pyi, pwi, j.f[0], j.f[1], j.f[5], j.f[2], j.f[3],
@@ -211,9 +218,18 @@ int pair_kernel_avx512(const PairArrays<Normal>& a, int k0, int k1) {
     }
     return coincident != 0;
 }
+// With records (a.rec set) the second grains come from them; without, from gathers: records pay
+// for themselves only when there are more pairs than grains (packing costs about 1.5 ns per
+// grain; state B, 692 grains and about 300 pairs, ran 25% slower with them).
+template <class Normal, bool Friction>
+int pair_kernel_avx512(const PairArrays<Normal>& a, int k0, int k1) {
+    return a.rec ? pair_kernel_avx512_impl<Normal, Friction, true>(a, k0, k1)
+                 : pair_kernel_avx512_impl<Normal, Friction, false>(a, k0, k1);
+}
 #endif
 
-// The kernel this build uses, and whether it reads GrainRecords (which must then be packed).
+// The kernel this build uses, and whether it can read GrainRecords (then worth packing when a list
+// has more pairs than grains: World::records_pay).
 #if defined(GRANFLOW_PAIR_KERNEL_AVX512)
 inline constexpr bool kPairKernelReadsRecords = true;
 #else

@@ -80,7 +80,7 @@ int World::pair_forces(int k0, int k1) {
                                 Normal{cfg_.laws.k_n, cfg_.laws.gamma_n},
                                 cfg_.laws.gamma_s,
                                 cfg_.laws.mu,
-                                rec_.data()};
+                                use_records_ ? rec_.data() : nullptr};
     return pair_kernel<Normal, Friction>(pa, k0, k1);
 }
 
@@ -209,8 +209,11 @@ void World::forces_impl() {
     // on both are stored by pair. Same arithmetic in every lane and in the scalar remainder, so
     // how the pairs are split between threads and lanes does not change any bit.
     size_pair_arrays();
-    size_records();
-    pack_records(0, static_cast<int>(grains.size()));
+    use_records_ = records_pay();
+    if (use_records_) {
+        size_records();
+        pack_records(0, static_cast<int>(grains.size()));
+    }
     if (pair_forces<Normal, Friction>(0, static_cast<int>(list_.nbr_.size()))) throw_coincident();
     // Pass 2: each grain sums the forces of its pairs in ascending pair order, then its walls.
     sum_scatter<Friction>();
@@ -519,7 +522,7 @@ std::uint64_t World::advance_impl(std::uint64_t n, const std::function<bool()>& 
                     part[t].disp2 = drift<Friction, true>(a, b, e, dt, grav);
                 else
                     drift<Friction, false>(a, b, e, dt, grav);
-                pack_records(b, e);  // (packed again below if the list build reorders)
+                pack_records(b, e);  // (all packed again below if the list build reorders)
             }
             barrier.wait();
             double disp2 = 0;
@@ -553,7 +556,7 @@ std::uint64_t World::advance_impl(std::uint64_t n, const std::function<bool()>& 
                     guarded([&] {
                         list_.search(grains, t);
                         const auto [b, e] = share(static_cast<int>(grains.size()), t, nt);
-                        pack_records(b, e);
+                        pack_records(b, e, true);  // whether the new list uses them or not
                     });
                 barrier.wait();
                 if (t == 0 && !failed()) guarded([&] { list_.finish(grains); });
@@ -566,6 +569,12 @@ std::uint64_t World::advance_impl(std::uint64_t n, const std::function<bool()>& 
                             if (part[q].error) std::rethrow_exception(part[q].error);
                         if (rebuild && cfg_.brute_force) rebuild_neighbours();
                         size_pair_arrays();
+                        // Records for the new list: packed by the list build above, or by the
+                        // drift when they were in use; else (brute force) pack them now.
+                        const bool had = use_records_;
+                        use_records_ = records_pay();
+                        if (use_records_ && !had && cfg_.brute_force)
+                            pack_records(0, static_cast<int>(grains.size()));
                         std::array<double, kMaxThreads> bp{}, bg{};
                         for (int q = 0; q < nt; ++q) {
                             bp[q] = std::exchange(part[q].busy_pairs, 0.0);

@@ -116,14 +116,19 @@ class World {
     NeighbourList list_;
     // Per listed pair: the force on its first grain, and the torques on both.
     std::vector<double> pfx_, pfy_, pti_, ptj_;
-    // The grains' data packed for the pair kernel (when it reads records): sized by
-    // size_records() while one thread runs, packed after each drift and each reordering.
+    // The grains' data packed for the pair kernel, when it reads records and the list has more
+    // pairs than grains (use_records_, decided at each list build): sized by size_records()
+    // while one thread runs, packed after each drift and each reordering.
     GrainRecords rec_;
+    bool use_records_ = false;
+    bool records_pay() const {
+        return kPairKernelReadsRecords && !grains.x.empty() && list_.pairs() >= grains.size();
+    }
     void size_records() {
         if constexpr (kPairKernelReadsRecords) rec_.resize(grains.size());
     }
-    void pack_records(int b, int e) {
-        if constexpr (kPairKernelReadsRecords) rec_.pack(grains, b, e);
+    void pack_records(int b, int e, bool always = false) {
+        if (kPairKernelReadsRecords && (use_records_ || always)) rec_.pack(grains, b, e);
     }
     double min_y_ = -std::numeric_limits<double>::infinity();
     // A team's splits of the pair rows and of the grains (World::balance), for list build
