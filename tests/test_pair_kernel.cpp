@@ -74,7 +74,7 @@ void expect_same_bits(const Case& c, const Normal& law, int k0, int k1, bool rec
                                   law,
                                   0.7,
                                   0.5,
-                                  rec.data()};
+                                  records ? rec.data() : nullptr};
     };
     const int ca = pair_kernel<Normal, Friction>(arrays(a), k0, k1);
     const int cb = pair_kernel_portable<Normal, Friction>(arrays(b), k0, k1);
