@@ -253,8 +253,9 @@ TEST(Dynamics, CellListGivesTheBruteForceForces) {
 namespace {
 // A falling, colliding polydisperse pile in the channel: lattice fill released under gravity with
 // random initial velocities, stepped n times with the given neighbour mode and thread count.
-physics::World pile(bool brute, int threads, int steps, double skin_d = 0.1) {
-    auto s = test::paper_scene({"fill.kind=lattice", "fill.count=600", "grains.polydispersity=0.2",
+physics::World pile(bool brute, int threads, int steps, double skin_d = 0.1, int count = 600) {
+    auto s = test::paper_scene({"fill.kind=lattice", "fill.count=" + std::to_string(count),
+                                "grains.polydispersity=0.2",
                                 "neighbours.skin={reduced=" + std::to_string(skin_d) + "}"});
     physics::Config c = physics::configure(s);
     c.brute_force = brute;
@@ -296,9 +297,12 @@ TEST(Dynamics, VerletListFollowsBruteForceOverManySteps) {
 }
 
 TEST(Dynamics, BitIdenticalForAnyThreadCount) {
-    const auto one = pile(false, 1, 2000);
+    // 1500 grains, above World's kMinTeam = 1000: the team shares every step (its own rows, the
+    // cross pairs recomputed by the later thread, the gathered sums), in a pile whose random
+    // velocities make contacts across the split.
+    const auto one = pile(false, 1, 2000, 0.1, 1500);
     for (int t : {2, 3}) {
-        const auto many = pile(false, t, 2000);
+        const auto many = pile(false, t, 2000, 0.1, 1500);
         ASSERT_EQ(one.grains.size(), many.grains.size());
         // Same grain order (the sort does not depend on threads) and the same bits.
         EXPECT_EQ(one.grains.id, many.grains.id);
@@ -385,7 +389,7 @@ TEST(Dynamics, AdvanceStopsWhenTheHookSaysSoAndPassesItsErrors) {
             EXPECT_THROW(w.advance(100, [&]() -> bool { throw std::runtime_error("hook failed"); }),
                          std::runtime_error)
                 << t << " threads";
-            EXPECT_EQ(w.steps, 8u);  // the step before the hook's error was taken
+            EXPECT_EQ(w.steps, 8u);           // the step before the hook's error was taken
             EXPECT_EQ(w.advance(5, {}), 5u);  // and the world goes on after it
         }
     }

@@ -49,7 +49,7 @@ void World::compute_forces() {
         g.pw[i] = g.w[i];
     }
     ensure_neighbours(list_.max_displacement2(grains));
-    (this->*forces_fn_)();
+    if ((this->*forces_fn_)()) throw_coincident();
 }
 
 void World::ensure_neighbours(double max_disp2) {
@@ -62,21 +62,22 @@ void World::rebuild_neighbours() {
 }
 
 template <class Normal, bool Friction>
-int World::pair_forces(int k0, int k1) {
+int World::pair_forces(int k0, int k1, bool cross) {
     Grains& g = grains;
+    const std::size_t out = cross ? list_.nbr_.size() : 0;
     const PairArrays<Normal> pa{g.x.data(),
                                 g.y.data(),
                                 g.px.data(),
                                 g.py.data(),
                                 g.pw.data(),
                                 g.r.data(),
-                                list_.first_.data(),
-                                list_.nbr_.data(),
+                                cross ? cross_first_.data() : list_.first_.data(),
+                                cross ? cross_nbr_.data() : list_.nbr_.data(),
                                 static_cast<int>(g.size()),
-                                pfx_.data(),
-                                pfy_.data(),
-                                pti_.data(),
-                                ptj_.data(),
+                                pfx_.data() + out,
+                                pfy_.data() + out,
+                                pti_.data() + (cfg_.friction ? out : 0),
+                                ptj_.data() + (cfg_.friction ? out : 0),
                                 Normal{cfg_.laws.k_n, cfg_.laws.gamma_n},
                                 cfg_.laws.gamma_s,
                                 cfg_.laws.mu,
@@ -84,8 +85,11 @@ int World::pair_forces(int k0, int k1) {
     return pair_kernel<Normal, Friction>(pa, k0, k1);
 }
 
-void World::size_pair_arrays() {
-    const std::size_t np = list_.nbr_.size();
+// Room for the list's pairs and `extra` more (a team's cross pairs); never shrinks, so a team's
+// slots outlive the steps a thread takes alone in between.
+void World::size_pair_arrays(std::size_t extra) {
+    const std::size_t np = list_.nbr_.size() + extra;
+    if (pfx_.size() >= np) return;
     pfx_.resize(np);
     pfy_.resize(np);
     if (cfg_.friction) {
@@ -108,17 +112,25 @@ void World::throw_coincident() const {
     throw PhysicsError("two grains share a centre");  // not reached: the kernel saw one
 }
 
-// Pass 2 on one thread: scatter pair by pair, row by row. When row i starts, grain i holds its
-// pairs from earlier rows already (those where it is second), so summing its row in registers
-// keeps the ascending pair order.
+// Pass 2 on one thread. A dense list (at least as many pairs as grains) is summed grain by grain
+// (sum_gather); a dilute one pair by pair, scattering each pair's force onto both its grains: most
+// rows are empty there, and a loop per grain would mispredict on each. Both add each grain's pairs
+// in ascending pair order, starting from zero: the same bits. Measured one after the other on
+// this machine (bench_throughput, 5000 steps, ns per grain-step): state A 17.5 with the earlier
+// row-wise scatter, 16.0 gathering; state B 5.1 pair by pair, 6.6 gathering.
 template <bool Friction>
-void World::sum_scatter() {
+void World::sum_serial() {
     Grains& g = grains;
     const int n = static_cast<int>(g.size());
+    const int np = static_cast<int>(list_.nbr_.size());
+    if (np >= n) {
+        sum_gather<Friction>(0, n, list_.in_pair_.data());
+        return;
+    }
     double* __restrict fx = g.fx.data();
     double* __restrict fy = g.fy.data();
     double* __restrict tq = g.tq.data();
-    const int* __restrict row = list_.row_.data();
+    const int* __restrict first = list_.first_.data();
     const int* __restrict nbr = list_.nbr_.data();
     const double* __restrict pfx = pfx_.data();
     const double* __restrict pfy = pfy_.data();
@@ -127,58 +139,31 @@ void World::sum_scatter() {
     for (int j = 0; j < n; ++j) fx[j] = fy[j] = 0;
     if constexpr (Friction)
         for (int j = 0; j < n; ++j) tq[j] = 0;
-    const int np = static_cast<int>(list_.nbr_.size());
-    if (np < n) {
-        // Dilute (fewer pairs than grains, most rows empty): pair by pair, without the row loop
-        // and its unpredictable empty rows. The same additions in the same order per grain (pair
-        // order is row order): the same bits. State B: 6.4 -> 5.4 ns per grain-step; on state A
-        // the rows below are faster (18.2 against 19.8 ns: the row's sums stay in registers).
-        const int* __restrict first = list_.first_.data();
-        for (int k = 0; k < np; ++k) {
-            const int i = first[k], j = nbr[k];
-            fx[i] += pfx[k];
-            fy[i] += pfy[k];
-            fx[j] -= pfx[k];
-            fy[j] -= pfy[k];
-            if constexpr (Friction) {
-                tq[i] += pti[k];
-                tq[j] += ptj[k];
-            }
+    for (int k = 0; k < np; ++k) {
+        const int i = first[k], j = nbr[k];
+        fx[i] += pfx[k];
+        fy[i] += pfy[k];
+        fx[j] -= pfx[k];
+        fy[j] -= pfy[k];
+        if constexpr (Friction) {
+            tq[i] += pti[k];
+            tq[j] += ptj[k];
         }
-        return;
-    }
-    for (int i = 0; i < n; ++i) {
-        double fxi = fx[i], fyi = fy[i], tqi = 0;
-        if constexpr (Friction) tqi = tq[i];
-        for (int k = row[i]; k < row[i + 1]; ++k) {
-            const int j = nbr[k];
-            fxi += pfx[k];
-            fyi += pfy[k];
-            fx[j] -= pfx[k];
-            fy[j] -= pfy[k];
-            if constexpr (Friction) {
-                tqi += pti[k];
-                tq[j] += ptj[k];
-            }
-        }
-        fx[i] = fxi;
-        fy[i] = fyi;
-        if constexpr (Friction) tq[i] = tqi;
     }
 }
 
-// Pass 2 for grains [b, e) of a team: each grain gathers its pairs through the transposed list
-// (those where it is second, ascending, then its own row): the same additions in the same order
-// as sum_scatter, so the same bits.
+// Pass 2 for grains [b, e): each grain gathers its pairs through the transposed list (those
+// where it is second, ascending, then its own row), in ascending pair order. in_pair: the list's
+// in_pair_, or the team's copy that points the cross pairs at their second computation.
 template <bool Friction>
-void World::sum_gather(int b, int e) {
+void World::sum_gather(int b, int e, const int* in_pair_of) {
     Grains& g = grains;
     double* __restrict fx = g.fx.data();
     double* __restrict fy = g.fy.data();
     double* __restrict tq = g.tq.data();
     const int* __restrict row = list_.row_.data();
     const int* __restrict in_row = list_.in_row_.data();
-    const int* __restrict in_pair = list_.in_pair_.data();
+    const int* __restrict in_pair = in_pair_of;
     const double* __restrict pfx = pfx_.data();
     const double* __restrict pfy = pfy_.data();
     const double* __restrict pti = pti_.data();
@@ -203,7 +188,7 @@ void World::sum_gather(int b, int e) {
 }
 
 template <class Normal, bool Friction>
-void World::forces_impl() {
+int World::forces_impl() {
     // Pass 1: every listed pair, one flat loop without branches (non-contacts give exact zeros),
     // so that the compiler can vectorise it; each pair's force on its first grain and the torques
     // on both are stored by pair. Same arithmetic in every lane and in the scalar remainder, so
@@ -214,10 +199,12 @@ void World::forces_impl() {
         size_records();
         pack_records(0, static_cast<int>(grains.size()));
     }
-    if (pair_forces<Normal, Friction>(0, static_cast<int>(list_.nbr_.size()))) throw_coincident();
+    const int coincident = pair_forces<Normal, Friction>(0, static_cast<int>(list_.nbr_.size()));
     // Pass 2: each grain sums the forces of its pairs in ascending pair order, then its walls.
-    sum_scatter<Friction>();
+    // (A coincident pair is reported after the step's kick, where a team learns of it.)
+    sum_serial<Friction>();
     wall_forces<Friction>(0, static_cast<int>(grains.size()));
+    return coincident;
 }
 
 template <bool Friction>
@@ -386,8 +373,9 @@ void World::step_impl() {
             drift<Friction, false>(a, 0, n, dt, grav);
     }
     ensure_neighbours(disp2);  // may reorder the grains
-    forces_impl<Normal, Friction>();
+    const int coincident = forces_impl<Normal, Friction>();
     const KickOut out = kick<Friction>(step_arrays(g, list_), 0, n, dt, grav, cfg_.container);
+    if (coincident) throw_coincident();
     finish_step(out.ymin, out.bad);
 }
 
@@ -415,27 +403,49 @@ std::pair<int, int> share(int n, int t, int nt) {
 }
 }  // namespace
 
-// A team's two splits of the grains, remade at each list build. Pair forces: thread t computes
-// the pairs of rows [at[t], at[t+1]) (cost: the row's length, plus one for the loop). Sums, walls
-// and kick: thread t takes grains [at[t], at[t+1]); a grain costs its integration and walls
-// (weight 5) plus 4 per pair it is in (measured on state A: 3.5 ns per grain, 5.6 ns per pair
-// shared by its two grains, bench/RESULTS.md). Each split is sized by the speeds its threads
-// showed in that phase since the last build (TeamSplit).
-void World::balance(int nt, const double* busy_pairs, const double* busy_grains) {
+// A team's split of the grains, remade at each list build: thread t computes the pairs of rows
+// [at[t], at[t+1]) and its cross pairs, then sums, walls and kicks the same grains. A grain costs
+// its integration and walls (weight 4), its row's pairs computed and summed (6 each) and its other
+// pairs summed (3 each): from the per-phase costs measured on state A (pair kernel about 2.7 ns a
+// pair, sums about 0.9 ns per pair and grain, integration about 1.5 ns a grain: bench/RESULTS.md);
+// the threads' measured speeds scale it (TeamSplit). Then the cross pairs of each thread, in
+// ascending pair order (so first grains ascend, as the kernel needs).
+void World::balance(int nt, const double* busy) {
     const int n = static_cast<int>(grains.size());
     const int* row = list_.row_.data();
     const int* in_row = list_.in_row_.data();
-    pair_split_.rebalance(n, nt, busy_pairs, [&](int i) { return 1.0 + (row[i + 1] - row[i]); });
-    grain_split_.rebalance(n, nt, busy_grains, [&](int i) {
-        return 5.0 + 4.0 * ((row[i + 1] - row[i]) + (in_row[i + 1] - in_row[i]));
+    const std::vector<int>& in_pair = list_.in_pair_;
+    split_.rebalance(n, nt, busy, [&](int i) {
+        return 4.0 + 6.0 * (row[i + 1] - row[i]) + 3.0 * (in_row[i + 1] - in_row[i]);
     });
+    const int np = static_cast<int>(list_.nbr_.size());
+    team_in_pair_.assign(in_pair.begin(), in_pair.end());
+    cross_first_.clear();
+    cross_nbr_.clear();
+    cross_at_.assign(nt + 1, 0);
+    std::vector<std::pair<int, int>> cross;  // (pair, its place in in_pair)
+    for (int t = 1; t < nt; ++t) {
+        cross.clear();
+        const int b = split_.at[t], e = split_.at[t + 1], own = row[b];
+        for (int j = b; j < e; ++j)
+            for (int q = in_row[j]; q < in_row[j + 1]; ++q)
+                if (in_pair[q] < own) cross.emplace_back(in_pair[q], q);
+        std::sort(cross.begin(), cross.end());
+        for (const auto& [k, q] : cross) {
+            team_in_pair_[q] = np + static_cast<int>(cross_first_.size());
+            cross_first_.push_back(list_.first_[k]);
+            cross_nbr_.push_back(list_.nbr_[k]);
+        }
+        cross_at_[t + 1] = static_cast<int>(cross_first_.size());
+    }
     split_build_ = list_.builds();
 }
 
 // The steps of a thread team. Per step: (1) all: drift own grains; (2) when the list is stale,
 // its rebuild (shared: NeighbourList::begin/search/finish) and a new split; (3) all: pair forces
-// of own rows; (4) all: own grains' pair sums (gather), walls and kick; (5) thread 0: the step's
-// end (guard, time) and after(). A spin barrier separates the phases. Every grain and pair is
+// of own rows and own cross pairs, then own grains' pair sums (gather), walls and kick, all from
+// forces the thread computed itself (no meeting between); (4) thread 0: the step's end (guard,
+// time) and after(). A spin barrier separates the phases: three a step. Every grain and pair is
 // computed by the same arithmetic whatever thread does it, and the per-thread results (largest
 // displacement, lowest centre, flags) are combined by exact max, min and or, so the bits do not
 // depend on the number of threads. Exceptions are caught on the thread that raised them and
@@ -455,8 +465,8 @@ std::uint64_t World::advance_impl(std::uint64_t n, const std::function<bool()>& 
     }
     struct alignas(64) Part {
         double disp2 = 0, ymin = 0;
-        // Seconds in the two split phases since the last split.
-        double busy_pairs = 0, busy_grains = 0;
+        // Seconds in the split phase since the last split.
+        double busy = 0;
         int coincident = 0, bad = 0;
         std::exception_ptr error;  // from this thread's part of a shared list build
     };
@@ -510,12 +520,12 @@ std::uint64_t World::advance_impl(std::uint64_t n, const std::function<bool()>& 
             // Read before the barrier below, after which thread 0 may rebuild the list: every
             // thread decides on the rebuild from these and the displacements, so all agree.
             const bool check = list_.matches(grains) && !cfg_.brute_force;
-            const bool splits_ok = split_build_ == list_.builds() && grain_split_.valid_for(nt);
+            const bool splits_ok = split_build_ == list_.builds() && split_.valid_for(nt);
             {
                 // The grains this thread kicked last step (their data is in its cache), unless
                 // the set of grains has changed since.
                 const bool same = check && splits_ok;
-                const auto [b, e] = same ? std::pair{grain_split_.at[t], grain_split_.at[t + 1]}
+                const auto [b, e] = same ? std::pair{split_.at[t], split_.at[t + 1]}
                                          : share(static_cast<int>(grains.size()), t, nt);
                 const StepArrays a = step_arrays(grains, list_);
                 if (check)
@@ -568,21 +578,17 @@ std::uint64_t World::advance_impl(std::uint64_t n, const std::function<bool()>& 
                         for (int q = 0; q < nt; ++q)
                             if (part[q].error) std::rethrow_exception(part[q].error);
                         if (rebuild && cfg_.brute_force) rebuild_neighbours();
-                        size_pair_arrays();
+                        std::array<double, kMaxThreads> busy{};
+                        for (int q = 0; q < nt; ++q) busy[q] = std::exchange(part[q].busy, 0.0);
+                        balance(nt, first_split ? nullptr : busy.data());
+                        first_split = false;
+                        size_pair_arrays(cross_first_.size());
                         // Records for the new list: packed by the list build above, or by the
                         // drift when they were in use; else (brute force) pack them now.
                         const bool had = use_records_;
                         use_records_ = records_pay();
                         if (use_records_ && !had && cfg_.brute_force)
                             pack_records(0, static_cast<int>(grains.size()));
-                        std::array<double, kMaxThreads> bp{}, bg{};
-                        for (int q = 0; q < nt; ++q) {
-                            bp[q] = std::exchange(part[q].busy_pairs, 0.0);
-                            bg[q] = std::exchange(part[q].busy_grains, 0.0);
-                        }
-                        balance(nt, first_split ? nullptr : bp.data(),
-                                first_split ? nullptr : bg.data());
-                        first_split = false;
                     } catch (...) {
                         error = std::current_exception();
                         stop[cur] = true;
@@ -593,16 +599,24 @@ std::uint64_t World::advance_impl(std::uint64_t n, const std::function<bool()>& 
             }
             {
                 const auto t0 = std::chrono::steady_clock::now();
+                const int gb = split_.at[t], ge = split_.at[t + 1];
                 const int* row = list_.row_.data();
-                part[t].coincident = pair_forces<Normal, Friction>(row[pair_split_.at[t]],
-                                                                   row[pair_split_.at[t + 1]]);
-                part[t].busy_pairs +=
+                part[t].coincident =
+                    pair_forces<Normal, Friction>(row[gb], row[ge]) |
+                    pair_forces<Normal, Friction>(cross_at_[t], cross_at_[t + 1], true);
+                sum_gather<Friction>(gb, ge, team_in_pair_.data());
+                wall_forces<Friction>(gb, ge);
+                const KickOut out =
+                    kick<Friction>(step_arrays(grains, list_), gb, ge, dt, grav, cfg_.container);
+                part[t].ymin = out.ymin;
+                part[t].bad = out.bad;
+                part[t].busy +=
                     std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
             }
             barrier.wait();
             int coincident = 0;
             for (int q = 0; q < nt; ++q) coincident |= part[q].coincident;
-            if (coincident) {
+            if (coincident) {  // reported after the kick, as a step on one thread does
                 if (t == 0) {
                     try {
                         throw_coincident();
@@ -612,19 +626,6 @@ std::uint64_t World::advance_impl(std::uint64_t n, const std::function<bool()>& 
                 }
                 break;
             }
-            {
-                const auto t0 = std::chrono::steady_clock::now();
-                const int gb = grain_split_.at[t], ge = grain_split_.at[t + 1];
-                sum_gather<Friction>(gb, ge);
-                wall_forces<Friction>(gb, ge);
-                const KickOut out =
-                    kick<Friction>(step_arrays(grains, list_), gb, ge, dt, grav, cfg_.container);
-                part[t].ymin = out.ymin;
-                part[t].bad = out.bad;
-                part[t].busy_grains +=
-                    std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-            }
-            barrier.wait();
             if (t == 0) {
                 try {
                     double ymin = std::numeric_limits<double>::infinity();

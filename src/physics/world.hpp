@@ -95,19 +95,20 @@ class World {
     template <class Normal, bool Friction>
     void step_impl();
     template <class Normal, bool Friction>
-    void forces_impl();
+    int forces_impl();  // returns 1 when two touching grains share a centre
+    // Pairs [k0, k1) of the list, or with `cross` of the team's cross-pair list (balance()).
     template <class Normal, bool Friction>
-    int pair_forces(int k0, int k1);
-    void size_pair_arrays();
+    int pair_forces(int k0, int k1, bool cross = false);
+    void size_pair_arrays(std::size_t extra = 0);
     [[noreturn]] void throw_coincident() const;
     template <bool Friction>
-    void sum_scatter();
+    void sum_serial();
     template <bool Friction>
-    void sum_gather(int b, int e);
+    void sum_gather(int b, int e, const int* in_pair);
     template <bool Friction>
     void wall_forces(int b, int e);
     void finish_step(double ymin, int bad);
-    void balance(int nt, const double* busy_pairs, const double* busy_grains);
+    void balance(int nt, const double* busy);
     [[noreturn]] void report_bad_grain() const;
     void ensure_neighbours(double max_disp2);
     void rebuild_neighbours();
@@ -131,12 +132,16 @@ class World {
         if (kPairKernelReadsRecords && (use_records_ || always)) rec_.pack(grains, b, e);
     }
     double min_y_ = -std::numeric_limits<double>::infinity();
-    // A team's splits of the pair rows and of the grains (World::balance), for list build
-    // split_build_.
-    TeamSplit pair_split_, grain_split_;
+    // A team's split of the grains (World::balance), made for list build split_build_, and its
+    // cross pairs: pairs whose first grain belongs to a thread before the second grain's, which
+    // the second grain's thread computes again (cross_first_/cross_nbr_[cross_at_[t] ..
+    // cross_at_[t+1]), forces stored after the list's own at pfx_[pairs + m]) so that each thread
+    // sums only forces it computed; team_in_pair_ is the list's in_pair_ pointing there.
+    TeamSplit split_;
+    std::vector<int> cross_first_, cross_nbr_, cross_at_, team_in_pair_;
     std::uint64_t split_build_ = ~0ULL;
     std::uint64_t (World::*advance_fn_)(std::uint64_t, const std::function<bool()>&) = nullptr;
-    void (World::*forces_fn_)() = nullptr;
+    int (World::*forces_fn_)() = nullptr;
 };
 
 // The world of a scene: its channel walls, laws (wall damping solved from the target restitution
