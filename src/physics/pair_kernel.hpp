@@ -33,17 +33,36 @@ class GrainRecords {
     }
     // Records of grains [b, e) from their arrays.
     void pack(const Grains& g, int b, int e) {
-        double* __restrict q = base_ + static_cast<std::ptrdiff_t>(kStride) * b;
-        for (int i = b; i < e; ++i, q += kStride) {
-            q[0] = g.x[i];
-            q[1] = g.y[i];
-            q[2] = g.px[i];
-            q[3] = g.py[i];
-            q[4] = g.pw[i];
-            q[5] = g.r[i];
+        // Unaliased pointers: through the vectors, every store could move their data pointers,
+        // and GCC reloaded them for each field (the pack took 11% of a step on state A).
+        const double* __restrict x = g.x.data();
+        const double* __restrict y = g.y.data();
+        const double* __restrict px = g.px.data();
+        const double* __restrict py = g.py.data();
+        const double* __restrict pw = g.pw.data();
+        const double* __restrict r = g.r.data();
+        double* __restrict q = base_;
+        int i = b;
+#if defined(GRANFLOW_SIMD_AVX512)
+        // Eight grains at a time: six field vectors transposed into eight records in registers
+        // (GCC made the plain loop below scalar moves with spills).
+        for (; i + 8 <= e; i += 8)
+            simd::store_records(q + static_cast<std::ptrdiff_t>(kStride) * i, x + i, y + i, px + i,
+                                py + i, pw + i, r + i);
+#endif
+        for (; i < e; ++i) {
+            double* __restrict o = q + static_cast<std::ptrdiff_t>(kStride) * i;
+            o[0] = x[i];
+            o[1] = y[i];
+            o[2] = px[i];
+            o[3] = py[i];
+            o[4] = pw[i];
+            o[5] = r[i];
         }
     }
-    const double* data() const { return base_; }
+    const double* data() const {
+        return base_;
+    }
 
   private:
     std::vector<double> buf_;

@@ -91,6 +91,34 @@ inline Fields6 transpose_records(const double* rec, __m256i idx) {
     return o;
 }
 
+// The inverse: eight records at out (64-byte aligned) from fields 0-5 of eight consecutive grains
+// (a[k] + 0 .. 7 for field k); slots 6 and 7 are zero.
+inline void store_records(double* out, const double* f0, const double* f1, const double* f2,
+                          const double* f3, const double* f4, const double* f5) {
+    const __m512d a0 = _mm512_loadu_pd(f0), a1 = _mm512_loadu_pd(f1), a2 = _mm512_loadu_pd(f2),
+                  a3 = _mm512_loadu_pd(f3), a4 = _mm512_loadu_pd(f4), a5 = _mm512_loadu_pd(f5);
+    // t[0] = fields 0, 1 of grains 0, 2, 4, 6 (pairs); t[1] the same of grains 1, 3, 5, 7; t[2],
+    // t[3] fields 2, 3; t[4], t[5] fields 4, 5.
+    const __m512d t[6] = {
+        _mm512_maskz_unpacklo_pd(0xFF, a0, a1), _mm512_maskz_unpackhi_pd(0xFF, a0, a1),
+        _mm512_maskz_unpacklo_pd(0xFF, a2, a3), _mm512_maskz_unpackhi_pd(0xFF, a2, a3),
+        _mm512_maskz_unpacklo_pd(0xFF, a4, a5), _mm512_maskz_unpackhi_pd(0xFF, a4, a5)};
+    const __m512i lo = _mm512_setr_epi64(0, 1, 8, 9, 2, 3, 10, 11);
+    const __m512i hi = _mm512_setr_epi64(4, 5, 12, 13, 6, 7, 14, 15);
+    for (int odd = 0; odd < 2; ++odd) {
+        // Fields 0-3 of grains (odd, 2 + odd) and (4 + odd, 6 + odd).
+        const __m512d u0 = _mm512_permutex2var_pd(t[odd], lo, t[2 + odd]);
+        const __m512d u1 = _mm512_permutex2var_pd(t[odd], hi, t[2 + odd]);
+        const __m512d w = t[4 + odd];
+        const __m512d g[4] = {
+            _mm512_maskz_permutex2var_pd(0x3F, u0, _mm512_setr_epi64(0, 1, 2, 3, 8, 9, 0, 0), w),
+            _mm512_maskz_permutex2var_pd(0x3F, u0, _mm512_setr_epi64(4, 5, 6, 7, 10, 11, 0, 0), w),
+            _mm512_maskz_permutex2var_pd(0x3F, u1, _mm512_setr_epi64(0, 1, 2, 3, 12, 13, 0, 0), w),
+            _mm512_maskz_permutex2var_pd(0x3F, u1, _mm512_setr_epi64(4, 5, 6, 7, 14, 15, 0, 0), w)};
+        for (int k = 0; k < 4; ++k) _mm512_store_pd(out + 8 * (2 * k + odd), g[k]);
+    }
+}
+
 // The laws' selects (laws.hpp has the scalar versions; found by argument-dependent lookup from
 // the law templates).
 inline V8 positive(V8 x) {
