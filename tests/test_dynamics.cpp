@@ -318,7 +318,7 @@ namespace {
 // with the given thread count; the sources run in its after-step hook, as in granflow run.
 struct Flow {
     std::vector<std::uint64_t> id;
-    std::vector<double> x, vy, w;
+    physics::Doubles x, vy, w;
     std::uint64_t steps = 0, inserted = 0;
 };
 Flow flow(int threads, std::uint64_t steps, int fill) {

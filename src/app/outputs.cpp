@@ -21,11 +21,11 @@ render::Frame make_frame(const physics::World& w, const scene::Scene& s,
     const auto& cfg = w.config();
     render::Frame f;
     f.time = w.time;
-    f.x = g.x;
-    f.y = g.y;
-    f.radius = g.r;
-    f.vx = g.vx;
-    f.vy = g.vy;
+    f.x.assign(g.x.begin(), g.x.end());
+    f.y.assign(g.y.begin(), g.y.end());
+    f.radius.assign(g.r.begin(), g.r.end());
+    f.vx.assign(g.vx.begin(), g.vx.end());
+    f.vy.assign(g.vy.begin(), g.vy.end());
     // Contacts by geometry (overlap > 0), as the observables count them.
     f.contact_pairs = measure::contact_pairs(g, cfg.bounds, cfg.r_max);
     f.contacts.assign(g.size(), 0);
@@ -99,16 +99,27 @@ namespace {
 // drawn whole), with their contacts; walls, window and overlay values kept.
 render::Frame crop(const render::Frame& f, const render::Rect& r, double d) {
     render::Frame c = f;
-    c.x.clear(); c.y.clear(); c.radius.clear(); c.vx.clear(); c.vy.clear();
-    c.contacts.clear(); c.mean_sin2.clear(); c.contact_pairs.clear();
+    c.x.clear();
+    c.y.clear();
+    c.radius.clear();
+    c.vx.clear();
+    c.vy.clear();
+    c.contacts.clear();
+    c.mean_sin2.clear();
+    c.contact_pairs.clear();
     std::vector<std::int32_t> at(f.x.size(), -1);
     for (std::size_t i = 0; i < f.x.size(); ++i) {
-        if (f.x[i] < r.x0 - 2 * d || f.x[i] > r.x1 + 2 * d || f.y[i] < r.y0 - 2 * d || f.y[i] > r.y1 + 2 * d)
+        if (f.x[i] < r.x0 - 2 * d || f.x[i] > r.x1 + 2 * d || f.y[i] < r.y0 - 2 * d ||
+            f.y[i] > r.y1 + 2 * d)
             continue;
         at[i] = static_cast<std::int32_t>(c.x.size());
-        c.x.push_back(f.x[i]); c.y.push_back(f.y[i]); c.radius.push_back(f.radius[i]);
-        c.vx.push_back(f.vx[i]); c.vy.push_back(f.vy[i]);
-        c.contacts.push_back(f.contacts[i]); c.mean_sin2.push_back(f.mean_sin2[i]);
+        c.x.push_back(f.x[i]);
+        c.y.push_back(f.y[i]);
+        c.radius.push_back(f.radius[i]);
+        c.vx.push_back(f.vx[i]);
+        c.vy.push_back(f.vy[i]);
+        c.contacts.push_back(f.contacts[i]);
+        c.mean_sin2.push_back(f.mean_sin2[i]);
     }
     for (const auto& p : f.contact_pairs)
         if (at[p[0]] >= 0 && at[p[1]] >= 0) c.contact_pairs.push_back({at[p[0]], at[p[1]]});
@@ -176,7 +187,8 @@ void RunOutputs::onset_frame(const physics::World& w, const measure::Sample& smp
     const double keep = s_.onset.before + s_.onset.window + 2 * s_.onset.movie_interval;
     if (std::isnan(smp.onset_time)) {  // not yet: keep the recent past
         onset_buffer_.push_back(crop(frame(w, smp), onset_region_, s_.grains.diameter));
-        while (!onset_buffer_.empty() && onset_buffer_.front().time < w.time - keep) onset_buffer_.pop_front();
+        while (!onset_buffer_.empty() && onset_buffer_.front().time < w.time - keep)
+            onset_buffer_.pop_front();
         return;
     }
     if (!onset_renderer_) {  // the onset is known now (found one window after it happened)
@@ -224,7 +236,8 @@ void RunOutputs::onset_frame(const physics::World& w, const measure::Sample& smp
             o.mode = render::ColourMode::chain;
             o.show_contacts = true;
             for (const auto& f : onset_buffer_)
-                if (f.time >= onset_time_ - s_.onset.before - 1e-12) onset_movie_->frame(onset_renderer_->render(f, o), f.time);
+                if (f.time >= onset_time_ - s_.onset.before - 1e-12)
+                    onset_movie_->frame(onset_renderer_->render(f, o), f.time);
         }
         onset_buffer_.clear();
         if (!onset_movie_) onset_done_ = true;
@@ -240,7 +253,8 @@ void RunOutputs::onset_frame(const physics::World& w, const measure::Sample& smp
     o.mode = render::ColourMode::chain;
     o.show_contacts = true;
     o.show_overlay = true;
-    onset_movie_->frame(onset_renderer_->render(crop(frame(w, smp), onset_region_, s_.grains.diameter), o), w.time);
+    onset_movie_->frame(
+        onset_renderer_->render(crop(frame(w, smp), onset_region_, s_.grains.diameter), o), w.time);
 }
 
 void RunOutputs::onset_row(const physics::World& w, const measure::Sample& smp) {
@@ -260,8 +274,10 @@ void RunOutputs::close_onset_movie() {
 
 void RunOutputs::attach(measure::RunOptions& opt) {
     if (onset_outputs_)
-        opt.captures.push_back({s_.onset.movie_interval, {},
-                                [this](const physics::World& w, const measure::Sample& smp) { onset_frame(w, smp); }});
+        opt.captures.push_back(
+            {s_.onset.movie_interval,
+             {},
+             [this](const physics::World& w, const measure::Sample& smp) { onset_frame(w, smp); }});
     if (onset_outputs_ && s_.onset.snapshot) {  // after any on_sample already set
         auto before = std::move(opt.on_sample);
         opt.on_sample = [this, before](const physics::World& w, const measure::Sample& smp) {

@@ -15,21 +15,25 @@ template <class T>
 void put(std::ostream& o, const T& v) {
     o.write(reinterpret_cast<const char*>(&v), sizeof v);
 }
-template <class T>
-void put_vec(std::ostream& o, const std::vector<T>& v) {
+template <class T, class A>
+void put_vec(std::ostream& o, const std::vector<T, A>& v) {
     put<std::uint64_t>(o, v.size());
-    o.write(reinterpret_cast<const char*>(v.data()), static_cast<std::streamsize>(v.size() * sizeof(T)));
+    o.write(reinterpret_cast<const char*>(v.data()),
+            static_cast<std::streamsize>(v.size() * sizeof(T)));
 }
 template <class T>
 T get(std::istream& i) {
     T v{};
-    if (!i.read(reinterpret_cast<char*>(&v), sizeof v)) throw std::runtime_error("checkpoint truncated");
+    if (!i.read(reinterpret_cast<char*>(&v), sizeof v))
+        throw std::runtime_error("checkpoint truncated");
     return v;
 }
-template <class T>
-void get_vec(std::istream& i, std::vector<T>& v, std::uint64_t max = 1ULL << 32) {
+template <class T, class A>
+void get_vec(std::istream& i, std::vector<T, A>& v, std::uint64_t max = 1ULL << 32) {
     const auto n = get<std::uint64_t>(i);
-    if (n > max) throw std::runtime_error("checkpoint damaged (an array of " + std::to_string(n) + " entries)");
+    if (n > max)
+        throw std::runtime_error("checkpoint damaged (an array of " + std::to_string(n) +
+                                 " entries)");
     v.resize(n);
     if (!i.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(n * sizeof(T))))
         throw std::runtime_error("checkpoint truncated");
@@ -43,8 +47,8 @@ void Checkpoint::save(std::ostream& o, const World& w, const Sources& src) {
     put(o, w.time);
     put(o, w.steps);
     put(o, g.generation);
-    for (const auto* v : {&g.x, &g.y, &g.vx, &g.vy, &g.w, &g.fx, &g.fy, &g.tq, &g.px, &g.py, &g.pw, &g.r,
-                          &g.inv_m, &g.inv_I, &g.m, &g.t_insert})
+    for (const auto* v : {&g.x, &g.y, &g.vx, &g.vy, &g.w, &g.fx, &g.fy, &g.tq, &g.px, &g.py, &g.pw,
+                          &g.r, &g.inv_m, &g.inv_I, &g.m, &g.t_insert})
         put_vec(o, *v);
     put_vec(o, g.id);
     // The neighbour list: whether it is current, and the positions it was built from.
@@ -73,19 +77,20 @@ void Checkpoint::load(std::istream& in, World& w, Sources& src) {
     w.time = get<double>(in);
     w.steps = get<std::uint64_t>(in);
     const auto generation = get<std::uint64_t>(in);
-    for (auto* v : {&g.x, &g.y, &g.vx, &g.vy, &g.w, &g.fx, &g.fy, &g.tq, &g.px, &g.py, &g.pw, &g.r, &g.inv_m,
-                    &g.inv_I, &g.m, &g.t_insert})
+    for (auto* v : {&g.x, &g.y, &g.vx, &g.vy, &g.w, &g.fx, &g.fy, &g.tq, &g.px, &g.py, &g.pw, &g.r,
+                    &g.inv_m, &g.inv_I, &g.m, &g.t_insert})
         get_vec(in, *v);
     get_vec(in, g.id);
     const std::size_t n = g.x.size();
-    for (const auto* v : {&g.y, &g.vx, &g.vy, &g.w, &g.fx, &g.fy, &g.tq, &g.px, &g.py, &g.pw, &g.r, &g.inv_m,
-                          &g.inv_I, &g.m, &g.t_insert})
-        if (v->size() != n) throw std::runtime_error("checkpoint damaged (arrays of different lengths)");
+    for (const auto* v : {&g.y, &g.vx, &g.vy, &g.w, &g.fx, &g.fy, &g.tq, &g.px, &g.py, &g.pw, &g.r,
+                          &g.inv_m, &g.inv_I, &g.m, &g.t_insert})
+        if (v->size() != n)
+            throw std::runtime_error("checkpoint damaged (arrays of different lengths)");
     if (g.id.size() != n) throw std::runtime_error("checkpoint damaged (ids)");
     const bool current = get<std::uint8_t>(in) != 0;
     NeighbourList& nl = w.list_;
     if (current) {
-        std::vector<double> x0, y0;
+        Doubles x0, y0;
         get_vec(in, x0);
         get_vec(in, y0);
         if (x0.size() != n || y0.size() != n) throw std::runtime_error("checkpoint damaged (list)");
@@ -95,7 +100,8 @@ void Checkpoint::load(std::istream& in, World& w, Sources& src) {
         ref.y = y0;
         const Config& c = w.cfg_;
         nl.build(ref, c.bounds, c.r_max, c.brute_force ? 0.0 : c.skin, c.brute_force, c.walls);
-        if (ref.id != g.id) throw std::runtime_error("checkpoint: the neighbour list did not rebuild in order");
+        if (ref.id != g.id)
+            throw std::runtime_error("checkpoint: the neighbour list did not rebuild in order");
         g.generation = generation;
         nl.generation_ = generation;
     } else {

@@ -2,21 +2,45 @@
 // predicted velocities the force loop reads) is kept apart from cold data (id, insertion time).
 // Removal is swap-remove: the last grain moves into the hole, so indices are not stable; ids are.
 #pragma once
+#include <cstddef>
 #include <cstdint>
+#include <new>
 #include <vector>
 
 namespace granflow::physics {
 
+// Storage on 64-byte (cache-line) boundaries, so that the vectorised loops over the grain arrays
+// load and store whole lines from grain 0, and a thread's range starting at a multiple of 8
+// grains does too (World::balance rounds the splits so). malloc gives only 16 bytes: a loop then
+// splits every 64-byte access over two lines (the drift phase of a team took 1.4 times as long
+// on the thread whose range started off a line, bench/RESULTS.md).
+template <class T>
+struct LineAllocator {
+    using value_type = T;
+    LineAllocator() = default;
+    template <class U>
+    LineAllocator(const LineAllocator<U>&) noexcept {}  // NOLINT: rebinding, as allocators do
+    T* allocate(std::size_t n) {
+        return static_cast<T*>(::operator new (n * sizeof(T), std::align_val_t{64}));
+    }
+    void deallocate(T* p, std::size_t) noexcept { ::operator delete (p, std::align_val_t{64}); }
+    template <class U>
+    bool operator==(const LineAllocator<U>&) const noexcept {
+        return true;
+    }
+};
+using Doubles = std::vector<double, LineAllocator<double>>;
+
 struct Grains {
     // hot
-    std::vector<double> x, y, vx, vy, w;  // m, m/s, rad/s
-    std::vector<double> fx, fy, tq;       // contact force (N) and torque (N m) of the last step
-    std::vector<double> px, py, pw;       // velocities predicted at t + dt (see World::step)
-    std::vector<double> r, inv_m, inv_I;  // radius, 1/mass, 1/moment of inertia
+    Doubles x, y, vx, vy, w;  // m, m/s, rad/s
+    Doubles fx, fy, tq;       // contact force (N) and torque (N m) of the last step
+    Doubles px, py, pw;       // velocities predicted at t + dt (see World::step)
+    Doubles r, inv_m, inv_I;  // radius, 1/mass, 1/moment of inertia
     // cold
-    std::vector<double> m;
+    Doubles m;
     std::vector<std::uint64_t> id;
-    std::vector<double> t_insert;
+    Doubles t_insert;
 
     // Changes whenever a grain is added or removed (indices move): neighbour lists check it.
     std::uint64_t generation = 0;
@@ -76,12 +100,12 @@ struct Grains {
     // reorder all arrays between them.
     static constexpr int kArrays = 17;
     void permute_part(const std::vector<int>& order, int part, int parts) {
-        std::vector<double>* doubles[] = {&x,  &y,  &vx, &vy, &w,     &fx,    &fy, &tq,
-                                          &px, &py, &pw, &r,  &inv_m, &inv_I, &m,  &t_insert};
-        std::vector<double> scratch;
+        Doubles* doubles[] = {&x,  &y,  &vx, &vy, &w,     &fx,    &fy, &tq,
+                              &px, &py, &pw, &r,  &inv_m, &inv_I, &m,  &t_insert};
+        Doubles scratch;
         for (int a = part; a < kArrays; a += parts) {
             if (a < kArrays - 1) {
-                std::vector<double>& v = *doubles[a];
+                Doubles& v = *doubles[a];
                 scratch.resize(order.size());
                 for (std::size_t k = 0; k < order.size(); ++k) scratch[k] = v[order[k]];
                 v.swap(scratch);

@@ -171,7 +171,7 @@ class NeighbourList {
     std::vector<Part> parts_;
     std::vector<Box> box_;
     const std::vector<Segment>* walls_ = nullptr;
-    std::vector<double> x0_, y0_;
+    Doubles x0_, y0_;
     double skin_ = 0;
     std::uint64_t generation_ = ~0ULL, builds_ = 0;
 };

@@ -13,12 +13,13 @@ inline constexpr int kMaxThreads = 64;
 
 // A barrier for a team that meets thousands of times a second (World::advance): the threads
 // spin on a generation counter instead of sleeping, which on this kind of VM costs 0.35-0.44 us
-// per meeting against 1.36-1.41 us for OpenMP's barrier (bench_micro, bench/RESULTS.md). A waiter that has
-// spun for about 40 us (a long serial phase such as a movie frame, or a core taken by another
-// process) goes to sleep on the counter (futex) instead, so it neither burns a core nor holds one
-// that the thread it waits for needs. The last thread to arrive resets the count, publishes a
-// new generation and wakes sleepers if there are any; all writes made before wait() are visible
-// after it (release/acquire on the generation, sequentially consistent for the sleeper count).
+// per meeting against 1.36-1.41 us for OpenMP's barrier (bench_micro, bench/RESULTS.md). A waiter
+// that has spun for about 40 us (a long serial phase such as a movie frame, or a core taken by
+// another process) goes to sleep on the counter (futex) instead, so it neither burns a core nor
+// holds one that the thread it waits for needs. The last thread to arrive resets the count,
+// publishes a new generation and wakes sleepers if there are any; all writes made before wait() are
+// visible after it (release/acquire on the generation, sequentially consistent for the sleeper
+// count).
 class SpinBarrier {
   public:
     void reset(int n) {
@@ -58,7 +59,8 @@ class SpinBarrier {
 // (threads of one team do not run equally fast: cache state, the VM's neighbours), smoothed.
 // Timing only decides which thread computes an item, never how, so results keep their bits.
 struct TeamSplit {
-    std::vector<int> at;  // thread t takes [at[t], at[t + 1])
+    static constexpr int kAlign = 8;  // doubles per cache line
+    std::vector<int> at;              // thread t takes [at[t], at[t + 1])
     std::vector<double> cost, speed;
 
     bool valid_for(int nt) const { return static_cast<int>(at.size()) == nt + 1; }
@@ -82,7 +84,10 @@ struct TeamSplit {
         int t = 0;
         for (int i = 0; i < n; ++i) {
             const double c = cost_of(i);
-            if (t < nt - 1 && acc + 0.5 * c >= target) {
+            // Ranges start at multiples of kAlign items (whole cache lines of the grain arrays,
+            // Grains' LineAllocator): a boundary goes at the first such item within half a block
+            // of the target.
+            if (t < nt - 1 && i % kAlign == 0 && acc + 0.5 * kAlign * c >= target) {
                 at[++t] = i;
                 target += total * speed[t] / speed_sum;
             }

@@ -395,11 +395,13 @@ namespace {
 // barriers of ~0.5 us against 4.6 us of work per step); state A (2400 grains) gains about 1.5x.
 constexpr std::size_t kMinTeam = 1000;
 
-// Thread t's share [b, e) of n items split in nt equal contiguous chunks (a team step always
-// has at least kMinTeam grains to share).
+// Thread t's share [b, e) of n items split in nt about equal contiguous chunks starting at
+// multiples of 8 (whole cache lines; a team step always has at least kMinTeam grains to share).
 std::pair<int, int> share(int n, int t, int nt) {
-    return {static_cast<int>(static_cast<long>(n) * t / nt),
-            static_cast<int>(static_cast<long>(n) * (t + 1) / nt)};
+    auto at = [&](int q) {
+        return q == nt ? n : static_cast<int>(static_cast<long>(n) * q / nt) / 8 * 8;
+    };
+    return {at(t), at(t + 1)};
 }
 }  // namespace
 

@@ -116,7 +116,7 @@ class World {
     Config cfg_;
     NeighbourList list_;
     // Per listed pair: the force on its first grain, and the torques on both.
-    std::vector<double> pfx_, pfy_, pti_, ptj_;
+    Doubles pfx_, pfy_, pti_, ptj_;  // (line-aligned: the kernel stores whole lines from pair 0)
     // The grains' data packed for the pair kernel, when it reads records and the list has more
     // pairs than grains (use_records_, decided at each list build): sized by size_records()
     // while one thread runs, packed after each drift and each reordering.
