@@ -157,7 +157,7 @@ int pair_kernel_portable(const PairArrays<Normal>& a, int k0, int k1) {
 #pragma omp simd reduction(| : coincident)
     for (int k = k0; k < k1; ++k) {
         const int i = first[k], j = nbr[k];
-        // Without friction the spins are not read (pw may be empty).
+        // Without friction the spins are not read.
         const double pwi = Friction ? pw[i] : 0.0, pwj = Friction ? pw[j] : 0.0;
         bool bad = false;
         const PairForce<double> o =
@@ -192,41 +192,32 @@ int pair_kernel_avx512_impl(const PairArrays<Normal>& a, int k0, int k1) {
         // Masked-off lanes repeat lane 0's pair (computed, never stored).
         const __m256i vi = _mm256_mask_loadu_epi32(_mm256_set1_epi32(a.first[k]), m, a.first + k);
         const __m256i vj = _mm256_mask_loadu_epi32(_mm256_set1_epi32(a.nbr[k]), m, a.nbr + k);
+        // Fields 0-5 (x, y, px, py, pw, r) of the pairs' grains, each loaded by load(array);
+        // without friction the spins are never read.
+        const double* arrays[6] = {a.x, a.y, a.px, a.py, a.pw, a.r};
+        auto fields = [&](auto&& load) {
+            simd::Fields6 o;
+            for (int f = 0; f < 6; ++f) o.f[f] = (f == 4 && !Friction) ? V8(0.0) : load(arrays[f]);
+            return o;
+        };
         const int lo = a.first[k] < n - 16 ? a.first[k] : n - 16;  // window [lo, lo + 16)
-        V8 xi, yi, ri, pxi, pyi, pwi(0.0);
+        simd::Fields6 i;
         if (lo >= 0 && a.first[k + cnt - 1] - lo < 16) {
             const __m512i idx = simd::widen(_mm256_sub_epi32(vi, _mm256_set1_epi32(lo)));
-            auto window = [&](const double* p) {
+            i = fields([&](const double* p) {
                 return V8(_mm512_permutex2var_pd(_mm512_loadu_pd(p + lo), idx,
                                                  _mm512_loadu_pd(p + lo + 8)));
-            };
-            xi = window(a.x);
-            yi = window(a.y);
-            ri = window(a.r);
-            pxi = window(a.px);
-            pyi = window(a.py);
-            if constexpr (Friction) pwi = window(a.pw);
+            });
         } else {
-            auto gather = [&](const double* p) { return simd::gather(p, vi); };
-            xi = gather(a.x);
-            yi = gather(a.y);
-            ri = gather(a.r);
-            pxi = gather(a.px);
-            pyi = gather(a.py);
-            if constexpr (Friction) pwi = gather(a.pw);
+            i = fields([&](const double* p) { return simd::gather(p, vi); });
         }
-        simd::Fields6 j;
-        if constexpr (Records) {
-            j = simd::transpose_records(a.rec, vj);
-        } else {
-            const double* arrays[6] = {a.x, a.y, a.px, a.py, a.pw, a.r};
-            for (int f = 0; f < 6; ++f)
-                j.f[f] = (f == 4 && !Friction) ? V8(0.0) : simd::gather(arrays[f], vj);
-        }
+        const simd::Fields6 j = Records
+                                    ? simd::transpose_records(a.rec, vj)
+                                    : fields([&](const double* p) { return simd::gather(p, vj); });
         __mmask8 bad = 0;
         const PairForce<V8> o =
-            pair_math<Friction>(xi, yi, ri, pxi, pyi, pwi, j.f[0], j.f[1], j.f[5], j.f[2], j.f[3],
-                                j.f[4], a.law, a.gs, a.mu, bad);
+            pair_math<Friction>(i.f[0], i.f[1], i.f[5], i.f[2], i.f[3], i.f[4], j.f[0], j.f[1],
+                                j.f[5], j.f[2], j.f[3], j.f[4], a.law, a.gs, a.mu, bad);
         coincident |= bad & m;
         _mm512_mask_storeu_pd(a.pfx + k, m, o.fx.v);
         _mm512_mask_storeu_pd(a.pfy + k, m, o.fy.v);
