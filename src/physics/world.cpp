@@ -534,7 +534,7 @@ std::uint64_t World::advance_impl(std::uint64_t n, const std::function<bool()>& 
                     part[t].disp2 = drift<Friction, true>(a, b, e, dt, grav);
                 else
                     drift<Friction, false>(a, b, e, dt, grav);
-                pack_records(b, e);  // (all packed again below if the list build reorders)
+                pack_records(b, e);  // (all packed again below after a list build)
             }
             barrier.wait();
             double disp2 = 0;
@@ -564,12 +564,7 @@ std::uint64_t World::advance_impl(std::uint64_t n, const std::function<bool()>& 
                 barrier.wait();
                 if (!failed()) guarded([&] { grains.permute_part(list_.order(), t, nt); });
                 barrier.wait();
-                if (!failed())
-                    guarded([&] {
-                        list_.search(grains, t);
-                        const auto [b, e] = share(static_cast<int>(grains.size()), t, nt);
-                        pack_records(b, e, true);  // whether the new list uses them or not
-                    });
+                if (!failed()) guarded([&] { list_.search(grains, t); });
                 barrier.wait();
                 if (t == 0 && !failed()) guarded([&] { list_.finish(grains); });
             }
@@ -585,12 +580,11 @@ std::uint64_t World::advance_impl(std::uint64_t n, const std::function<bool()>& 
                         balance(nt, first_split ? nullptr : busy.data());
                         first_split = false;
                         size_pair_arrays(cross_first_.size());
-                        // Records for the new list: packed by the list build above, or by the
-                        // drift when they were in use; else (brute force) pack them now.
+                        // The drift packed the records if they were in use; a rebuild may have
+                        // reordered the grains, and a new list may start using them.
                         const bool had = use_records_;
                         use_records_ = records_pay();
-                        if (use_records_ && !had && cfg_.brute_force)
-                            pack_records(0, static_cast<int>(grains.size()));
+                        if (rebuild || !had) pack_records(0, static_cast<int>(grains.size()));
                     } catch (...) {
                         error = std::current_exception();
                         stop[cur] = true;

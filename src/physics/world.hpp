@@ -119,7 +119,7 @@ class World {
     Doubles pfx_, pfy_, pti_, ptj_;  // (line-aligned: the kernel stores whole lines from pair 0)
     // The grains' data packed for the pair kernel, when it reads records and the list has more
     // pairs than grains (use_records_, decided at each list build): sized by size_records()
-    // while one thread runs, packed after each drift and each reordering.
+    // while one thread runs, packed after each drift and each list build.
     GrainRecords rec_;
     bool use_records_ = false;
     bool records_pay() const {
@@ -128,8 +128,8 @@ class World {
     void size_records() {
         if constexpr (kPairKernelReadsRecords) rec_.resize(grains.size());
     }
-    void pack_records(int b, int e, bool always = false) {
-        if (kPairKernelReadsRecords && (use_records_ || always)) rec_.pack(grains, b, e);
+    void pack_records(int b, int e) {
+        if (use_records_) rec_.pack(grains, b, e);
     }
     double min_y_ = -std::numeric_limits<double>::infinity();
     // A team's split of the grains (World::balance), made for list build split_build_, and its
