@@ -50,6 +50,31 @@ Case make_case(int n, double L, unsigned seed, int spread) {
     return c;
 }
 
+// The kernel's arrays for case c: its grains, its pairs, outputs in f (four blocks of the pair
+// count), records rec (nullptr: the gather path), gamma_s 0.7 and mu 0.5.
+template <class Normal>
+PairArrays<Normal> arrays_of(const Case& c, const Normal& law, std::vector<double>& f,
+                             const double* rec) {
+    const std::size_t np = c.first.size();
+    return {c.g.x.data(),
+            c.g.y.data(),
+            c.g.px.data(),
+            c.g.py.data(),
+            c.g.pw.data(),
+            c.g.r.data(),
+            c.first.data(),
+            c.nbr.data(),
+            static_cast<int>(c.g.size()),
+            f.data(),
+            f.data() + np,
+            f.data() + 2 * np,
+            f.data() + 3 * np,
+            law,
+            0.7,
+            0.5,
+            rec};
+}
+
 template <class Normal, bool Friction>
 void expect_same_bits(const Case& c, const Normal& law, int k0, int k1, bool records) {
     const int np = static_cast<int>(c.first.size());
@@ -57,27 +82,9 @@ void expect_same_bits(const Case& c, const Normal& law, int k0, int k1, bool rec
     rec.resize(c.g.size());
     rec.pack(c.g, 0, static_cast<int>(c.g.size()));
     std::vector<double> a(4 * static_cast<std::size_t>(np), -1.0), b = a;
-    auto arrays = [&](std::vector<double>& f) {
-        return PairArrays<Normal>{c.g.x.data(),
-                                  c.g.y.data(),
-                                  c.g.px.data(),
-                                  c.g.py.data(),
-                                  c.g.pw.data(),
-                                  c.g.r.data(),
-                                  c.first.data(),
-                                  c.nbr.data(),
-                                  static_cast<int>(c.g.size()),
-                                  f.data(),
-                                  f.data() + np,
-                                  f.data() + 2 * np,
-                                  f.data() + 3 * np,
-                                  law,
-                                  0.7,
-                                  0.5,
-                                  records ? rec.data() : nullptr};
-    };
-    const int ca = pair_kernel<Normal, Friction>(arrays(a), k0, k1);
-    const int cb = pair_kernel_portable<Normal, Friction>(arrays(b), k0, k1);
+    const double* r = records ? rec.data() : nullptr;
+    const int ca = pair_kernel<Normal, Friction>(arrays_of(c, law, a, r), k0, k1);
+    const int cb = pair_kernel_portable<Normal, Friction>(arrays_of(c, law, b, r), k0, k1);
     EXPECT_EQ(ca, cb);
     // Bit for bit (memcmp: also tells -0.0 from 0.0), untouched slots included.
     for (int k = 0; k < 4 * np; ++k)
@@ -124,23 +131,7 @@ TEST(PairKernel, FlagsCoincidentCentresLikeThePortableKernel) {
     rec.resize(c.g.size());
     rec.pack(c.g, 0, static_cast<int>(c.g.size()));
     std::vector<double> f(4 * static_cast<std::size_t>(np));
-    const PairArrays<HertzB> pa{c.g.x.data(),
-                                c.g.y.data(),
-                                c.g.px.data(),
-                                c.g.py.data(),
-                                c.g.pw.data(),
-                                c.g.r.data(),
-                                c.first.data(),
-                                c.nbr.data(),
-                                64,
-                                f.data(),
-                                f.data() + np,
-                                f.data() + 2 * np,
-                                f.data() + 3 * np,
-                                HertzB{2.0e5, 3.0},
-                                0.7,
-                                0.5,
-                                rec.data()};
+    const PairArrays<HertzB> pa = arrays_of(c, HertzB{2.0e5, 3.0}, f, rec.data());
     EXPECT_EQ((pair_kernel<HertzB, true>(pa, 0, np)), 1);
     EXPECT_EQ((pair_kernel<HertzB, true>(pa, k, k + 1)), 1);
     EXPECT_EQ((pair_kernel<HertzB, true>(pa, k + 1, np)), 0);
