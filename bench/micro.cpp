@@ -51,15 +51,9 @@ static void BM_PairKernel(benchmark::State& st) {
     rec.resize(g.size());
     rec.pack(g, 0, static_cast<int>(g.size()));
     const physics::Laws& laws = a.w.config().laws;
-    const physics::PairArrays<physics::HertzB> pa{g.x.data(),        g.y.data(),
-                                                  g.px.data(),       g.py.data(),
-                                                  g.pw.data(),       g.r.data(),
-                                                  l.first_.data(),   l.nbr_.data(),
-                                                  int(g.size()),     f.data(),
-                                                  f.data() + np,     f.data() + 2 * np,
-                                                  f.data() + 3 * np, {laws.k_n, laws.gamma_n},
-                                                  laws.gamma_s,      laws.mu,
-                                                  rec.data()};
+    const auto pa = physics::PairArrays<physics::HertzB>::of(
+        g, l.first_.data(), l.nbr_.data(), f.data(), f.data() + np, f.data() + 2 * np,
+        f.data() + 3 * np, {laws.k_n, laws.gamma_n}, laws.gamma_s, laws.mu, rec.data());
     for (auto _ : st) {
         benchmark::DoNotOptimize(Kernel(pa, 0, np));
         benchmark::ClobberMemory();

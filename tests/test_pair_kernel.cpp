@@ -56,23 +56,8 @@ template <class Normal>
 PairArrays<Normal> arrays_of(const Case& c, const Normal& law, std::vector<double>& f,
                              const double* rec) {
     const std::size_t np = c.first.size();
-    return {c.g.x.data(),
-            c.g.y.data(),
-            c.g.px.data(),
-            c.g.py.data(),
-            c.g.pw.data(),
-            c.g.r.data(),
-            c.first.data(),
-            c.nbr.data(),
-            static_cast<int>(c.g.size()),
-            f.data(),
-            f.data() + np,
-            f.data() + 2 * np,
-            f.data() + 3 * np,
-            law,
-            0.7,
-            0.5,
-            rec};
+    return PairArrays<Normal>::of(c.g, c.first.data(), c.nbr.data(), f.data(), f.data() + np,
+                                  f.data() + 2 * np, f.data() + 3 * np, law, 0.7, 0.5, rec);
 }
 
 template <class Normal, bool Friction>

@@ -78,6 +78,18 @@ struct PairArrays {
     Normal law;
     double gs, mu;
     const double* rec;  // GrainRecords of the same grains for the AVX-512 kernel, or nullptr
+
+    // The arrays of grains g, pairs (first[k], nbr[k]), outputs per pair.
+    static PairArrays of(const Grains& g, const int* first, const int* nbr, double* fx, double* fy,
+                         double* ti, double* tj, const Normal& law, double gs, double mu,
+                         const double* rec) {
+        return {g.x.data(),  g.y.data(),  g.px.data(),
+                g.py.data(), g.pw.data(), g.r.data(),
+                first,       nbr,         static_cast<int>(g.size()),
+                fx,          fy,          ti,
+                tj,          law,         gs,
+                mu,          rec};
+    }
 };
 
 // The scalar selects of pair_math (simd.hpp has the eight-lane ones).

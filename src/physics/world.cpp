@@ -65,23 +65,12 @@ template <class Normal, bool Friction>
 int World::pair_forces(int k0, int k1, bool cross) {
     Grains& g = grains;
     const std::size_t out = cross ? list_.nbr_.size() : 0;
-    const PairArrays<Normal> pa{g.x.data(),
-                                g.y.data(),
-                                g.px.data(),
-                                g.py.data(),
-                                g.pw.data(),
-                                g.r.data(),
-                                cross ? cross_first_.data() : list_.first_.data(),
-                                cross ? cross_nbr_.data() : list_.nbr_.data(),
-                                static_cast<int>(g.size()),
-                                pfx_.data() + out,
-                                pfy_.data() + out,
-                                pti_.data() + (cfg_.friction ? out : 0),
-                                ptj_.data() + (cfg_.friction ? out : 0),
-                                Normal{cfg_.laws.k_n, cfg_.laws.gamma_n},
-                                cfg_.laws.gamma_s,
-                                cfg_.laws.mu,
-                                use_records_ ? rec_.data() : nullptr};
+    const auto pa = PairArrays<Normal>::of(
+        g, cross ? cross_first_.data() : list_.first_.data(),
+        cross ? cross_nbr_.data() : list_.nbr_.data(), pfx_.data() + out, pfy_.data() + out,
+        pti_.data() + (cfg_.friction ? out : 0), ptj_.data() + (cfg_.friction ? out : 0),
+        Normal{cfg_.laws.k_n, cfg_.laws.gamma_n}, cfg_.laws.gamma_s, cfg_.laws.mu,
+        use_records_ ? rec_.data() : nullptr);
     return pair_kernel<Normal, Friction>(pa, k0, k1);
 }
 
