@@ -2,6 +2,7 @@
 // predicted velocities the force loop reads) is kept apart from cold data (id, insertion time).
 // Removal is swap-remove: the last grain moves into the hole, so indices are not stable; ids are.
 #pragma once
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <new>
@@ -95,27 +96,53 @@ struct Grains {
     }
 
     // Reorders every array: grain k of the result is grain order[k] of the input.
-    void permute(const std::vector<int>& order) { permute_part(order, 0, 1); }
-    // The same for arrays part, part + parts, ... of the kArrays: `parts` threads, one part each,
-    // reorder all arrays between them.
-    static constexpr int kArrays = 17;
-    void permute_part(const std::vector<int>& order, int part, int parts) {
-        Doubles* doubles[] = {&x,  &y,  &vx, &vy, &w,     &fx,    &fy, &tq,
-                              &px, &py, &pw, &r,  &inv_m, &inv_I, &m,  &t_insert};
-        Doubles scratch;
-        for (int a = part; a < kArrays; a += parts) {
-            if (a < kArrays - 1) {
-                Doubles& v = *doubles[a];
-                scratch.resize(order.size());
-                for (std::size_t k = 0; k < order.size(); ++k) scratch[k] = v[order[k]];
-                v.swap(scratch);
-            } else {
-                std::vector<std::uint64_t> ids(order.size());
-                for (std::size_t k = 0; k < order.size(); ++k) ids[k] = id[order[k]];
-                id.swap(ids);
-            }
-        }
+    void permute(const std::vector<int>& order) {
+        permute_begin(order);
+        permute_part(order, 0, 1);
+        permute_end();
     }
+    // The same in three phases for a thread team (World::advance): permute_begin() sizes the
+    // arrays that receive the result (one thread), permute_part() fills positions [b, e) of
+    // part `part` of `parts` (each part once, any thread; parts start on whole cache lines), and
+    // permute_end() makes the result current (one thread, after all parts). Splitting by
+    // positions, not by arrays, lets each thread write the lines it uses next: on this VM a line
+    // that moves between the two cores costs 0.1-0.5 us (bench/RESULTS.md, core-to-core latency),
+    // and a split by arrays left half of every array in the other core's cache after each build.
+    void permute_begin(const std::vector<int>& order) {
+        for (Doubles& v : next_) v.resize(order.size());
+        next_id_.resize(order.size());
+    }
+    void permute_part(const std::vector<int>& order, int part, int parts) {
+        const std::size_t n = order.size();
+        auto at = [&](int q) {
+            return q == parts
+                       ? n
+                       : n * static_cast<std::size_t>(q) / static_cast<std::size_t>(parts) / 8 * 8;
+        };
+        const std::size_t b = at(part), e = at(part + 1);
+        const auto arrays = hot_and_cold();
+        for (std::size_t a = 0; a < arrays.size(); ++a) {
+            const double* __restrict src = arrays[a]->data();
+            double* __restrict dst = next_[a].data();
+            for (std::size_t k = b; k < e; ++k) dst[k] = src[order[k]];
+        }
+        for (std::size_t k = b; k < e; ++k) next_id_[k] = id[order[k]];
+    }
+    void permute_end() {
+        const auto arrays = hot_and_cold();
+        for (std::size_t a = 0; a < arrays.size(); ++a) arrays[a]->swap(next_[a]);
+        id.swap(next_id_);
+    }
+
+  private:
+    static constexpr std::size_t kDoubleArrays = 16;
+    std::array<Doubles*, kDoubleArrays> hot_and_cold() {
+        return {&x,  &y,  &vx, &vy, &w,     &fx,    &fy, &tq,
+                &px, &py, &pw, &r,  &inv_m, &inv_I, &m,  &t_insert};
+    }
+    // The arrays a permutation is written into (kept between builds, swapped with the current).
+    std::array<Doubles, kDoubleArrays> next_;
+    std::vector<std::uint64_t> next_id_;
 };
 
 }  // namespace granflow::physics

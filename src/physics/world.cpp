@@ -379,6 +379,10 @@ std::uint64_t World::advance(std::uint64_t n, const std::function<bool()>& after
 }
 
 namespace {
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
 // Fewest grains for which a team shares a step. Measured with bench/threads.sh: state B (692
 // grains, dilute) took 6.6 ns per grain-step on one thread and 15.7 on a two-thread team (four
 // barriers of ~0.5 us against 4.6 us of work per step); state A (2400 grains) gains about 1.5x.
@@ -456,7 +460,8 @@ std::uint64_t World::advance_impl(std::uint64_t n, const std::function<bool()>& 
     }
     struct alignas(64) Part {
         double disp2 = 0, ymin = 0;
-        // Seconds in the split phase since the last split.
+        // Seconds this thread spent on its own grains since the last split: drift and records
+        // (steps that kept the split), pair forces, sums, walls and kick.
         double busy = 0;
         int coincident = 0, bad = 0;
         std::exception_ptr error;  // from this thread's part of a shared list build
@@ -518,12 +523,14 @@ std::uint64_t World::advance_impl(std::uint64_t n, const std::function<bool()>& 
                 const bool same = check && splits_ok;
                 const auto [b, e] = same ? std::pair{split_.at[t], split_.at[t + 1]}
                                          : share(static_cast<int>(grains.size()), t, nt);
+                const auto t0 = std::chrono::steady_clock::now();
                 const StepArrays a = step_arrays(grains, list_);
                 if (check)
                     part[t].disp2 = drift<Friction, true>(a, b, e, dt, grav);
                 else
                     drift<Friction, false>(a, b, e, dt, grav);
                 pack_records(b, e);  // (all packed again below after a list build)
+                if (same) part[t].busy += seconds_since(t0);
             }
             barrier.wait();
             double disp2 = 0;
@@ -532,7 +539,8 @@ std::uint64_t World::advance_impl(std::uint64_t n, const std::function<bool()>& 
             const bool rebuild = !check || !(disp2 <= 0.25 * cfg_.skin * cfg_.skin);
             if (rebuild && !cfg_.brute_force) {
                 // The list build, shared (NeighbourList::begin/search/finish): thread 0 bins the
-                // grains, all reorder the arrays and search their part, thread 0 joins the parts.
+                // grains, all reorder their part of the arrays (Grains::permute_part) and search
+                // their part, thread 0 joins the parts.
                 // A thread's failure (an allocation) is kept in its part; the later parts skip.
                 auto guarded = [&](auto&& f) {
                     try {
@@ -549,9 +557,12 @@ std::uint64_t World::advance_impl(std::uint64_t n, const std::function<bool()>& 
                 if (t == 0)
                     guarded([&] {
                         list_.begin(grains, cfg_.bounds, cfg_.r_max, cfg_.skin, cfg_.walls, nt);
+                        grains.permute_begin(list_.order());
                     });
                 barrier.wait();
                 if (!failed()) guarded([&] { grains.permute_part(list_.order(), t, nt); });
+                barrier.wait();
+                if (t == 0 && !failed()) grains.permute_end();
                 barrier.wait();
                 if (!failed()) guarded([&] { list_.search(grains, t); });
                 barrier.wait();
@@ -595,8 +606,7 @@ std::uint64_t World::advance_impl(std::uint64_t n, const std::function<bool()>& 
                     kick<Friction>(step_arrays(grains, list_), gb, ge, dt, grav, cfg_.container);
                 part[t].ymin = out.ymin;
                 part[t].bad = out.bad;
-                part[t].busy +=
-                    std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+                part[t].busy += seconds_since(t0);
             }
             barrier.wait();
             int coincident = 0;
