@@ -460,8 +460,9 @@ std::uint64_t World::advance_impl(std::uint64_t n, const std::function<bool()>& 
     }
     struct alignas(64) Part {
         double disp2 = 0, ymin = 0;
-        // Seconds this thread spent on its own grains since the last split: drift and records
-        // (steps that kept the split), pair forces, sums, walls and kick.
+        // Seconds this thread spent on its pair forces, sums, walls and kick since the last
+        // split. (Its drift and records are left out: they end at their own meeting, and
+        // counting them moved the wait there, 8.19 against 8.08 ns on state A, bench/RESULTS.md.)
         double busy = 0;
         int coincident = 0, bad = 0;
         std::exception_ptr error;  // from this thread's part of a shared list build
@@ -523,14 +524,12 @@ std::uint64_t World::advance_impl(std::uint64_t n, const std::function<bool()>& 
                 const bool same = check && splits_ok;
                 const auto [b, e] = same ? std::pair{split_.at[t], split_.at[t + 1]}
                                          : share(static_cast<int>(grains.size()), t, nt);
-                const auto t0 = std::chrono::steady_clock::now();
                 const StepArrays a = step_arrays(grains, list_);
                 if (check)
                     part[t].disp2 = drift<Friction, true>(a, b, e, dt, grav);
                 else
                     drift<Friction, false>(a, b, e, dt, grav);
                 pack_records(b, e);  // (all packed again below after a list build)
-                if (same) part[t].busy += seconds_since(t0);
             }
             barrier.wait();
             double disp2 = 0;
