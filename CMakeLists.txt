@@ -55,6 +55,9 @@ endif()
 # Benchmarks (not tests): bench/throughput.cpp measures grain-steps per second on a fixed state.
 add_executable(bench_throughput bench/throughput.cpp)
 target_link_libraries(bench_throughput PRIVATE granflow_core granflow_warnings)
+# bench/core_latency.cpp: the round trip of a cache line between two CPUs (bench/threads.sh).
+add_executable(bench_core_latency bench/core_latency.cpp)
+target_link_libraries(bench_core_latency PRIVATE granflow_warnings Threads::Threads)
 # bench/micro.cpp: Google Benchmark micro-benchmarks of the force loop, list build, step, barrier.
 find_package(benchmark QUIET)
 if(benchmark_FOUND)
