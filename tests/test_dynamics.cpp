@@ -411,3 +411,40 @@ TEST(Dynamics, ThreadTeamReportsAGrainLeavingTheContainer) {
         EXPECT_NE(std::string(e.what()).find("left the container"), std::string::npos) << e.what();
     }
 }
+
+// Grains::permute_part splits a reordering by ranges of positions (a thread team's list build):
+// whatever the number of parts and the order they run in, the result is the reference
+// reordering written out element by element here (grain k of the result is grain order[k]).
+TEST(Dynamics, PermuteByPartsGivesTheSameReordering) {
+    const int n = 203;  // not a multiple of the parts' 8-grain alignment
+    physics::Grains g;
+    for (int i = 0; i < n; ++i)
+        g.add(1000 + static_cast<std::uint64_t>(i), 0.1 * i, -0.2 * i, 1.0 + i, 2.0 - i,
+              0.001 * (1 + i % 5), 1.0 + 0.01 * i, 2.0 + 0.02 * i, 0.5 * i);
+    for (int i = 0; i < n; ++i) g.w[i] = 3.0 * i, g.fx[i] = -1.0 * i, g.pw[i] = 7.0 + i;
+    std::vector<int> order(n);
+    for (int k = 0; k < n; ++k) order[k] = (k * 37 + 11) % n;  // 37 and 203 are coprime
+    for (int parts : {1, 2, 3, 7}) {
+        physics::Grains p = g;
+        p.permute_begin(order);
+        for (int q = parts - 1; q >= 0; --q) p.permute_part(order, q, parts);  // any order
+        p.permute_end();
+        ASSERT_EQ(p.size(), g.size());
+        for (int k = 0; k < n; ++k) {
+            const int s = order[k];
+            ASSERT_EQ(p.id[k], g.id[s]) << parts << " parts, position " << k;
+            ASSERT_EQ(p.x[k], g.x[s]);
+            ASSERT_EQ(p.y[k], g.y[s]);
+            ASSERT_EQ(p.vx[k], g.vx[s]);
+            ASSERT_EQ(p.vy[k], g.vy[s]);
+            ASSERT_EQ(p.w[k], g.w[s]);
+            ASSERT_EQ(p.fx[k], g.fx[s]);
+            ASSERT_EQ(p.pw[k], g.pw[s]);
+            ASSERT_EQ(p.r[k], g.r[s]);
+            ASSERT_EQ(p.inv_m[k], g.inv_m[s]);
+            ASSERT_EQ(p.inv_I[k], g.inv_I[s]);
+            ASSERT_EQ(p.m[k], g.m[s]);
+            ASSERT_EQ(p.t_insert[k], g.t_insert[s]);
+        }
+    }
+}
