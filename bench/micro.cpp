@@ -39,32 +39,38 @@ static void BM_Forces(benchmark::State& st) {
 }
 BENCHMARK(BM_Forces);
 
-// Pass 1 of the forces alone, on state A's grains and list (its own output arrays and records).
+// Pass 1 of the forces alone, on state A's grains and list (its own output arrays, on cache-line
+// boundaries as World's, and records), over pairs [k0, np): k0 = 0, and k0 = 3 as where a team
+// thread's rows start (anywhere).
 template <int (*Kernel)(const physics::PairArrays<physics::HertzB>&, int, int)>
 static void BM_PairKernel(benchmark::State& st) {
     auto& a = state();
     const physics::Grains& g = a.w.grains;
     const physics::NeighbourList& l = a.w.neighbours();
-    const int np = static_cast<int>(l.pairs());
-    std::vector<double> f(4 * static_cast<std::size_t>(np));
+    const int np = static_cast<int>(l.pairs()), k0 = static_cast<int>(st.range(0));
+    const int stride = (np + 7) / 8 * 8;  // each output array on a line boundary
+    physics::Doubles f(4 * static_cast<std::size_t>(stride));
     physics::GrainRecords rec;
     rec.resize(g.size());
     rec.pack(g, 0, static_cast<int>(g.size()));
     const physics::Laws& laws = a.w.config().laws;
     const auto pa = physics::PairArrays<physics::HertzB>::of(
-        g, l.first_.data(), l.nbr_.data(), f.data(), f.data() + np, f.data() + 2 * np,
-        f.data() + 3 * np, {laws.k_n, laws.gamma_n}, laws.gamma_s, laws.mu, rec.data());
+        g, l.first_.data(), l.nbr_.data(), f.data(), f.data() + stride, f.data() + 2 * stride,
+        f.data() + 3 * stride, {laws.k_n, laws.gamma_n}, laws.gamma_s, laws.mu, rec.data());
     for (auto _ : st) {
-        benchmark::DoNotOptimize(Kernel(pa, 0, np));
+        benchmark::DoNotOptimize(Kernel(pa, k0, np));
         benchmark::ClobberMemory();
     }
-    st.SetItemsProcessed(st.iterations() * np);
+    st.SetItemsProcessed(st.iterations() * (np - k0));
 }
 BENCHMARK(BM_PairKernel<physics::pair_kernel_portable<physics::HertzB, true>>)
-    ->Name("BM_PairKernelPortable");
+    ->Name("BM_PairKernelPortable")
+    ->Arg(0);
 #if defined(GRANFLOW_PAIR_KERNEL_AVX512)
 BENCHMARK(BM_PairKernel<physics::pair_kernel_avx512<physics::HertzB, true>>)
-    ->Name("BM_PairKernelAvx512");
+    ->Name("BM_PairKernelAvx512")
+    ->Arg(0)
+    ->Arg(3);
 #endif
 
 static void BM_NeighbourBuild(benchmark::State& st) {

@@ -192,18 +192,23 @@ int pair_kernel_portable(const PairArrays<Normal>& a, int k0, int k1) {
 // consecutive rows of the list, so their indices usually lie within 16 of each other: their data
 // comes from two contiguous loads and one permute per array (otherwise from gathers). The second
 // grains are scattered over the neighbouring cells: their eight records are loaded and transposed
-// in registers. A short last block is masked (its idle lanes repeat lane 0's pair, never stored).
+// in registers. Blocks are the pairs [b, b + 8) with b a multiple of 8, so that the pair arrays are
+// read and written in whole cache lines wherever the range starts (a thread's range starts at its
+// first row); lanes outside [k0, k1) are masked (they repeat the first active lane's pair, computed
+// and never stored). On state A's pairs from pair 3 on, as a team thread's, this took the kernel
+// from 16.3 to 15.9 us (bench_micro BM_PairKernelAvx512/3, medians of five alternations); each
+// pair's arithmetic is the same in any lane.
 template <class Normal, bool Friction, bool Records>
 int pair_kernel_avx512_impl(const PairArrays<Normal>& a, int k0, int k1) {
     using simd::V8;
     const int n = a.n;
     __mmask8 coincident = 0;
-    for (int k = k0; k < k1; k += 8) {
-        const int cnt = k1 - k < 8 ? k1 - k : 8;
-        const auto m = static_cast<__mmask8>((1u << cnt) - 1);
-        // Masked-off lanes repeat lane 0's pair (computed, never stored).
-        const __m256i vi = _mm256_mask_loadu_epi32(_mm256_set1_epi32(a.first[k]), m, a.first + k);
-        const __m256i vj = _mm256_mask_loadu_epi32(_mm256_set1_epi32(a.nbr[k]), m, a.nbr + k);
+    for (int b = k0 / 8 * 8; b < k1; b += 8) {
+        const int k = b < k0 ? k0 : b, last = (b + 8 < k1 ? b + 8 : k1) - 1;  // active lanes
+        const auto m = static_cast<__mmask8>(((1u << (last - b + 1)) - 1) & ~((1u << (k - b)) - 1));
+        // Masked-off lanes repeat the first active lane's pair.
+        const __m256i vi = _mm256_mask_loadu_epi32(_mm256_set1_epi32(a.first[k]), m, a.first + b);
+        const __m256i vj = _mm256_mask_loadu_epi32(_mm256_set1_epi32(a.nbr[k]), m, a.nbr + b);
         // Fields 0-5 (x, y, px, py, pw, r) of the pairs' grains, each loaded by load(array);
         // without friction the spins are never read.
         const double* arrays[6] = {a.x, a.y, a.px, a.py, a.pw, a.r};
@@ -214,7 +219,7 @@ int pair_kernel_avx512_impl(const PairArrays<Normal>& a, int k0, int k1) {
         };
         const int lo = a.first[k] < n - 16 ? a.first[k] : n - 16;  // window [lo, lo + 16)
         simd::Fields6 i;
-        if (lo >= 0 && a.first[k + cnt - 1] - lo < 16) {
+        if (lo >= 0 && a.first[last] - lo < 16) {
             const __m512i idx = simd::widen(_mm256_sub_epi32(vi, _mm256_set1_epi32(lo)));
             i = fields([&](const double* p) {
                 return V8(_mm512_permutex2var_pd(_mm512_loadu_pd(p + lo), idx,
@@ -231,11 +236,11 @@ int pair_kernel_avx512_impl(const PairArrays<Normal>& a, int k0, int k1) {
             pair_math<Friction>(i.f[0], i.f[1], i.f[5], i.f[2], i.f[3], i.f[4], j.f[0], j.f[1],
                                 j.f[5], j.f[2], j.f[3], j.f[4], a.law, a.gs, a.mu, bad);
         coincident |= bad & m;
-        _mm512_mask_storeu_pd(a.pfx + k, m, o.fx.v);
-        _mm512_mask_storeu_pd(a.pfy + k, m, o.fy.v);
+        _mm512_mask_storeu_pd(a.pfx + b, m, o.fx.v);
+        _mm512_mask_storeu_pd(a.pfy + b, m, o.fy.v);
         if constexpr (Friction) {
-            _mm512_mask_storeu_pd(a.pti + k, m, o.ti.v);
-            _mm512_mask_storeu_pd(a.ptj + k, m, o.tj.v);
+            _mm512_mask_storeu_pd(a.pti + b, m, o.ti.v);
+            _mm512_mask_storeu_pd(a.ptj + b, m, o.tj.v);
         }
     }
     return coincident != 0;
