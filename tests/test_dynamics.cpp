@@ -430,21 +430,13 @@ TEST(Dynamics, PermuteByPartsGivesTheSameReordering) {
         for (int q = parts - 1; q >= 0; --q) p.permute_part(order, q, parts);  // any order
         p.permute_end();
         ASSERT_EQ(p.size(), g.size());
+        const auto got = p.doubles();
+        const auto want = g.doubles();
         for (int k = 0; k < n; ++k) {
             const int s = order[k];
             ASSERT_EQ(p.id[k], g.id[s]) << parts << " parts, position " << k;
-            ASSERT_EQ(p.x[k], g.x[s]);
-            ASSERT_EQ(p.y[k], g.y[s]);
-            ASSERT_EQ(p.vx[k], g.vx[s]);
-            ASSERT_EQ(p.vy[k], g.vy[s]);
-            ASSERT_EQ(p.w[k], g.w[s]);
-            ASSERT_EQ(p.fx[k], g.fx[s]);
-            ASSERT_EQ(p.pw[k], g.pw[s]);
-            ASSERT_EQ(p.r[k], g.r[s]);
-            ASSERT_EQ(p.inv_m[k], g.inv_m[s]);
-            ASSERT_EQ(p.inv_I[k], g.inv_I[s]);
-            ASSERT_EQ(p.m[k], g.m[s]);
-            ASSERT_EQ(p.t_insert[k], g.t_insert[s]);
+            for (std::size_t a = 0; a < got.size(); ++a)
+                ASSERT_EQ((*got[a])[k], (*want[a])[s]) << parts << " parts, array " << a;
         }
     }
 }

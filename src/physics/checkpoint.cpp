@@ -47,9 +47,7 @@ void Checkpoint::save(std::ostream& o, const World& w, const Sources& src) {
     put(o, w.time);
     put(o, w.steps);
     put(o, g.generation);
-    for (const auto* v : {&g.x, &g.y, &g.vx, &g.vy, &g.w, &g.fx, &g.fy, &g.tq, &g.px, &g.py, &g.pw,
-                          &g.r, &g.inv_m, &g.inv_I, &g.m, &g.t_insert})
-        put_vec(o, *v);
+    for (const Doubles* v : g.doubles()) put_vec(o, *v);
     put_vec(o, g.id);
     // The neighbour list: whether it is current, and the positions it was built from.
     const NeighbourList& nl = w.list_;
@@ -77,13 +75,10 @@ void Checkpoint::load(std::istream& in, World& w, Sources& src) {
     w.time = get<double>(in);
     w.steps = get<std::uint64_t>(in);
     const auto generation = get<std::uint64_t>(in);
-    for (auto* v : {&g.x, &g.y, &g.vx, &g.vy, &g.w, &g.fx, &g.fy, &g.tq, &g.px, &g.py, &g.pw, &g.r,
-                    &g.inv_m, &g.inv_I, &g.m, &g.t_insert})
-        get_vec(in, *v);
+    for (Doubles* v : g.doubles()) get_vec(in, *v);
     get_vec(in, g.id);
     const std::size_t n = g.x.size();
-    for (const auto* v : {&g.y, &g.vx, &g.vy, &g.w, &g.fx, &g.fy, &g.tq, &g.px, &g.py, &g.pw, &g.r,
-                          &g.inv_m, &g.inv_I, &g.m, &g.t_insert})
+    for (const Doubles* v : g.doubles())
         if (v->size() != n)
             throw std::runtime_error("checkpoint damaged (arrays of different lengths)");
     if (g.id.size() != n) throw std::runtime_error("checkpoint damaged (ids)");

@@ -70,28 +70,25 @@ struct Grains {
         ++generation;
     }
 
+    // Every per-grain array of doubles, in one fixed order (the checkpoint's); id is the only
+    // other.
+    static constexpr std::size_t kDoubleArrays = 16;
+    std::array<Doubles*, kDoubleArrays> doubles() {
+        return {&x,  &y,  &vx, &vy, &w,     &fx,    &fy, &tq,
+                &px, &py, &pw, &r,  &inv_m, &inv_I, &m,  &t_insert};
+    }
+    std::array<const Doubles*, kDoubleArrays> doubles() const {
+        return {&x,  &y,  &vx, &vy, &w,     &fx,    &fy, &tq,
+                &px, &py, &pw, &r,  &inv_m, &inv_I, &m,  &t_insert};
+    }
+
     void swap_remove(std::size_t i) {
         auto sr = [i](auto& v) {
             v[i] = v.back();
             v.pop_back();
         };
-        sr(x);
-        sr(y);
-        sr(vx);
-        sr(vy);
-        sr(w);
-        sr(fx);
-        sr(fy);
-        sr(tq);
-        sr(px);
-        sr(py);
-        sr(pw);
-        sr(r);
-        sr(inv_m);
-        sr(inv_I);
-        sr(m);
+        for (Doubles* v : doubles()) sr(*v);
         sr(id);
-        sr(t_insert);
         ++generation;
     }
 
@@ -120,7 +117,7 @@ struct Grains {
                        : n * static_cast<std::size_t>(q) / static_cast<std::size_t>(parts) / 8 * 8;
         };
         const std::size_t b = at(part), e = at(part + 1);
-        const auto arrays = hot_and_cold();
+        const auto arrays = doubles();
         for (std::size_t a = 0; a < arrays.size(); ++a) {
             const double* __restrict src = arrays[a]->data();
             double* __restrict dst = next_[a].data();
@@ -129,17 +126,12 @@ struct Grains {
         for (std::size_t k = b; k < e; ++k) next_id_[k] = id[order[k]];
     }
     void permute_end() {
-        const auto arrays = hot_and_cold();
+        const auto arrays = doubles();
         for (std::size_t a = 0; a < arrays.size(); ++a) arrays[a]->swap(next_[a]);
         id.swap(next_id_);
     }
 
   private:
-    static constexpr std::size_t kDoubleArrays = 16;
-    std::array<Doubles*, kDoubleArrays> hot_and_cold() {
-        return {&x,  &y,  &vx, &vy, &w,     &fx,    &fy, &tq,
-                &px, &py, &pw, &r,  &inv_m, &inv_I, &m,  &t_insert};
-    }
     // The arrays a permutation is written into (kept between builds, swapped with the current).
     std::array<Doubles, kDoubleArrays> next_;
     std::vector<std::uint64_t> next_id_;
