@@ -8,6 +8,8 @@
 #include <new>
 #include <vector>
 
+#include "physics/parallel.hpp"
+
 namespace granflow::physics {
 
 // Storage on 64-byte (cache-line) boundaries, so that the vectorised loops over the grain arrays
@@ -110,20 +112,14 @@ struct Grains {
         next_id_.resize(order.size());
     }
     void permute_part(const std::vector<int>& order, int part, int parts) {
-        const std::size_t n = order.size();
-        auto at = [&](int q) {
-            return q == parts
-                       ? n
-                       : n * static_cast<std::size_t>(q) / static_cast<std::size_t>(parts) / 8 * 8;
-        };
-        const std::size_t b = at(part), e = at(part + 1);
+        const auto [b, e] = line_share(static_cast<int>(order.size()), part, parts);
         const auto arrays = doubles();
         for (std::size_t a = 0; a < arrays.size(); ++a) {
             const double* __restrict src = arrays[a]->data();
             double* __restrict dst = next_[a].data();
-            for (std::size_t k = b; k < e; ++k) dst[k] = src[order[k]];
+            for (int k = b; k < e; ++k) dst[k] = src[order[k]];
         }
-        for (std::size_t k = b; k < e; ++k) next_id_[k] = id[order[k]];
+        for (int k = b; k < e; ++k) next_id_[k] = id[order[k]];
     }
     void permute_end() {
         const auto arrays = doubles();

@@ -5,11 +5,23 @@
 #pragma once
 #include <algorithm>
 #include <atomic>
+#include <utility>
 #include <vector>
 
 namespace granflow::physics {
 
 inline constexpr int kMaxThreads = 64;
+
+// Thread t's share [b, e) of n items split in nt about equal contiguous chunks starting at
+// multiples of 8 (whole cache lines of the grain arrays; a team shares a step only with at least
+// 1000 grains, World::advance). The team's drift before a split exists and the reordering of the
+// arrays at a list build (Grains::permute_part) use it, so each thread writes the lines it drifts.
+inline std::pair<int, int> line_share(int n, int t, int nt) {
+    auto at = [&](int q) {
+        return q == nt ? n : static_cast<int>(static_cast<long>(n) * q / nt) / 8 * 8;
+    };
+    return {at(t), at(t + 1)};
+}
 
 // A barrier for a team that meets thousands of times a second (World::advance): the threads
 // spin on a generation counter instead of sleeping, which on this kind of VM costs 0.35-0.44 us

@@ -387,15 +387,6 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 // grains, dilute) took 6.6 ns per grain-step on one thread and 15.7 on a two-thread team (four
 // barriers of ~0.5 us against 4.6 us of work per step); state A (2400 grains) gains about 1.5x.
 constexpr std::size_t kMinTeam = 1000;
-
-// Thread t's share [b, e) of n items split in nt about equal contiguous chunks starting at
-// multiples of 8 (whole cache lines; a team step always has at least kMinTeam grains to share).
-std::pair<int, int> share(int n, int t, int nt) {
-    auto at = [&](int q) {
-        return q == nt ? n : static_cast<int>(static_cast<long>(n) * q / nt) / 8 * 8;
-    };
-    return {at(t), at(t + 1)};
-}
 }  // namespace
 
 // A team's split of the grains, remade at each list build: thread t computes the pairs of rows
@@ -523,7 +514,7 @@ std::uint64_t World::advance_impl(std::uint64_t n, const std::function<bool()>& 
                 // the set of grains has changed since.
                 const bool same = check && splits_ok;
                 const auto [b, e] = same ? std::pair{split_.at[t], split_.at[t + 1]}
-                                         : share(static_cast<int>(grains.size()), t, nt);
+                                         : line_share(static_cast<int>(grains.size()), t, nt);
                 const StepArrays a = step_arrays(grains, list_);
                 if (check)
                     part[t].disp2 = drift<Friction, true>(a, b, e, dt, grav);
