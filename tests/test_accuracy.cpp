@@ -149,6 +149,19 @@ TEST(Accuracy, DefaultLawRestitutionErrorIsWithinTheDocumentedBounds) {
     EXPECT_LT(std::abs(measure::restitution_at(s, 2e-3 * kTau, 1.0) - ref), 5e-3);
 }
 
+// The undamped gas of the accuracy study lives in its own 35.2 d box, whatever the scene's
+// channel: on the paper's 24 d scene it used to stop at step 1 (a grain outside the channel's
+// container). Its energy is conserved by the physics; velocity Verlet's error over 0.01 s of
+// collisions at dt = 5e-5 tau (about 200 steps per collision) is far below the 1e-3 that
+// docs/ACCURACY.md takes as the criterion (it reports 3.5e-6 over 0.05 s at this step).
+TEST(Accuracy, GasDriftRunsInItsOwnBoxOnANarrowChannel) {
+    const auto s = test::paper_scene();
+    ASSERT_LT(s.channel.width, 16 * 2.2 * s.grains.diameter);
+    double drift = 1;
+    ASSERT_NO_THROW(drift = measure::gas_energy_drift(s, 5e-5 * kTau, 0.01));
+    EXPECT_LT(std::abs(drift), 1e-3);
+}
+
 // A trajectory under a velocity-dependent force (viscous sliding on a wall): the engine with the
 // predicted velocity converges as dt^2 against the analytic solution; the naive half-step
 // evaluation only as dt^1.

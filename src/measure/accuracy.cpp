@@ -158,6 +158,10 @@ double gas_energy_drift(const scene::Scene& s, double dt, double duration) {
     const double box = side * a;
     c.walls = {{0, 0, box, 0}, {box, 0, box, box}, {box, box, 0, box}, {0, box, 0, 0}};
     c.bounds = {0, 0, box, box};
+    // The box, not the scene's channel, is the container (a grain may overlap a wall by its
+    // radius, as configure() allows the channel's side walls): the box is 35.2 d wide, wider
+    // than the paper's 24 d channel, whose container the lattice's right columns would leave.
+    c.container = {-c.r_max, -c.r_max, box + c.r_max, box + c.r_max};
     const physics::GrainProps gp = physics::grain_props(s, d);
     physics::World w(c);
     physics::Rng rng(12345);
