@@ -1,7 +1,28 @@
 // granflow: command line. Subcommands parse their arguments here and call app/commands.
 #include <CLI/CLI.hpp>
+#include <cmath>
+#include <string>
 
 #include "app/commands.hpp"
+
+namespace {
+// A positive, finite number (seconds, a speed): 0, negatives, nan and inf are refused by name,
+// never taken as "not given".
+const CLI::Validator kPositive(
+    [](std::string& text) {
+        double v = 0;
+        std::size_t used = 0;
+        try {
+            v = std::stod(text, &used);
+        } catch (const std::exception&) {
+            used = 0;
+        }
+        if (used != text.size() || !(v > 0) || !std::isfinite(v))
+            return std::string("must be a positive finite number, got '" + text + "'");
+        return std::string();
+    },
+    "POSITIVE");
+}  // namespace
 
 int main(int argc, char** argv) {
     CLI::App app{"granflow: 2D granular flow through a channel and an opening (soft-sphere DEM)"};
@@ -11,7 +32,7 @@ int main(int argc, char** argv) {
     auto* r = app.add_subcommand("run", "Run a scene, writing its logs and the pictures, movie and dumps it asks for");
     r->add_option("scene", run.scene, "Scene file (TOML); none with --resume");
     r->add_option("--out", run.out, "Output folder (new or empty, unless --force)")->required();
-    r->add_option("--until", run.until, "Simulated seconds (overrides time.until)");
+    r->add_option("--until", run.until, "Simulated seconds (overrides time.until)")->check(kPositive);
     r->add_option("--set", run.sets, "Override a scene key, key=value in TOML syntax (repeatable)");
     r->add_flag("--progress", run.progress, "Progress on stderr even when it is not a terminal");
     r->add_flag("--force", run.force, "Write into a non-empty output folder");
@@ -23,7 +44,7 @@ int main(int argc, char** argv) {
     granflow::app::RestitutionArgs rest;
     auto* re = app.add_subcommand("restitution", "Measure grain-grain and grain-wall restitution with the scene's laws");
     re->add_option("scene", rest.scene, "Scene file (default: the paper's laws)");
-    re->add_option("--speed", rest.speed, "Impact speed, m/s")->capture_default_str();
+    re->add_option("--speed", rest.speed, "Impact speed, m/s")->capture_default_str()->check(kPositive);
     re->add_option("--set", rest.sets, "Override a scene key (repeatable)");
 
     granflow::app::AccuracyArgs acc;
@@ -31,7 +52,8 @@ int main(int argc, char** argv) {
     ac->add_option("scene", acc.scene, "Scene file (TOML)")->required();
     ac->add_option("--dt", acc.dt, "Time steps, comma-separated, in tau = sqrt(d/g) (suffix s: seconds)")->required();
     ac->add_option("--out", acc.out, "Folder for accuracy.csv and accuracy.png")->capture_default_str();
-    ac->add_option("--until", acc.until, "Simulated seconds per scene run (default: the scene's time.until)");
+    ac->add_option("--until", acc.until, "Simulated seconds per scene run (default: the scene's time.until)")
+        ->check(kPositive);
     ac->add_option("--seeds", acc.seeds, "Seeds 1..N per variant")->capture_default_str();
     ac->add_option("--studies", acc.studies, "Any of dt,normal,skin (dt always runs)")->capture_default_str();
     ac->add_option("--variants-dt", acc.variants_dt, "The --dt value where the normal and skin studies run (default: the finest)");
