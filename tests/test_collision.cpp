@@ -39,7 +39,8 @@ TEST(Collision, UndampedHertzDurationMatchesAnalytic) {
     for (double v : {0.1, 1.0, 3.0}) {
         const auto res = physics::grain_collision(s, cfg, v);
         // Hertz: t_c = 2.9432 delta_max / v, delta_max = (5 m_eff v^2 / (4 k))^(2/5), m_eff = m/2
-        // (Johnson, Contact Mechanics, sec. 11.2), written out here rather than taken from the code.
+        // (Johnson, Contact Mechanics, sec. 11.2), written out here rather than taken from the
+        // code.
         const double m_eff = s.grains.mass / 2;
         const double dmax = std::pow(5 * m_eff * v * v / (4 * s.contact.k_n), 0.4);
         const double tc = 2.9432 * dmax / v;
@@ -94,6 +95,23 @@ TEST(Collision, WallRestitutionHitsTarget) {
         // collision): they agree to the engine's step error, well inside 0.005.
         EXPECT_NEAR(res.restitution, e, 5e-3) << "target " << e;
     }
+}
+
+// A linear wall stops a grain within its radius only below v* = r sqrt(k_w / m) (undamped
+// maximum overlap v sqrt(m / k_w); damping only shortens it): at half of v* the collision is
+// resolved, at twice v* the grain passes the wall line and the result says so instead of
+// reporting a restitution.
+TEST(Collision, WallCollisionBeyondTheSpringIsNotResolved) {
+    const auto s = test::paper_scene();
+    const auto cfg = physics::configure(s);
+    const auto gp = physics::grain_props(s, s.grains.diameter);
+    const double v_star = gp.r * std::sqrt(cfg.laws.wall_k / gp.m);
+    const auto slow = physics::wall_collision(s, cfg, 0.5 * v_star);
+    EXPECT_TRUE(slow.resolved);
+    EXPECT_LT(slow.max_overlap, gp.r);
+    const auto fast = physics::wall_collision(s, cfg, 2.0 * v_star);
+    EXPECT_FALSE(fast.resolved);
+    EXPECT_TRUE(physics::grain_collision(s, cfg, 1.0).resolved);
 }
 
 TEST(Collision, CollisionTimeFormulaLimits) {

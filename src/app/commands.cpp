@@ -317,10 +317,24 @@ int cmd_restitution(const RestitutionArgs& a) {
     const auto gg = physics::grain_collision(s, cfg, a.speed);
     const auto gw = physics::wall_collision(s, cfg, a.speed);
     std::printf("impact speed %g m/s, normal law %s, dt %g s\n", a.speed, scene::to_string(s.contact.normal), s.dt);
-    std::printf("grain-grain restitution %.4f  (contact %.4g s, max overlap %.4g d)\n", gg.restitution,
-                gg.duration, gg.max_overlap / s.grains.diameter);
-    std::printf("grain-wall  restitution %.4f  (contact %.4g s, max overlap %.4g d, wall gamma %.6g kg/s)\n",
-                gw.restitution, gw.duration, gw.max_overlap / s.grains.diameter, cfg.laws.wall_gamma);
+    const double d = s.grains.diameter;
+    if (gg.resolved)
+        std::printf("grain-grain restitution %.4f  (contact %.4g s, max overlap %.4g d)\n", gg.restitution,
+                    gg.duration, gg.max_overlap / d);
+    else
+        std::printf("grain-grain restitution not resolved  (the grains pass through each other: max overlap %.4g d)\n",
+                    gg.max_overlap / d);
+    if (gw.resolved)
+        std::printf("grain-wall  restitution %.4f  (contact %.4g s, max overlap %.4g d, wall gamma %.6g kg/s)\n",
+                    gw.restitution, gw.duration, gw.max_overlap / d, cfg.laws.wall_gamma);
+    else
+        std::printf("grain-wall  restitution not resolved  (the grain passes through the wall: max overlap %.4g d)\n",
+                    gw.max_overlap / d);
+    if (!gg.resolved || !gw.resolved) {
+        std::cerr << "granflow: restitution: at " << a.speed
+                  << " m/s the contact laws do not stop the collision; use a lower --speed or stiffer laws\n";
+        return 1;
+    }
     return 0;
 }
 

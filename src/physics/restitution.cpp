@@ -19,7 +19,7 @@ Config isolated(const Config& cfg) {
 // Steps until the bodies have separated; overlap(w) is the current overlap, vn(w) the normal
 // relative speed (negative approaching).
 template <class Overlap, class Vn>
-CollisionResult run(World& w, double speed, Overlap overlap, Vn vn) {
+CollisionResult run(World& w, double speed, double through, Overlap overlap, Vn vn) {
     CollisionResult res;
     w.compute_forces();
     bool touched = false;
@@ -33,10 +33,14 @@ CollisionResult run(World& w, double speed, Overlap overlap, Vn vn) {
             touched = true;
             t_last = w.time;
             res.max_overlap = std::max(res.max_overlap, ov);
+            if (!(ov < through)) break;  // passed through: not resolved
         } else if (touched) {
+            res.resolved = true;
             break;
         }
     }
+    // (an overlap of `through` or more: the centres have passed each other or the wall)
+    if (!(res.max_overlap < through)) res.resolved = false;
     res.duration = t_last - t_first;
     res.restitution = std::abs(vn(w)) / speed;
     return res;
@@ -55,7 +59,7 @@ CollisionResult grain_collision(const scene::Scene& s, const Config& cfg, double
         return g.r[0] + g.r[1] - std::hypot(g.x[1] - g.x[0], g.y[1] - g.y[0]);
     };
     auto vn = [](const World& ww) { return ww.grains.vx[1] - ww.grains.vx[0]; };
-    return run(w, speed, overlap, vn);
+    return run(w, speed, 2 * gp.r, overlap, vn);
 }
 
 CollisionResult wall_collision(const scene::Scene& s, const Config& cfg, double speed) {
@@ -66,7 +70,7 @@ CollisionResult wall_collision(const scene::Scene& s, const Config& cfg, double 
     w.grains.add(0, 0, gp.r + speed * cfg.dt * 5, 0, -speed, gp.r, gp.m, gp.I, 0);
     auto overlap = [](const World& ww) { return ww.grains.r[0] - ww.grains.y[0]; };
     auto vn = [](const World& ww) { return ww.grains.vy[0]; };
-    return run(w, speed, overlap, vn);
+    return run(w, speed, gp.r, overlap, vn);
 }
 
 }  // namespace granflow::physics

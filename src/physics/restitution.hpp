@@ -8,9 +8,14 @@
 namespace granflow::physics {
 
 struct CollisionResult {
-    double restitution = 0;   // |v_n after| / |v_n before|
-    double duration = 0;      // s, first to last step in contact
-    double max_overlap = 0;   // m
+    double restitution = 0;  // |v_n after| / |v_n before|
+    double duration = 0;     // s, first to last step in contact
+    double max_overlap = 0;  // m
+    // The bodies separated, and their centres never passed each other (grain-grain: the overlap
+    // stayed below r_i + r_j; grain-wall: below r, the centre never reached the wall line). When
+    // false the collision is beyond what the laws' stiffness stops at this speed, and the
+    // restitution above means nothing.
+    bool resolved = false;
 };
 
 // Two grains of the reference diameter approaching at relative speed `speed`.
