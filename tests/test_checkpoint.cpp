@@ -1,20 +1,29 @@
 // Checkpoints: a run interrupted at step K and continued from the checkpoint ends in the same bits
-// as the run that never stopped.
+// as the run that never stopped; a damaged, truncated or other-version checkpoint is refused whole
+// before anything is changed or written.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
+#include <filesystem>
+#include <fstream>
 #include <sstream>
 
 #include "helpers.hpp"
+#include "measure/run.hpp"
 #include "physics/checkpoint.hpp"
 
 using namespace granflow;
+namespace fs = std::filesystem;
 
 namespace {
-scene::Scene busy_scene() {
+scene::Scene busy_scene(std::vector<std::string> extra = {}) {
     // Inflow, sink, friction, polydispersity and a partial fill: every piece of state is in play.
+    std::vector<std::string> sets = {"inflow.rate=4000",           "inflow.speed=0.4",
+                                     "fill.kind=random",           "fill.count=300",
+                                     "grains.polydispersity=0.15", "run.seed=9"};
+    sets.insert(sets.end(), extra.begin(), extra.end());
     return scene::parse_scene(test::paper_text("dt = { reduced = 2e-4 }\nuntil = 1\n"), "ckpt.toml",
-                              {"inflow.rate=4000", "inflow.speed=0.4", "fill.kind=random", "fill.count=300",
-                               "grains.polydispersity=0.15", "run.seed=9"});
+                              sets);
 }
 void advance(physics::World& w, physics::Sources& src, long steps) {
     for (long k = 0; k < steps; ++k) {
@@ -70,4 +79,252 @@ TEST(Checkpoint, DamagedStreamIsAClearError) {
         physics::Sources sb(s, b);
         EXPECT_THROW(physics::Checkpoint::load(part, b, sb), std::runtime_error) << "cut at " << cut;
     }
+}
+
+namespace {
+// Loads bytes into b and sb; returns the error's message, or "" when the load succeeded.
+std::string load_error(const std::string& bytes, physics::World& b, physics::Sources& sb) {
+    std::stringstream in(bytes);
+    try {
+        physics::Checkpoint::load(in, b, sb);
+    } catch (const std::runtime_error& e) {
+        return e.what();
+    }
+    return "";
+}
+bool has(const std::string& text, const std::string& part) {
+    return text.find(part) != std::string::npos;
+}
+}  // namespace
+
+// Every kind of damage is found by the load, with a clear message, before anything of the world
+// is changed: a flipped bit anywhere (header, every array, the trailer), a truncation at any
+// length, bytes after the end, another format version. The same world then loads the good
+// checkpoint and continues bit-identically.
+TEST(Checkpoint, AnyDamageIsFoundBeforeTheStateIsTouched) {
+    const auto s = busy_scene();
+    const auto cfg = physics::configure(s);
+    physics::World a(cfg);
+    physics::Sources sa(s, a);
+    a.compute_forces();
+    advance(a, sa, 3000);
+    std::stringstream ck;
+    physics::Checkpoint::save(ck, a, sa);
+    const std::string full = ck.str();
+    ASSERT_GT(full.size(), 10000u);
+
+    physics::World b(cfg);
+    physics::Sources sb(s, b);
+    const auto fresh_ids = b.grains.id;
+    auto untouched = [&] {
+        return b.steps == 0 && b.time == 0 && b.grains.id == fresh_ids && sb.inserted() == 0;
+    };
+
+    // One flipped bit at every byte of the first and last 64 and at 400 places in between.
+    std::vector<std::size_t> at;
+    for (std::size_t i = 0; i < 64; ++i) at.push_back(i);
+    for (std::size_t k = 0; k < 400; ++k) at.push_back(64 + k * (full.size() - 128) / 400);
+    for (std::size_t i = full.size() - 64; i < full.size(); ++i) at.push_back(i);
+    for (std::size_t i : at) {
+        std::string bad = full;
+        bad[i] = static_cast<char>(bad[i] ^ (1 << (i % 8)));
+        const std::string e = load_error(bad, b, sb);
+        ASSERT_FALSE(e.empty()) << "a flipped bit at byte " << i << " of " << full.size()
+                                << " was not noticed";
+        if (i >= 8) {
+            EXPECT_TRUE(has(e, "damaged or truncated")) << "byte " << i << ": " << e;
+        }
+        ASSERT_TRUE(untouched()) << "byte " << i << ": the failed load changed the world";
+    }
+    // Truncated at several lengths, from nothing to one byte short.
+    for (std::size_t n :
+         {std::size_t{0}, std::size_t{1}, std::size_t{7}, std::size_t{8}, std::size_t{15},
+          std::size_t{16}, std::size_t{20}, std::size_t{1000}, full.size() / 3, full.size() / 2,
+          full.size() - 5, full.size() - 4, full.size() - 1}) {
+        const std::string e = load_error(full.substr(0, n), b, sb);
+        EXPECT_TRUE(has(e, "damaged or truncated")) << "cut at " << n << ": '" << e << "'";
+        ASSERT_TRUE(untouched()) << "cut at " << n;
+    }
+    // Bytes after the end: one, a hundred, a second copy.
+    for (const std::string& tail : {std::string(1, '\0'), std::string(100, '\x7f'), full}) {
+        const std::string e = load_error(full + tail, b, sb);
+        EXPECT_TRUE(has(e, "damaged or truncated"))
+            << tail.size() << " trailing bytes: '" << e << "'";
+        ASSERT_TRUE(untouched());
+    }
+    // Another version of the format (the version digits close the 8-byte magic).
+    for (const char* version : {"01", "03", "99"}) {
+        std::string other = full;
+        other.replace(6, 2, version);
+        const std::string e = load_error(other, b, sb);
+        EXPECT_TRUE(has(e, "another version")) << version << ": '" << e << "'";
+        ASSERT_TRUE(untouched());
+    }
+    EXPECT_TRUE(
+        has(load_error("GFRUN002" + full.substr(8), b, sb), "not a granflow physics checkpoint"));
+
+    // The good one, into the same world, still continues bit-identically.
+    ASSERT_EQ(load_error(full, b, sb), "");
+    advance(a, sa, 2000);
+    advance(b, sb, 2000);
+    EXPECT_EQ(a.steps, b.steps);
+    EXPECT_EQ(a.grains.id, b.grains.id);
+    EXPECT_EQ(a.grains.x, b.grains.x);
+    EXPECT_EQ(a.grains.vy, b.grains.vy);
+    EXPECT_EQ(a.grains.w, b.grains.w);
+    EXPECT_EQ(sa.inserted(), sb.inserted());
+}
+
+namespace {
+std::string fresh_dir(const std::string& name) {
+    auto p =
+        fs::temp_directory_path() / ("granflow_ckpt_" + name + "_" + std::to_string(::getpid()));
+    fs::remove_all(p);
+    fs::create_directories(p);
+    return p.string();
+}
+std::string slurp(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+}
+void spit(const std::string& path, const std::string& bytes) {
+    std::ofstream(path, std::ios::binary) << bytes;
+}
+}  // namespace
+
+// The run checkpoint (DIR/checkpoint.bin: the scene, the rows, then the physics record) is
+// verified whole: damage in the embedded scene text, in the grain arrays or at the end, a
+// truncation or trailing bytes are all "damaged or truncated checkpoint" when its scene is read,
+// and a resume from it throws before it makes any file.
+TEST(Checkpoint, ARunCheckpointIsVerifiedWholeBeforeAResumeWritesAnything) {
+    const auto s = busy_scene({"time.until=0.03", "checkpoint.interval=0.02"});
+    const std::string dir = fresh_dir("run"), bad = dir + "/bad.bin";
+    {
+        measure::RunOptions opt;
+        opt.out_dir = dir;
+        opt.scene_text = test::paper_text("dt = { reduced = 2e-4 }\nuntil = 1\n");
+        measure::run_scene(s, opt);
+    }
+    const std::string full = slurp(dir + "/checkpoint.bin");
+    ASSERT_GT(full.size(), 20000u);
+    std::vector<std::pair<std::string, std::string>> cases;
+    for (std::size_t at :
+         {std::size_t{40}, std::size_t{100}, full.size() / 4, full.size() / 2, full.size() - 8}) {
+        std::string b = full;
+        b.replace(at, 8, std::string(8, '\x7f'));
+        cases.emplace_back("8 bytes at " + std::to_string(at), b);
+    }
+    for (std::size_t n : {std::size_t{12}, std::size_t{100}, full.size() / 2, full.size() - 1})
+        cases.emplace_back("cut at " + std::to_string(n), full.substr(0, n));
+    cases.emplace_back("trailing bytes", full + "garbage");
+    for (const auto& [name, bytes] : cases) {
+        spit(bad, bytes);
+        try {
+            measure::read_checkpoint_scene(bad);
+            ADD_FAILURE() << name << ": the scene was read";
+        } catch (const std::runtime_error& e) {
+            EXPECT_EQ(std::string(e.what()).rfind(bad + ": damaged or truncated checkpoint (", 0),
+                      0u)
+                << name << ": " << e.what();
+        }
+        const std::string out = fresh_dir("resume");
+        measure::RunOptions opt;
+        opt.out_dir = out;
+        opt.resume = bad;
+        EXPECT_THROW(measure::run_scene(s, opt), std::runtime_error) << name;
+        EXPECT_TRUE(fs::is_empty(out))
+            << name << ": the failed resume wrote " << fs::directory_iterator(out)->path();
+        fs::remove_all(out);
+    }
+    // The good one still resumes.
+    measure::RunOptions opt;
+    opt.out_dir = fresh_dir("resume");
+    opt.resume = dir + "/checkpoint.bin";
+    EXPECT_NO_THROW(measure::run_scene(s, opt));
+    EXPECT_EQ(slurp(opt.out_dir + "/state.csv"), slurp(dir + "/state.csv"));
+    fs::remove_all(opt.out_dir);
+    fs::remove_all(dir);
+}
+
+// What the command line checks before it makes the output folder: the checkpoint's time and step
+// (for --until), and the whole state loading into the scene rebuilt from it (check_resume).
+TEST(Checkpoint, TheResumeChecksSeeTheCheckpointsTimeAndState) {
+    const auto s = busy_scene({"time.until=0.03", "checkpoint.interval=0.02"});
+    const std::string dir = fresh_dir("info"), ck = dir + "/checkpoint.bin";
+    measure::RunOptions opt;
+    opt.out_dir = dir;
+    opt.scene_text = "(text)";
+    opt.overrides = {"a=1", "b=2"};
+    measure::run_scene(s, opt);
+    const auto cs = measure::read_checkpoint_scene(ck);
+    EXPECT_EQ(cs.steps, static_cast<std::uint64_t>(std::llround(0.02 / s.dt)));
+    EXPECT_NEAR(cs.time, 0.02, s.dt);
+    EXPECT_EQ(cs.text, "(text)");
+    EXPECT_EQ(cs.overrides, opt.overrides);
+    EXPECT_NO_THROW(measure::check_resume(s, ck));
+    std::string b = slurp(ck);
+    b[b.size() / 2] ^= 1;
+    spit(dir + "/bad.bin", b);
+    EXPECT_THROW(measure::check_resume(s, dir + "/bad.bin"), physics::CheckpointError);
+    // The old format (no length, no CRC) is named as such.
+    spit(dir + "/old.bin", "GFRUN001" + slurp(ck).substr(8));
+    try {
+        measure::read_checkpoint_scene(dir + "/old.bin");
+        ADD_FAILURE() << "an old-format checkpoint was read";
+    } catch (const physics::CheckpointError& e) {
+        EXPECT_NE(std::string(e.what()).find(
+                      "written by another version of granflow (run checkpoint format 1; "
+                      "this build reads format 2"),
+                  std::string::npos)
+            << e.what();
+    }
+    fs::remove_all(dir);
+}
+
+// CRC-32 as in ISO 3309 / RFC 1952: the standard check values, whole and in parts.
+TEST(Checkpoint, Crc32IsTheStandardOne) {
+    EXPECT_EQ(physics::crc32("123456789"), 0xCBF43926u);
+    EXPECT_EQ(physics::crc32("6789", physics::crc32("12345")), 0xCBF43926u);
+    EXPECT_EQ(physics::crc32("The quick brown fox jumps over the lazy dog"), 0x414FA339u);
+    EXPECT_EQ(physics::crc32(""), 0u);
+}
+
+// On resume --set may change only what is drawn, encoded or dumped, when checkpoints are written,
+// and where the run ends: never the physics, nor anything a log column or summary value depends on.
+TEST(Checkpoint, OnlyOutputKeysMayBeSetOnResume) {
+    for (const char* k :
+         {"movie.enabled", "movie", "movie.interval", "render.camera", "render.camera.x0",
+          "render.height", "snapshots.times", "frames.enabled", "frames.interval", "dump.enabled",
+          "dump.interval", "checkpoint.interval", "onset.snapshot", "onset.movie", "onset.before",
+          "onset.after", "onset.movie_interval", "onset.height", "time.until"})
+        EXPECT_TRUE(measure::settable_on_resume(k)) << k;
+    for (const char* k : {"channel.width",
+                          "channel",
+                          "time.dt",
+                          "time",
+                          "run.seed",
+                          "neighbours.skin",
+                          "inflow.rate",
+                          "fill.kind",
+                          "grains.diameter",
+                          "contact.mu",
+                          "wall.gamma",
+                          "sink.depth",
+                          "gravity.g",
+                          "output.interval",
+                          "output.outflow_window",
+                          "output.mean_from",
+                          "window.width",
+                          "window.enabled",
+                          "onset.window",
+                          "onset.rise_fraction",
+                          "onset.contacts_level",
+                          "onset",
+                          "checkpoint",
+                          "movies.enabled",
+                          "rendering",
+                          ""})
+        EXPECT_FALSE(measure::settable_on_resume(k)) << k;
 }

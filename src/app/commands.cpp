@@ -22,6 +22,7 @@
 #endif
 #include "measure/logs.hpp"
 #include "measure/run.hpp"
+#include "physics/checkpoint.hpp"
 #include "physics/restitution.hpp"
 #include "physics/world.hpp"
 #include "scene/reader.hpp"
@@ -77,14 +78,32 @@ int cmd_run(const RunArgs& a) {
     std::vector<std::string> sets = a.sets;
     if (a.until > 0) sets.push_back("time.until=" + measure::format_double(a.until));
     std::string scene_text;
+    measure::CheckpointScene cs;  // with --resume
     try {
         if (!a.resume.empty()) {
             if (!a.scene.empty()) {
                 std::cerr << "granflow: --resume takes the scene from the checkpoint; give no SCENE\n";
                 return 2;
             }
+            // Everything a resume can be refused for is checked here, before the output folder is
+            // made: the whole checkpoint verified (damaged, truncated, another version), the --set
+            // keys, the scene, the end of the run, and the state loaded once (check_resume).
+            cs = measure::read_checkpoint_scene(a.resume);
+            // The physics of a resumed run cannot change: only outputs may be set.
+            for (const std::string& set : a.sets) {
+                const auto eq = set.find('=');
+                if (eq == std::string::npos || eq == 0) continue;  // malformed: the reader names it
+                const std::string key = set.substr(0, eq);
+                if (!measure::settable_on_resume(key)) {
+                    std::cerr << "granflow: --resume: --set " << set << ": " << key
+                              << " cannot be changed on resume: a resumed run continues the "
+                                 "interrupted one bit-identically, so its physics and logs are the "
+                                 "checkpoint's; on resume --set may change only "
+                              << measure::kSettableOnResume << "\n";
+                    return 2;
+                }
+            }
             // The scene exactly as the interrupted run read it, then this command's --set/--until.
-            const auto cs = measure::read_checkpoint_scene(a.resume);
             std::vector<std::string> all = cs.overrides;
             all.insert(all.end(), sets.begin(), sets.end());
             sets = all;
@@ -100,11 +119,25 @@ int cmd_run(const RunArgs& a) {
         }
         physics::configure(s);  // the law-dependent checks, before anything is written
         if (const std::string w = physics::dt_warning(s); !w.empty()) std::cerr << "granflow: warning: " << w << "\n";
+        if (!a.resume.empty()) {
+            if (std::llround(s.until / s.dt) <= static_cast<long long>(cs.steps)) {
+                std::cerr << "granflow: "
+                          << (a.until > 0 ? "--until " + measure::format_double(a.until)
+                                          : "time.until " + measure::format_double(s.until))
+                          << " s is not after the checkpoint's time " << cs.time
+                          << " s: give a later --until to continue the run\n";
+                return 2;
+            }
+            measure::check_resume(s, a.resume);
+        }
     } catch (const scene::SceneError& e) {
         std::cerr << "granflow: " << e.what() << "\n";
         return 2;
-    } catch (const std::runtime_error& e) {
+    } catch (const physics::CheckpointError& e) {
         std::cerr << "granflow: --resume " << e.what() << "\n";
+        return 2;
+    } catch (const std::runtime_error& e) {
+        std::cerr << "granflow: " << e.what() << "\n";
         return 2;
     }
 #ifndef GRANFLOW_HAVE_RENDER
@@ -189,6 +222,15 @@ int cmd_run(const RunArgs& a) {
         // Bad input found only when the run starts (a fill that does not fit, a damaged
         // fill.file): nothing is written, so a folder made for this run goes again.
         const int code = failed(e.what(), 2);
+#ifdef GRANFLOW_HAVE_RENDER
+        outputs.reset();
+#endif
+        if (!out_existed) fs::remove_all(a.out, exists_ec);
+        return code;
+    } catch (const physics::CheckpointError& e) {
+        // The checkpoint, checked above, changed before run_scene read it (which it does before
+        // writing anything): the same as above.
+        const int code = failed(std::string("--resume ") + e.what(), 2);
 #ifdef GRANFLOW_HAVE_RENDER
         outputs.reset();
 #endif

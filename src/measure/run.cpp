@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -96,74 +97,112 @@ std::string row(const Sample& s) {
     return out + "\n";
 }
 
-// A run checkpoint: the scene as it was read (file text and overrides), the timeseries rows so
-// far, the grain-steps so far, then the physics state (physics/checkpoint.hpp).
-constexpr char kRunMagic[8] = {'G', 'F', 'R', 'U', 'N', '0', '0', '1'};
+// A run checkpoint (format 2): one record (physics/checkpoint.hpp: magic, length, payload,
+// CRC-32) holding the scene as it was read (its file's name and text, the --set overrides), the
+// timeseries rows so far, the grain-steps so far, then the physics record. Format 1 (magic
+// GFRUN001) had no length and no CRC.
+constexpr physics::RecordFormat kRunFormat{"GFRUN", 2, "run checkpoint"};
 
-void put_string(std::ostream& o, const std::string& v) {
-    const std::uint64_t n = v.size();
-    o.write(reinterpret_cast<const char*>(&n), sizeof n);
-    o.write(v.data(), static_cast<std::streamsize>(n));
-}
-std::string get_string(std::istream& in, const std::string& path) {
-    std::uint64_t n = 0;
-    if (!in.read(reinterpret_cast<char*>(&n), sizeof n) || n > (1ULL << 34))
-        throw std::runtime_error(path + ": damaged or truncated checkpoint");
-    std::string v(n, '\0');
-    if (!in.read(v.data(), static_cast<std::streamsize>(n)))
-        throw std::runtime_error(path + ": truncated checkpoint");
-    return v;
-}
-
-void write_checkpoint(std::ostream& o, const RunOptions& opt, const std::string& rows,
-                      double grain_steps, const physics::World& w, const physics::Sources& src,
-                      const std::string& source) {
-    o.write(kRunMagic, sizeof kRunMagic);
-    put_string(o, source);
-    put_string(o, opt.scene_text);
-    const std::uint64_t n = opt.overrides.size();
-    o.write(reinterpret_cast<const char*>(&n), sizeof n);
-    for (const auto& ov : opt.overrides) put_string(o, ov);
-    put_string(o, rows);
-    o.write(reinterpret_cast<const char*>(&grain_steps), sizeof grain_steps);
-    physics::Checkpoint::save(o, w, src);
+std::string run_record(const RunOptions& opt, const std::string& rows, double grain_steps,
+                       const physics::World& w, const physics::Sources& src,
+                       const std::string& source) {
+    physics::RecordWriter o(kRunFormat);
+    o.put_string(source);
+    o.put_string(opt.scene_text);
+    o.put<std::uint64_t>(opt.overrides.size());
+    for (const auto& ov : opt.overrides) o.put_string(ov);
+    o.put_string(rows);
+    o.put(grain_steps);
+    o.put_string(physics::Checkpoint::record(w, src));
+    return o.finish();
 }
 
-CheckpointScene read_scene_part(std::istream& in, const std::string& path) {
-    char magic[sizeof kRunMagic];
-    if (!in.read(magic, sizeof magic) || std::memcmp(magic, kRunMagic, sizeof magic) != 0)
-        throw std::runtime_error(path + ": not a granflow run checkpoint");
-    CheckpointScene c;
-    c.source = get_string(in, path);
-    c.text = get_string(in, path);
-    std::uint64_t n = 0;
-    if (!in.read(reinterpret_cast<char*>(&n), sizeof n) || n > 100000)
-        throw std::runtime_error(path + ": damaged checkpoint");
-    for (std::uint64_t i = 0; i < n; ++i) c.overrides.push_back(get_string(in, path));
-    return c;
-}
+struct RunCheckpoint {
+    CheckpointScene scene;
+    std::string rows;
+    double grain_steps = 0;
+    std::string physics;  // the physics record
+};
 
-std::string read_checkpoint_state(std::istream& in, const std::string& path, double& grain_steps,
-                                  physics::World& w, physics::Sources& src) {
-    if (!in) throw std::runtime_error(path + ": cannot read the checkpoint");
-    read_scene_part(in, path);
-    std::string rows = get_string(in, path);
-    if (!in.read(reinterpret_cast<char*>(&grain_steps), sizeof grain_steps))
-        throw std::runtime_error(path + ": truncated checkpoint");
+// Reads and verifies the whole file (the run record, then the physics record in it) before
+// anything of it is used; every error is a CheckpointError starting with the path.
+RunCheckpoint read_run_checkpoint(const std::string& path) {
+    std::ifstream f(path, std::ios::binary);
+    if (!f)
+        throw physics::CheckpointError(path + ": cannot read the checkpoint (" +
+                                       std::strerror(errno) + ")");
+    const std::string bytes = physics::read_all(f);
+    if (f.bad()) throw physics::CheckpointError(path + ": reading the checkpoint failed");
     try {
-        physics::Checkpoint::load(in, w, src);
-    } catch (const std::runtime_error& e) {
-        throw std::runtime_error(path + ": " + e.what());
+        physics::RecordReader in(kRunFormat, bytes);
+        RunCheckpoint c;
+        c.scene.source = in.get_string();
+        c.scene.text = in.get_string();
+        const auto n = in.get<std::uint64_t>();
+        if (n > 100000) in.fail(std::to_string(n) + " overrides");
+        for (std::uint64_t i = 0; i < n; ++i) c.scene.overrides.emplace_back(in.get_string());
+        c.rows = in.get_string();
+        c.grain_steps = in.get<double>();
+        c.physics = in.get_string();
+        in.finish();
+        const auto info = physics::Checkpoint::info(c.physics);
+        c.scene.time = info.time;
+        c.scene.steps = info.steps;
+        return c;
+    } catch (const physics::CheckpointError& e) {
+        throw physics::CheckpointError(path + ": " + e.what());
     }
-    return rows;
+}
+
+// The scene a resumed run's Sources are made with: its grains come from the checkpoint, so no
+// fill is placed (nor its fill.file read) only to be replaced.
+scene::Scene without_fill(const scene::Scene& s) {
+    scene::Scene out = s;
+    out.fill.kind = scene::FillKind::none;
+    return out;
+}
+
+void load_state(const RunCheckpoint& c, const std::string& path, physics::World& w,
+                physics::Sources& src) {
+    try {
+        physics::Checkpoint::load(c.physics, w, src);
+    } catch (const physics::CheckpointError& e) {
+        throw physics::CheckpointError(path + ": " + e.what());
+    }
 }
 
 }  // namespace
 
 CheckpointScene read_checkpoint_scene(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw std::runtime_error(path + ": cannot read the checkpoint");
-    return read_scene_part(in, path);
+    return read_run_checkpoint(path).scene;
+}
+
+bool settable_on_resume(const std::string& key) {
+    // Whole sections that only draw, encode or dump (app/outputs.cpp): they read the state, never
+    // change it, and no log column or summary value depends on them.
+    for (const char* section : {"render", "movie", "snapshots", "frames", "dump"}) {
+        const std::size_t n = std::strlen(section);
+        if (key.compare(0, n, section) == 0 && (key.size() == n || key[n] == '.')) return true;
+    }
+    // Single keys of the same kind: when checkpoints are written, the onset pictures (not the
+    // onset criterion, which decides summary.json's onset), and the end of the run.
+    for (const char* k : {"checkpoint.interval", "onset.snapshot", "onset.movie", "onset.before",
+                          "onset.after", "onset.movie_interval", "onset.height", "time.until"})
+        if (key == k) return true;
+    return false;
+}
+
+const char* const kSettableOnResume =
+    "[render], [movie], [snapshots], [frames], [dump], checkpoint.interval, onset.snapshot, "
+    "onset.movie, onset.before, onset.after, onset.movie_interval, onset.height and time.until "
+    "(or --until)";
+
+void check_resume(const scene::Scene& s, const std::string& path) {
+    const RunCheckpoint c = read_run_checkpoint(path);
+    const scene::Scene sources_scene = without_fill(s);
+    physics::World w(physics::configure(s));
+    physics::Sources src(sources_scene, w);
+    load_state(c, path, w, src);
 }
 
 RunResult run_scene(const scene::Scene& s, const RunOptions& opt) {
@@ -171,14 +210,25 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& opt) {
     cfg.threads = std::max(1, opt.threads);
     const physics::Derived derived = physics::derive(s, cfg);
     physics::World world(cfg);
-    physics::Sources sources(s, world);
+    const bool resuming = !opt.resume.empty();
+    const scene::Scene sources_scene = resuming ? without_fill(s) : scene::Scene{};
+    physics::Sources sources(resuming ? sources_scene : s, world);
     world.compute_forces();
     Sampler sampler(s, cfg);
+
+    RunResult res;
+    std::string rows;  // the timeseries so far, for checkpoints
+    // A checkpoint is read, verified and loaded before any file is made.
+    if (resuming) {
+        const RunCheckpoint c = read_run_checkpoint(opt.resume);
+        load_state(c, opt.resume, world, sources);
+        rows = c.rows;
+        res.grain_steps = c.grain_steps;
+    }
 
     AtomicFile ts(opt.out_dir + "/timeseries.csv");
     ts.out() << header();
 
-    RunResult res;
     res.columns = kColumns;
     std::vector<double> sum(kColumns.size(), 0.0);
     std::vector<long> count(kColumns.size(), 0);
@@ -200,7 +250,6 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& opt) {
                 }
         }
     };
-    std::string rows;  // the timeseries so far, for checkpoints
     auto record = [&](Sample& smp) {
         const std::string line = row(smp);
         ts.out() << line;
@@ -265,7 +314,7 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& opt) {
     const std::string ckpt_path = opt.out_dir + "/checkpoint.bin";
     auto checkpoint = [&] {
         AtomicFile f(ckpt_path);
-        write_checkpoint(f.out(), opt, rows, res.grain_steps, world, sources, s.source);
+        f.out() << run_record(opt, rows, res.grain_steps, world, sources, s.source);
         f.commit();
     };
     const std::uint64_t ckpt_every =
@@ -275,9 +324,7 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& opt) {
     const auto t0 = clock::now();
     auto last_report = t0;
     std::uint64_t k0 = 0;
-    if (!opt.resume.empty()) {
-        std::ifstream in(opt.resume, std::ios::binary);
-        rows = read_checkpoint_state(in, opt.resume, res.grain_steps, world, sources);
+    if (resuming) {
         ts.out() << rows;
         // Replay the rows into the onset detector and the means.
         std::istringstream rs(rows);

@@ -57,7 +57,8 @@ struct RunOptions {
     // text and the --set overrides it was read with.
     std::string scene_text;
     std::vector<std::string> overrides;
-    // A checkpoint (DIR/checkpoint.bin of an earlier run of this scene) to continue from.
+    // A checkpoint (DIR/checkpoint.bin of an earlier run of this scene) to continue from. It is
+    // read, verified and loaded before any file is made (a bad one: physics::CheckpointError).
     std::string resume;
     // Threads of the physics (World::advance); the results are the same bits for any number.
     int threads = 1;
@@ -85,13 +86,32 @@ struct RunResult {
     bool interrupted = false;  // ended early by RunOptions::stop; DIR/checkpoint.bin continues it
 };
 
-// What a run checkpoint says about its scene, for rebuilding the Scene before resuming.
+// What a run checkpoint says about its scene, for rebuilding the Scene before resuming, and
+// where it stands.
 struct CheckpointScene {
     std::string source, text;
     std::vector<std::string> overrides;
+    double time = 0;          // s: the simulated time of its state
+    std::uint64_t steps = 0;  // steps done
 };
-// Reads the scene part of DIR/checkpoint.bin; throws std::runtime_error naming the file.
+// Reads DIR/checkpoint.bin whole and verifies all of it (format version, exact length and CRC-32
+// of the run record and of the physics record in it: physics/checkpoint.hpp) before anything of
+// it is used, then returns its scene part. Throws physics::CheckpointError whose message starts
+// with the path: "PATH: damaged or truncated checkpoint (...)", "PATH: written by another
+// version of granflow (...)", "PATH: not a granflow run checkpoint", "PATH: cannot read ...".
 CheckpointScene read_checkpoint_scene(const std::string& path);
+
+// Whether `--set key=...` may be given to a resumed run. A resumed run continues the interrupted
+// one bit-identically, and its logs begin with the stored rows, so a key may change only what
+// is drawn, encoded or dumped and when checkpoints are written, plus where the run ends:
+// kSettableOnResume lists them. key as written before '=' (a dotted name, or a section).
+bool settable_on_resume(const std::string& key);
+extern const char* const kSettableOnResume;
+
+// Checks, writing nothing, that the checkpoint at path loads into a World and Sources of s (the
+// scene rebuilt from its scene part): everything run_scene will read of it, so that a resume
+// that starts does not fail on its checkpoint. Throws physics::CheckpointError as above.
+void check_resume(const scene::Scene& s, const std::string& path);
 
 // Runs the scene and writes DIR/timeseries.csv, DIR/exits.csv and DIR/summary.json.
 RunResult run_scene(const scene::Scene& s, const RunOptions& opt);

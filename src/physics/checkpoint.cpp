@@ -1,116 +1,245 @@
 #include "physics/checkpoint.hpp"
 
-#include <cstring>
+#include <array>
+#include <cstdio>
+#include <iterator>
 #include <limits>
-#include <stdexcept>
 #include <string>
 
 namespace granflow::physics {
 
 namespace {
 
-constexpr char kMagic[8] = {'G', 'F', 'P', 'H', 'Y', 'S', '0', '1'};
+// Header: magic (8 bytes) and length (uint64); trailer: CRC-32 (uint32).
+constexpr std::size_t kMagicBytes = 8, kHeaderBytes = 16, kTrailerBytes = 4;
 
-template <class T>
-void put(std::ostream& o, const T& v) {
-    o.write(reinterpret_cast<const char*>(&v), sizeof v);
+// The table of the reflected polynomial 0xEDB88320, one entry per byte value (RFC 1952, section 8).
+constexpr std::array<std::uint32_t, 256> crc_table() {
+    std::array<std::uint32_t, 256> t{};
+    for (std::uint32_t n = 0; n < 256; ++n) {
+        std::uint32_t c = n;
+        for (int k = 0; k < 8; ++k) c = (c & 1) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
+        t[n] = c;
+    }
+    return t;
 }
-template <class T, class A>
-void put_vec(std::ostream& o, const std::vector<T, A>& v) {
-    put<std::uint64_t>(o, v.size());
-    o.write(reinterpret_cast<const char*>(v.data()),
-            static_cast<std::streamsize>(v.size() * sizeof(T)));
+constexpr auto kCrcTable = crc_table();
+
+std::string magic_of(const RecordFormat& f) {
+    const std::size_t tag = std::strlen(f.tag), digits = kMagicBytes - tag;
+    std::string v = std::to_string(f.version);
+    if (v.size() < digits) v.insert(0, digits - v.size(), '0');
+    return std::string(f.tag) + v.substr(v.size() - digits);
 }
-template <class T>
-T get(std::istream& i) {
-    T v{};
-    if (!i.read(reinterpret_cast<char*>(&v), sizeof v))
-        throw std::runtime_error("checkpoint truncated");
-    return v;
+
+std::string hex32(std::uint32_t v) {
+    char b[11];
+    std::snprintf(b, sizeof b, "0x%08x", v);
+    return b;
 }
-template <class T, class A>
-void get_vec(std::istream& i, std::vector<T, A>& v, std::uint64_t max = 1ULL << 32) {
-    const auto n = get<std::uint64_t>(i);
-    if (n > max)
-        throw std::runtime_error("checkpoint damaged (an array of " + std::to_string(n) +
-                                 " entries)");
-    v.resize(n);
-    if (!i.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(n * sizeof(T))))
-        throw std::runtime_error("checkpoint truncated");
+
+// The version a magic with the right tag states, for the message ("format 1"), or its bytes.
+std::string version_of(std::string_view digits) {
+    std::string v;
+    for (char c : digits) {
+        if (c < '0' || c > '9') return "an unknown format";
+        if (!v.empty() || c != '0') v += c;
+    }
+    return "format " + (v.empty() ? std::string("0") : v);
 }
 
 }  // namespace
 
-void Checkpoint::save(std::ostream& o, const World& w, const Sources& src) {
-    o.write(kMagic, sizeof kMagic);
+std::uint32_t crc32(std::string_view bytes, std::uint32_t crc) {
+    crc = ~crc;
+    for (unsigned char b : bytes) crc = kCrcTable[(crc ^ b) & 0xFFu] ^ (crc >> 8);
+    return ~crc;
+}
+
+RecordWriter::RecordWriter(const RecordFormat& f) {
+    buf_ = magic_of(f);
+    put<std::uint64_t>(0);  // the length, filled in by finish()
+}
+
+std::string RecordWriter::finish() {
+    const std::uint64_t length = buf_.size() + kTrailerBytes;
+    std::memcpy(buf_.data() + kMagicBytes, &length, sizeof length);
+    put<std::uint32_t>(crc32(buf_));
+    return std::move(buf_);
+}
+
+RecordReader::RecordReader(const RecordFormat& f, std::string_view rec) : what_(f.what) {
+    const std::string magic = magic_of(f);
+    const std::size_t tag = std::strlen(f.tag), n = rec.size();
+    auto damaged = [&](const std::string& why) {
+        throw CheckpointError("damaged or truncated checkpoint (" + why + ")");
+    };
+    if (rec.substr(0, tag) != std::string_view(magic).substr(0, std::min(n, tag)))
+        throw CheckpointError(std::string("not a granflow ") + f.what);
+    if (n < kHeaderBytes + kTrailerBytes)
+        damaged(n == 0 ? std::string("the file is empty")
+                       : std::to_string(n) + " bytes, shorter than any " + f.what);
+    if (rec.substr(0, kMagicBytes) != magic)
+        throw CheckpointError(std::string("written by another version of granflow (") + f.what +
+                              " " + version_of(rec.substr(tag, kMagicBytes - tag)) +
+                              "; this build reads format " + std::to_string(f.version) +
+                              " only): resume it with the build that wrote it");
+    std::uint64_t length = 0;
+    std::memcpy(&length, rec.data() + kMagicBytes, sizeof length);
+    if (length < kHeaderBytes + kTrailerBytes)
+        damaged(std::to_string(n) + " bytes, and a length in the header of " +
+                std::to_string(length) + " that no " + f.what + " has");
+    if (n < length)
+        damaged(std::to_string(n) + " bytes, but its header says " + std::to_string(length) +
+                ": the last " + std::to_string(length - n) + " are missing");
+    if (n > length)
+        damaged(std::to_string(n) + " bytes, but its header says " + std::to_string(length) + ": " +
+                std::to_string(n - length) + " more after its end");
+    std::uint32_t stored = 0;
+    std::memcpy(&stored, rec.data() + n - kTrailerBytes, sizeof stored);
+    const std::uint32_t computed = crc32(rec.substr(0, n - kTrailerBytes));
+    if (stored != computed)
+        damaged("its content does not match its CRC-32: " + hex32(computed) + " computed, " +
+                hex32(stored) + " stored");
+    payload_ = rec.substr(kHeaderBytes, n - kHeaderBytes - kTrailerBytes);
+}
+
+std::string_view RecordReader::take(std::size_t n) {
+    if (n > left()) fail("its content ends early");
+    const std::string_view v = payload_.substr(at_, n);
+    at_ += n;
+    return v;
+}
+
+void RecordReader::finish() const {
+    if (left() != 0) fail(std::to_string(left()) + " bytes of content after the state");
+}
+
+void RecordReader::fail(const std::string& why) const {
+    throw CheckpointError(std::string("damaged or truncated checkpoint (") + what_ + ": " + why +
+                          ")");
+}
+
+std::string read_all(std::istream& in) {
+    return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+std::string Checkpoint::record(const World& w, const Sources& src) {
+    RecordWriter o(kFormat);
     const Grains& g = w.grains;
-    put(o, w.time);
-    put(o, w.steps);
-    put(o, g.generation);
-    for (const Doubles* v : g.doubles()) put_vec(o, *v);
-    put_vec(o, g.id);
+    o.put(w.time);
+    o.put(w.steps);
+    o.put(g.generation);
+    for (const Doubles* v : g.doubles()) o.put_vec(*v);
+    o.put_vec(g.id);
     // The neighbour list: whether it is current, and the positions it was built from.
     const NeighbourList& nl = w.list_;
     const bool current = nl.matches(g);
-    put<std::uint8_t>(o, current ? 1 : 0);
+    o.put<std::uint8_t>(current ? 1 : 0);
     if (current) {
-        put_vec(o, nl.x0_);
-        put_vec(o, nl.y0_);
+        o.put_vec(nl.x0_);
+        o.put_vec(nl.y0_);
     }
-    put(o, src.inflow_rng_.s_);
-    put(o, src.fill_rng_.s_);
-    put(o, src.next_arrival_);
-    put(o, src.next_id_);
-    put(o, src.inserted_);
-    put(o, src.dropped_);
-    put_vec(o, src.exits_);
+    o.put(src.inflow_rng_.s_);
+    o.put(src.fill_rng_.s_);
+    o.put(src.next_arrival_);
+    o.put(src.next_id_);
+    o.put(src.inserted_);
+    o.put(src.dropped_);
+    o.put_vec(src.exits_);
+    return o.finish();
+}
+
+void Checkpoint::save(std::ostream& o, const World& w, const Sources& src) {
+    const std::string rec = record(w, src);
+    o.write(rec.data(), static_cast<std::streamsize>(rec.size()));
     if (!o) throw std::runtime_error("writing the checkpoint failed");
 }
 
 void Checkpoint::load(std::istream& in, World& w, Sources& src) {
-    char magic[sizeof kMagic];
-    if (!in.read(magic, sizeof magic) || std::memcmp(magic, kMagic, sizeof magic) != 0)
-        throw std::runtime_error("not a granflow physics checkpoint");
-    Grains& g = w.grains;
-    w.time = get<double>(in);
-    w.steps = get<std::uint64_t>(in);
-    const auto generation = get<std::uint64_t>(in);
-    for (Doubles* v : g.doubles()) get_vec(in, *v);
-    get_vec(in, g.id);
+    load(read_all(in), w, src);
+}
+
+Checkpoint::Info Checkpoint::info(std::string_view record) {
+    RecordReader in(kFormat, record);
+    Info i;
+    i.time = in.get<double>();
+    i.steps = in.get<std::uint64_t>();
+    in.get<std::uint64_t>();  // generation
+    i.grains =
+        static_cast<std::size_t>(in.get<std::uint64_t>());  // the length of x, the first array
+    return i;
+}
+
+void Checkpoint::load(std::string_view record, World& w, Sources& src) {
+    // Everything is read into copies first: w and src change only once all of it has been read.
+    RecordReader in(kFormat, record);
+    const auto time = in.get<double>();
+    const auto steps = in.get<std::uint64_t>();
+    const auto generation = in.get<std::uint64_t>();
+    Grains g = w.grains;
+    for (Doubles* v : g.doubles()) in.get_vec(*v);
+    in.get_vec(g.id);
     const std::size_t n = g.x.size();
     for (const Doubles* v : g.doubles())
-        if (v->size() != n)
-            throw std::runtime_error("checkpoint damaged (arrays of different lengths)");
-    if (g.id.size() != n) throw std::runtime_error("checkpoint damaged (ids)");
-    const bool current = get<std::uint8_t>(in) != 0;
-    NeighbourList& nl = w.list_;
+        if (v->size() != n) in.fail("arrays of different lengths");
+    if (g.id.size() != n) in.fail("ids");
+    const bool current = in.get<std::uint8_t>() != 0;
+    Doubles x0, y0;
     if (current) {
-        Doubles x0, y0;
-        get_vec(in, x0);
-        get_vec(in, y0);
-        if (x0.size() != n || y0.size() != n) throw std::runtime_error("checkpoint damaged (list)");
-        // Rebuild the list from the positions it was built from, on a copy holding them.
-        Grains ref = g;
+        in.get_vec(x0);
+        in.get_vec(y0);
+        if (x0.size() != n || y0.size() != n) in.fail("list");
+    }
+    auto inflow_rng = src.inflow_rng_, fill_rng = src.fill_rng_;
+    for (auto& word : inflow_rng.s_) word = in.get<std::uint64_t>();
+    for (auto& word : fill_rng.s_) word = in.get<std::uint64_t>();
+    const auto next_arrival = in.get<double>();
+    const auto next_id = in.get<std::uint64_t>();
+    const auto inserted = in.get<std::uint64_t>();
+    const auto dropped = in.get<std::uint64_t>();
+    decltype(src.exits_) exits;
+    in.get_vec(exits);
+    in.finish();
+
+    const Config& c = w.cfg_;
+    // The list rebuilt from the positions it was built from, on a copy holding them.
+    auto rebuild = [&](NeighbourList& nl, const Grains& grains) {
+        Grains ref = grains;
         ref.x = x0;
         ref.y = y0;
-        const Config& c = w.cfg_;
         nl.build(ref, c.bounds, c.r_max, c.brute_force ? 0.0 : c.skin, c.brute_force, c.walls);
-        if (ref.id != g.id)
-            throw std::runtime_error("checkpoint: the neighbour list did not rebuild in order");
-        g.generation = generation;
+        return ref.id == grains.id;
+    };
+    // Tried on a list of its own first, so that a state that does not fit this scene (its list
+    // would sort the grains differently) changes nothing either.
+    if (current) {
+        NeighbourList trial;
+        if (!rebuild(trial, g))
+            throw CheckpointError(
+                "checkpoint does not fit this scene (the neighbour list did not rebuild in order)");
+    }
+
+    w.grains = std::move(g);
+    w.time = time;
+    w.steps = steps;
+    w.grains.generation = generation;
+    NeighbourList& nl = w.list_;
+    if (current) {
+        if (!rebuild(nl, w.grains))
+            throw CheckpointError("checkpoint: the neighbour list did not rebuild in order");
         nl.generation_ = generation;
     } else {
-        g.generation = generation;
         nl.generation_ = ~0ULL;  // rebuilt at the next step, as in the run that wrote it
     }
     w.min_y_ = -std::numeric_limits<double>::infinity();
-    for (auto& word : src.inflow_rng_.s_) word = get<std::uint64_t>(in);
-    for (auto& word : src.fill_rng_.s_) word = get<std::uint64_t>(in);
-    src.next_arrival_ = get<double>(in);
-    src.next_id_ = get<std::uint64_t>(in);
-    src.inserted_ = get<std::uint64_t>(in);
-    src.dropped_ = get<std::uint64_t>(in);
-    get_vec(in, src.exits_);
+    src.inflow_rng_ = inflow_rng;
+    src.fill_rng_ = fill_rng;
+    src.next_arrival_ = next_arrival;
+    src.next_id_ = next_id;
+    src.inserted_ = inserted;
+    src.dropped_ = dropped;
+    src.exits_ = std::move(exits);
 }
 
 }  // namespace granflow::physics
