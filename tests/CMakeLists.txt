@@ -18,6 +18,12 @@ add_test(NAME cli_bad_scene_exits_2
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_bad_input.sh $<TARGET_FILE:granflow>
                  ${CMAKE_SOURCE_DIR}/examples/paper_24d.toml)
 
+# Sweeps: one row per run, continuing an interrupted sweep, refusing another sweep's folder, --jobs.
+add_test(NAME cli_sweep_continue_and_refuse
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_sweep.sh $<TARGET_FILE:granflow>
+                 ${CMAKE_SOURCE_DIR}/examples/paper_24d.toml)
+set_tests_properties(cli_sweep_continue_and_refuse PROPERTIES TIMEOUT 180)
+
 if(GRANFLOW_RENDER)
   add_subdirectory(render)
 endif()

@@ -63,7 +63,22 @@ int main(int argc, char** argv) {
     auto* swc = app.add_subcommand("sweep", "Run a scene over values of scene keys and seeds, in parallel; writes DIR/sweep.csv");
     swc->add_option("sweep", sw.sweep, "Sweep file (TOML: scene, seeds, set, stats_from, until, [[vary]])")->required();
     swc->add_option("--out", sw.out, "Output folder (a run per subfolder; rerun to continue)")->required();
-    swc->add_option("--jobs", sw.jobs, "Runs at a time (default: the machine's cores)");
+    swc->add_option("--jobs", sw.jobs, "Runs at a time (default: the machine's cores)")
+        ->check(CLI::Validator(
+            [](std::string& text) {
+                std::size_t used = 0;
+                long v = 0;
+                try {
+                    v = std::stol(text, &used);
+                } catch (const std::exception&) {
+                    used = 0;
+                }
+                if (used != text.size() || v < 1)
+                    return std::string("must be at least 1 (runs at a time; without --jobs, one per core), got '" +
+                                       text + "'");
+                return std::string();
+            },
+            "N>=1"));
 
 #ifdef GRANFLOW_HAVE_RENDER
     granflow::app::RenderArgs ren;
