@@ -3,8 +3,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 
 #include "helpers.hpp"
+#include "physics/sources.hpp"
 #include "physics/world.hpp"
 #include "scene/reader.hpp"
 
@@ -121,4 +124,212 @@ TEST(Scene, WallRestitutionSolvedAtLoad) {
     const double reduced = c.laws.wall_gamma / (s.grains.mass / std::sqrt(s.grains.diameter / s.gravity));
     EXPECT_GT(reduced, 35);
     EXPECT_LT(reduced, 42);
+}
+
+namespace {
+
+// A short channel (L = 3 d, below the default inflow band of 4 d) with the given extra sections.
+std::string short_channel(double length, const std::string& extra) {
+    return "[channel]\nwidth = 0.048\nlength = " + std::to_string(length) +
+           "\nopening = 0.019\n[time]\ndt = 1e-6\nuntil = 0.02\n" + extra;
+}
+
+// The error of placing a fill.kind = "file" fill from csv (a state.csv body after the header) in
+// the paper's scene, or "" when every grain is accepted. The file is read when the run places the
+// fill (physics::Sources), after the scene has loaded.
+std::string file_fill_error(const std::string& rows, const std::vector<std::string>& sets = {}) {
+    // One file per test: CTest runs the tests of this binary in parallel processes.
+    const std::string path = ::testing::TempDir() + "/" +
+                             ::testing::UnitTest::GetInstance()->current_test_info()->name() +
+                             "/scene_fill_file.csv";
+    std::filesystem::create_directories(std::filesystem::path(path).parent_path());
+    {
+        std::ofstream f(path);
+        f << physics::kStateHeader << "\n" << rows;
+    }
+    std::vector<std::string> all = {"fill.kind=file", "fill.file=\"" + path + "\""};
+    all.insert(all.end(), sets.begin(), sets.end());
+    try {
+        auto s = scene::parse_scene(test::paper_text(), "fill.toml", all);
+        physics::World w(physics::configure(s));
+        physics::Sources src(s, w);
+    } catch (const scene::SceneError& e) {
+        return e.what();
+    }
+    return "";
+}
+
+}  // namespace
+
+TEST(Scene, DefaultInflowBandMustFitAShortChannel) {
+    // The default band (4 d = 0.008 m) in a 3 d channel would place arrivals in the floor: an error
+    // at load naming the defaulted key, its value and channel.length with its place.
+    expect_has(error_of(short_channel(0.006, "[inflow]\nrate = 500\n")),
+               {"bad.toml (default: 4 d): inflow.band = 0.008",
+                "channel.length = 0.006 m (bad.toml:3:", "[0.002, 0.006] m"});
+    // Shorter than a grain: no band fits at all.
+    expect_has(
+        error_of(short_channel(0.001, "[inflow]\nrate = 1000\n")),
+        {"inflow.band = 0.008", "default", "channel.length = 0.001 m", "empty", "lengthen it"});
+    // A given band is checked the same way (from the largest diameter up to channel.length).
+    expect_has(error_of(short_channel(0.006, "[inflow]\nrate = 500\nband = 0.007\n")),
+               {"bad.toml:10:", "inflow.band = 0.007", "[0, 0.006]"});
+    expect_has(error_of(short_channel(0.006, "[inflow]\nrate = 500\nband = 0.001\n")),
+               {"bad.toml:10:", "inflow.band = 0.001", "[0.002, 0.006] m"});
+    expect_has(
+        error_of(
+            short_channel(0.006, "[inflow]\nrate = 500\nband = 0.002\n[window]\nheight = 0.004\n"),
+            {"grains.polydispersity=0.2"}),
+        {"inflow.band = 0.002", "[0.0024, 0.006] m"});
+    // Without inflow the band places nothing: a short channel is fine.
+    EXPECT_EQ(error_of(short_channel(0.006, "[window]\nheight = 0.004\n")), "");
+}
+
+TEST(Scene, FillRegionMustHoldTheLargestGrainAboveTheFloor) {
+    // fill.count without fill.height fills up to L - band = 0.006 - 0.008 m: below the floor.
+    for (const char* kind : {"random", "lattice"}) {
+        expect_has(
+            error_of(
+                short_channel(0.006, std::string("[fill]\nkind = \"") + kind + "\"\ncount = 5\n")),
+            {"bad.toml (default): fill.height = 0", "channel.length - inflow.band = -0.002 m",
+             "channel.length = 0.006 m (bad.toml:3:", "inflow.band = 0.008 m (default: 4 d)",
+             "set fill.height in [0.002, 0.006] m"});
+    }
+    // A given height must leave room for the largest grain.
+    expect_has(error_of(test::paper_text() + "[fill]\nkind = \"random\"\nheight = 0.001\n"),
+               {"bad.toml:10:", "fill.height = 0.001", "[0.002, 0.3] m"});
+    expect_has(error_of(test::paper_text() + "[fill]\nkind = \"lattice\"\nheight = 0.0025\n",
+                        {"grains.polydispersity=0.3"}),
+               {"fill.height = 0.0025", "[0.0026, 0.3] m"});
+    // With room for it, a fill in the short channel loads.
+    EXPECT_EQ(error_of(short_channel(0.006,
+                                     "[fill]\nkind = \"random\"\ncount = 2\nheight = 0.004\n"
+                                     "[window]\nheight = 0.004\n")),
+              "");
+}
+
+TEST(Scene, ShortButSufficientChannelLoadsAndRuns) {
+    // L = 8 d: the default inflow band (4 d) and window (8 d) fit, and a random fill below
+    // L - band. Every grain stays above the floor or leaves through the opening.
+    auto s = scene::parse_scene(
+        short_channel(0.016, "[inflow]\nrate = 500\n[fill]\nkind = \"random\"\ncount = 20\n"),
+        "short.toml");
+    physics::World w(physics::configure(s));
+    physics::Sources src(s, w);
+    ASSERT_EQ(w.grains.size(), 20u);
+    for (std::size_t i = 0; i < w.grains.size(); ++i) {
+        EXPECT_GE(w.grains.y[i] - w.grains.r[i], 0);
+        EXPECT_LE(w.grains.y[i] + w.grains.r[i], s.channel.length - s.inflow.band + 1e-12);
+    }
+    w.compute_forces();
+    const double W = s.channel.width, D = s.channel.opening;
+    while (w.time < 0.2) {
+        w.step();
+        src.after_step(w);
+        for (std::size_t i = 0; i < w.grains.size(); ++i)
+            if (w.grains.y[i] < 0) {
+                EXPECT_GT(w.grains.x[i], (W - D) / 2)
+                    << "grain " << w.grains.id[i] << " under the floor";
+                EXPECT_LT(w.grains.x[i], (W + D) / 2)
+                    << "grain " << w.grains.id[i] << " under the floor";
+            }
+    }
+    EXPECT_GT(src.inserted(), 50u);  // Poisson, mean 100 over 0.2 s: 5 standard deviations
+    EXPECT_GT(src.exits().size(), 5u);
+    for (const auto& e : src.exits()) {
+        EXPECT_GT(e.x, (W - D) / 2);
+        EXPECT_LT(e.x, (W + D) / 2);
+    }
+}
+
+TEST(Scene, FileFillGrainsMustBeInsideTheChannel) {
+    // Outside the step guard's container (x in [-r_max, W + r_max], y in [-sink.depth - 2 r_max,
+    // 2 L]): named with file:line, id, position and the allowed range.
+    expect_has(file_fill_error("0,0.5,0.1,0,0,0,0.001,1e-06\n"),
+               {"fill.file", "scene_fill_file.csv:2", "grain 0 at x = 0.5 m, y = 0.1 m",
+                "outside the container", "x in [0, 0.048] m, y in [-0.005, 0.599] m"});
+    expect_has(
+        file_fill_error("0,0.01,0.02,0,0,0,0.001,1e-06\n7,0.01,-0.5,0,0,0,0.001,1e-06\n"),
+        {"scene_fill_file.csv:3", "grain 7 at x = 0.01 m, y = -0.5 m", "outside the container"});
+    expect_has(file_fill_error("3,0.01,0.7,0,0,0,0.001,1e-06\n"),
+               {"grain 3", "y in [-0.005, 0.599] m"});
+    // Inside the container but under the floor, outside the opening, or behind a wall.
+    expect_has(file_fill_error("4,0.01,-0.002,0,0,0,0.001,1e-06\n"),
+               {"scene_fill_file.csv:2", "grain 4", "outside the channel", "(0.0145, 0.0335)"});
+    expect_has(file_fill_error("5,0.0002,0.1,0,0,0,0.0008,1e-06\n", {"grains.polydispersity=0.2"}),
+               {"grain 5", "overlaps a wall by 0.0006 m"});
+    expect_has(file_fill_error("5,-0.0001,0.1,0,0,0,0.0008,1e-06\n", {"grains.polydispersity=0.2"}),
+               {"grain 5", "outside the channel", "x in [0, 0.048] m"});
+    // Larger than the scene's grains (and so than the neighbour search and the channel allow).
+    expect_has(file_fill_error("6,0.024,0.1,0,0,0,0.03,1e-06\n"),
+               {"scene_fill_file.csv:2", "grain 6 has r = 0.03 m", "at most", "0.001 m"});
+    // Accepted: grains in the channel, one over the opening on its way to the sink, one resting
+    // against the left wall with a small overlap.
+    EXPECT_EQ(file_fill_error("0,0.01,0.02,0,0,0,0.001,1e-06\n1,0.024,-0.003,0,-1,0,0.001,1e-06\n"
+                              "2,0.00099,0.05,0,0,0,0.001,1e-06\n"),
+              "");
+}
+
+TEST(Scene, FileFillGrainsMustNotOverlapDeeply) {
+    // Two grains 0.1 um apart (they flew off at 5.4 m/s), or at the same place.
+    expect_has(file_fill_error("0,0.01,0.1,0,0,0,0.001,1e-06\n1,0.0100001,0.1,0,0,0,0.001,1e-06\n"),
+               {"scene_fill_file.csv:3", "grains 0 (line 2) and 1 (line 3) overlap by 0.0019999 m",
+                "allowed"});
+    expect_has(file_fill_error("0,0.01,0.1,0,0,0,0.001,1e-06\n1,0.01,0.1,0,0,0,0.001,1e-06\n"),
+               {"grains 0 (line 2) and 1 (line 3) have the same centre"});
+    // The limit is the overlap a collision at the largest expected impact speed reaches (time.dt is
+    // checked for it): about 0.08 d in the paper's scene. 0.2 d is refused, 0.02 d accepted.
+    expect_has(file_fill_error("0,0.01,0.1,0,0,0,0.001,1e-06\n1,0.0116,0.1,0,0,0,0.001,1e-06\n"),
+               {"overlap by 0.0004 m", "largest expected impact speed"});
+    EXPECT_EQ(file_fill_error("0,0.01,0.1,0,0,0,0.001,1e-06\n1,0.01196,0.1,0,0,0,0.001,1e-06\n"),
+              "");
+    // Never more than half the smaller diameter, even with a soft law.
+    expect_has(
+        file_fill_error("0,0.01,0.1,0,0,0,0.001,1e-06\n1,0.0109,0.1,0,0,0,0.001,1e-06\n",
+                        {"contact.normal=linear", "contact.k_n=1e-3", "contact.gamma_n=0",
+                         "contact.gamma_s=0"}),
+        {"overlap by 0.0011 m", "more than the 0.001 m allowed", "half the smaller diameter"});
+}
+
+TEST(Scene, FillKeysWithoutEffectAreErrors) {
+    expect_has(
+        error_of(test::paper_text() + "[fill]\ncount = 10\n"),
+        {"bad.toml:9:", "fill.count = 10", "no effect with fill.kind = \"none\" (the default)"});
+    expect_has(error_of(test::paper_text() + "[fill]\nkind = \"none\"\nheight = 0.01\n"),
+               {"bad.toml:10:", "fill.height = 0.01", "no effect with fill.kind = \"none\""});
+    expect_has(
+        error_of(test::paper_text() + "[fill]\nkind = \"random\"\ncount = 10\ngap = 0.001\n"),
+        {"bad.toml:11:", "fill.gap = 0.001", "no effect with fill.kind = \"random\"",
+         "\"lattice\" only"});
+    expect_has(
+        error_of(test::paper_text() + "[fill]\nkind = \"file\"\nfile = \"s.csv\"\ncount = 3\n"),
+        {"fill.count = 3", "no effect with fill.kind = \"file\""});
+    expect_has(
+        error_of(test::paper_text(), {"fill.kind=file", "fill.file=\"s.csv\"", "fill.gap=0.001"}),
+        {"--set fill.gap=0.001", "no effect with fill.kind = \"file\""});
+    EXPECT_EQ(
+        error_of(test::paper_text() + "[fill]\nkind = \"lattice\"\ncount = 10\ngap = 0.001\n"), "");
+}
+
+TEST(Scene, WindowMustLieWithinTheChannel) {
+    // Past the channel's top, as sideways: refused, naming the key, its place, value and range.
+    expect_has(
+        error_of(test::paper_text(), {"channel.length=0.1", "window.y_bottom=0.095"}),
+        {"--set window.y_bottom=0.095", "window.y_bottom = 0.095",
+         "window.height = 0.016 m (default: 8 d)", "window.y_bottom must be in [0, 0.084] m"});
+    expect_has(error_of(test::paper_text() + "[window]\nheight = 0.4\n"),
+               {"bad.toml:9:", "window.height = 0.4", "at most channel.length = 0.3 m"});
+    // A short channel: the default height 8 d cannot hold; named as defaulted, with channel.length.
+    expect_has(error_of(short_channel(0.012, "")), {"bad.toml (default", "window.height = 0.016",
+                                                    "channel.length = 0.012 m (bad.toml:3:"});
+    // Sideways, with the same form (it had neither place nor value).
+    expect_has(error_of(test::paper_text() + "[window]\nx_center = 0.001\n"),
+               {"bad.toml:9:", "window.x_center = 0.001", "window.width = 0.019 m (default: 9.5 d)",
+                "window.x_center must be in [0.0095, 0.0385] m"});
+    expect_has(error_of(test::paper_text(), {"channel.width=0.016", "channel.opening=0.01"}),
+               {"window.width = 0.019", "default",
+                "at most channel.width = 0.016 m (--set channel.width=0.016)"});
+    // A disabled window is neither measured nor drawn: no constraint.
+    EXPECT_EQ(error_of(short_channel(0.012, "[window]\nenabled = false\n")), "");
+    EXPECT_EQ(error_of(test::paper_text(), {"channel.length=0.1", "window.y_bottom=0.084"}), "");
 }

@@ -1,11 +1,15 @@
 #include "physics/sources.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <limits>
+#include <map>
 #include <set>
 #include <sstream>
+
+#include "physics/laws.hpp"
 
 namespace granflow::physics {
 
@@ -68,10 +72,12 @@ void Sources::fill(World& world) {
     if (s_.fill.kind == scene::FillKind::none) return;
     if (s_.fill.kind == scene::FillKind::file) return fill_from_file(world);
     const double W = s_.channel.width;
-    const double top = s_.fill.height > 0 ? s_.fill.height : s_.channel.length - s_.inflow.band;
+    // The region the reader checked at load (Scene::fill_top, largest_diameter): room for the
+    // largest grain between the floor and top.
+    const double top = s_.fill_top();
     const std::size_t want = s_.fill.count > 0 ? static_cast<std::size_t>(s_.fill.count)
                                                : std::numeric_limits<std::size_t>::max();
-    const double d_max = s_.grains.diameter * (1 + s_.grains.polydispersity);
+    const double d_max = s_.largest_diameter();
     std::size_t placed = 0;
     auto place = [&](double x, double y, double d) {
         const GrainProps gp = grain_props(s_, d);
@@ -108,7 +114,35 @@ void Sources::fill(World& world) {
     }
 }
 
-// A state.csv (written by every run): header "id,x,y,vx,vy,w,r,m", SI, one grain a line.
+namespace {
+std::string num(double v) {
+    std::ostringstream s;
+    s.precision(8);
+    s << v;
+    return s.str();
+}
+}  // namespace
+
+// A state.csv (written by every run): header "id,x,y,vx,vy,w,r,m", SI, one grain a line. Each
+// grain must be one this scene's run can hold, checked here before any step so that a bad file is
+// a scene error naming its line (exit 2, nothing left), never a failed run:
+//  - r at most the scene's largest radius (Config::r_max): the neighbour search (cells of
+//    2 r_max + skin), the step guard's margins and channel.width > the largest diameter assume it;
+//  - its disk inside the container the step guard enforces (Config::container, the same Rect);
+//  - its centre in the channel: between the side walls, at or above the floor except over the
+//    opening, where it may be on its way to the sink (y >= -sink.depth): a centre behind a wall is
+//    pushed further out by it, one below the sink has already left;
+//  - no overlap deeper than a collision reaches at the largest expected impact speed v (derive(),
+//    the speed time.dt is checked for, at least kMinStepsPerCollision steps per collision): grains
+//    created overlapping by delta push apart with the stored energy k delta^(p+1) / (p+1), the
+//    kinetic energy (1/2) m_eff v'^2 of a collision at v'; a deeper overlap is a collision faster
+//    than the step was checked for (two grains 0.1 um apart flew off at 5.4 m/s). So delta <=
+//    ((p+1) m_eff v^2 / (2 k))^(1/(p+1)) (laws.hpp, collision_time), and never more than half the
+//    smaller diameter (beyond it the smaller grain's centre lies inside the other); against a wall
+//    (linear, k_wall, the grain's mass) delta <= v sqrt(m / k_wall), at most r / 2 (the grain and
+//    its mirror image then overlap by half a diameter). In the paper's scene the limits are about
+//    0.08 d and 0.05 d; a run's own state.csv stays well below (measured on a flowing, packed 24 d
+//    channel: at most 0.03 d between grains and 0.005 d at a wall).
 void Sources::fill_from_file(World& world) {
     std::ifstream in(s_.fill.file);
     if (!in) s_.fail("fill.file", s_.fill.file, "cannot be read");
@@ -118,6 +152,43 @@ void Sources::fill_from_file(World& world) {
         s_.fail("fill.file", s_.fill.file, "line 1 must be the header " + std::string(kStateHeader));
     std::set<std::uint64_t> ids;
     const double I_factor = s_.grains.shape == scene::Shape::bead ? 0.4 : 0.5;
+
+    const Config& c = world.config();
+    const Rect& box = c.container;
+    const double W = s_.channel.width, D = s_.channel.opening;
+    const double open0 = (W - D) / 2, open1 = (W + D) / 2;
+    // The speed time.dt was checked for (derive() falls back to 1 m/s when nothing moves).
+    const double v_impact = derive(s_, c).impact_speed;
+    const double v_check = v_impact > 0 ? v_impact : 1.0;
+    double p = 1.5, q = 0.5;
+    exponents(c.laws.normal, p, q);
+    auto pair_limit = [&](double ri, double mi, double rj, double mj) {
+        const double m_eff = mi * mj / (mi + mj);
+        const double collision =
+            std::pow((p + 1) * m_eff * v_check * v_check / (2 * c.laws.k_n), 1 / (p + 1));
+        return std::min(collision, std::min(ri, rj));  // half the smaller diameter
+    };
+    auto wall_limit = [&](double r, double m) {
+        return std::min(v_check * std::sqrt(m / c.laws.wall_k), r / 2);
+    };
+    const std::string why =
+        "the overlap a collision reaches at the largest expected impact speed " + num(v_check) +
+        " m/s, which time.dt is checked for (docs/SCENE.md)";
+
+    // The grains read so far, in cells of 2 r_max (every r <= r_max once checked): an overlapping
+    // pair is in the same or adjacent cells.
+    struct Read {
+        std::uint64_t id;
+        long line;
+        double x, y, r, m;
+    };
+    std::vector<Read> seen;
+    std::map<std::pair<long long, long long>, std::vector<std::size_t>> cells;
+    const double cell = 2 * c.r_max * (1 + 1e-9);
+    auto cell_of = [&](double v) {
+        return static_cast<long long>(std::floor(std::clamp(v / cell, -1e15, 1e15)));
+    };
+
     for (long lineno = 2; std::getline(in, line); ++lineno) {
         if (line.empty()) continue;
         double v[8];
@@ -131,8 +202,71 @@ void Sources::fill_from_file(World& world) {
         if (!ok)
             s_.fail("fill.file", s_.fill.file + ":" + std::to_string(lineno),
                     "each line must be id,x,y,vx,vy,w,r,m with finite numbers and r, m > 0");
+        const std::string at = s_.fill.file + ":" + std::to_string(lineno);
         if (!ids.insert(id).second)
-            s_.fail("fill.file", s_.fill.file + ":" + std::to_string(lineno), "grain id " + std::to_string(id) + " repeats");
+            s_.fail("fill.file", at, "grain id " + std::to_string(id) + " repeats");
+        const double x = v[1], y = v[2], r = v[6], m = v[7];
+        const std::string grain = "grain " + std::to_string(id) + " at x = " + num(x) +
+                                  " m, y = " + num(y) + " m (r = " + num(r) + " m)";
+        if (r > c.r_max * (1 + 1e-12))
+            s_.fail("fill.file", at,
+                    "grain " + std::to_string(id) + " has r = " + num(r) +
+                        " m, larger than this scene's grains allow: at most grains.diameter "
+                        "(1 + grains.polydispersity) / 2 = " +
+                        num(c.r_max) +
+                        " m (the neighbour search, the step guard and channel.width = " + num(W) +
+                        " m are sized for it; give the grains.diameter and "
+                        "grains.polydispersity of the file's grains)");
+        if (!(x - r >= box.x0 && x + r <= box.x1 && y - r >= box.y0 && y + r <= box.y1))
+            s_.fail("fill.file", at,
+                    grain + " is outside the container the run's step guard enforces: " +
+                        "its disk must lie in x in [" + num(box.x0) + ", " + num(box.x1) +
+                        "] m, y in [" + num(box.y0) + ", " + num(box.y1) +
+                        "] m, so its centre in x in [" + num(box.x0 + r) + ", " + num(box.x1 - r) +
+                        "] m, y in [" + num(box.y0 + r) + ", " + num(box.y1 - r) + "] m");
+        const bool over_opening = D > 0 && x > open0 && x < open1;
+        if (x < 0 || x > W || (y < 0 && !over_opening) || y < -s_.sink.depth)
+            s_.fail(
+                "fill.file", at,
+                grain +
+                    " is outside the channel: a centre must be between the side walls (x in [0, " +
+                    num(W) + "] m) and at or above the floor (y >= 0)" +
+                    (D > 0 ? ", or over the opening (x in (" + num(open0) + ", " + num(open1) +
+                                 ") m) on its way to the sink (y >= -sink.depth = " +
+                                 num(-s_.sink.depth) + " m)"
+                           : std::string(" (the floor is closed: channel.opening = 0)")));
+        for (const Segment& sg : c.walls) {
+            double dx = 0, dy = 0;
+            const double dist = std::sqrt(nearest_on_segment(sg, x, y, dx, dy));
+            if (r - dist > wall_limit(r, m))
+                s_.fail("fill.file", at,
+                        grain + " overlaps a wall by " + num(r - dist) + " m, more than the " +
+                            num(wall_limit(r, m)) + " m allowed: " + why + ", at most r / 2");
+        }
+        for (long long cx = cell_of(x) - 1; cx <= cell_of(x) + 1; ++cx)
+            for (long long cy = cell_of(y) - 1; cy <= cell_of(y) + 1; ++cy) {
+                auto it = cells.find({cx, cy});
+                if (it == cells.end()) continue;
+                for (std::size_t k : it->second) {
+                    const Read& o = seen[k];
+                    const double dist = std::hypot(x - o.x, y - o.y),
+                                 lim = pair_limit(r, m, o.r, o.m);
+                    if (r + o.r - dist <= lim) continue;
+                    const std::string pair =
+                        "grains " + std::to_string(o.id) + " (line " + std::to_string(o.line) +
+                        ") and " + std::to_string(id) + " (line " + std::to_string(lineno) + ")";
+                    s_.fail("fill.file", at,
+                            pair +
+                                (dist == 0 ? " have the same centre (x = " + num(x) +
+                                                 " m, y = " + num(y) + " m): "
+                                           : " ") +
+                                "overlap by " + num(r + o.r - dist) + " m, more than the " +
+                                num(lim) + " m allowed: " + why +
+                                ", at most half the smaller diameter");
+                }
+            }
+        cells[{cell_of(x), cell_of(y)}].push_back(seen.size());
+        seen.push_back({id, lineno, x, y, r, m});
         world.grains.add(id, v[1], v[2], v[3], v[4], v[6], v[7], I_factor * v[7] * v[6] * v[6], world.time);
         world.grains.w.back() = v[5];
         next_id_ = std::max<std::uint64_t>(next_id_, id + 1);

@@ -131,6 +131,26 @@ public:
         throw SceneError(place(key, n) + ": " + key + (n ? " = " + one_line(*n) : "") + ": " + what);
     }
 
+    // The same error for a key that may have been defaulted: its place and value as written (or
+    // its --set), or "FILE (default...)" and the value the default took.
+    [[noreturn]] void fail_value(const Scene& s, const std::string& key, double v,
+                                 const std::string& what) const {
+        if (const toml::node* n = root_.at_path(key).node()) fail(key, n, what);
+        auto it = s.where.find(key);
+        throw SceneError((it != s.where.end() ? it->second : source_) + ": " + key + " = " +
+                         fmt(v) + ": " + what);
+    }
+
+    // Another key an error names: "key = v m (FILE:LINE:COLUMN)", "(--set ...)" or "(default: ..)".
+    std::string named(const Scene& s, const std::string& key, double v) const {
+        auto it = s.where.find(key);
+        std::string at = it != s.where.end() ? it->second : source_;
+        const std::string pre = source_ + " (";
+        if (at.rfind(pre, 0) == 0 && at.back() == ')')
+            at = at.substr(pre.size(), at.size() - pre.size() - 1);
+        return key + " = " + fmt(v) + " m (" + at + ")";
+    }
+
     const toml::node* find(const std::string& key) {
         known_.insert(key);
         // A value where a section belongs ("channel = 3") is named as such, not as a missing key.
@@ -411,7 +431,7 @@ Scene read(toml::table& root, const std::string& source,
     s.grains.shape = r.choice<Shape>(s, "grains.shape", {{"bead", Shape::bead}, {"disk", Shape::disk}},
                                      Shape::bead);
     s.grains.polydispersity = r.number(s, "grains.polydispersity", kDimless, within(0, 0.5, true), 0.0);
-    const double d_max = s.grains.diameter * (1 + s.grains.polydispersity);
+    const double d_max = s.largest_diameter();
 
     s.contact.normal = r.choice<NormalLaw>(
         s, "contact.normal",
@@ -462,11 +482,33 @@ Scene read(toml::table& root, const std::string& source,
 
     s.inflow.rate = r.number(s, "inflow.rate", kRate, nonnegative(), 0.0);
     s.inflow.speed = r.number(s, "inflow.speed", kSpeed, nonnegative(), 0.0);
-    s.inflow.band = r.number(s, "inflow.band", kLength, within(0, s.channel.length, false),
+    const double L = s.channel.length;
+    // Room for the largest grain between the floor and channel.length: "[d_max, L] m", or why none.
+    const std::string room = L >= d_max
+                                 ? "[" + fmt(d_max) + ", " + fmt(L) + "] m"
+                                 : "[" + fmt(d_max) + ", " + fmt(L) +
+                                       "] m, which is empty: " + r.named(s, "channel.length", L) +
+                                       " is shorter than the largest grain diameter; lengthen it";
+    s.inflow.band = r.number(s, "inflow.band", kLength, within(0, L, false),
                              red(4, kLength).value_or(4 * s.grains.diameter), "4 d");
+    // Arrivals are placed with their disk in the top band of the channel (Sources::insert_arrival):
+    // the band must hold the largest grain and must not reach below the floor. A given band above L
+    // is refused as it is read; the default 4 d is checked here, against the channel it is used in.
     if (s.inflow.rate > 0 && s.inflow.band < d_max)
-        r.fail("inflow.band", root.at_path("inflow.band").node(),
-               "must be at least the largest grain diameter (" + fmt(d_max) + " m)");
+        r.fail_value(s, "inflow.band", s.inflow.band,
+                     "with inflow.rate > 0 it must hold the largest grain diameter and lie in "
+                     "the channel, in " +
+                         room);
+    if (s.inflow.rate > 0 && s.inflow.band > L) {
+        const std::string band_range =
+            "with inflow.rate > 0 the band must reach from the largest grain diameter to at most "
+            "channel.length, in " +
+            room;
+        r.fail_value(s, "inflow.band", s.inflow.band,
+                     "does not fit this channel: " + r.named(s, "channel.length", L) +
+                         " is shorter, so arrivals would be placed in or below the floor; " +
+                         band_range + (L >= d_max ? ": set inflow.band" : ""));
+    }
     s.inflow.max_attempts = static_cast<int>(r.integer(s, "inflow.max_attempts", 1, 100000, 20));
 
     s.fill.kind = r.choice<FillKind>(
@@ -488,9 +530,39 @@ Scene read(toml::table& root, const std::string& source,
     } else if (!s.fill.file.empty()) {
         r.fail("fill.file", root.at_path("fill.file").node(), "only used with fill.kind = \"file\"");
     }
-    if ((s.fill.kind == FillKind::lattice || s.fill.kind == FillKind::random) && s.fill.count == 0 &&
-        s.fill.height == 0)
+    // A key that the chosen kind does not use is an error, not silently ignored.
+    {
+        const std::string kind = std::string("fill.kind = \"") + to_string(s.fill.kind) + "\"" +
+                                 (root.at_path("fill.kind").node() ? "" : " (the default)");
+        auto unused = [&](const char* key, const char* used_by) {
+            if (const toml::node* n = root.at_path(key).node())
+                r.fail(key, n, "has no effect with " + kind + "; it is used by " + used_by);
+        };
+        if (s.fill.kind == FillKind::none || s.fill.kind == FillKind::file) {
+            unused("fill.count", "fill.kind = \"lattice\" and \"random\"");
+            unused("fill.height", "fill.kind = \"lattice\" and \"random\"");
+        }
+        if (s.fill.kind != FillKind::lattice) unused("fill.gap", "fill.kind = \"lattice\" only");
+    }
+    const bool placed_fill = s.fill.kind == FillKind::lattice || s.fill.kind == FillKind::random;
+    if (placed_fill && s.fill.count == 0 && s.fill.height == 0)
         r.fail("fill.kind", root.at_path("fill.kind").node(), "needs fill.count > 0 or fill.height > 0");
+    // A lattice or random fill puts each disk in [0, W] x [0, fill_top()] (Sources::fill): there
+    // must be room for the largest grain above the floor.
+    if (placed_fill && s.fill.height > 0 && s.fill.height < d_max)
+        r.fail_value(
+            s, "fill.height", s.fill.height,
+            "must be 0 (with fill.count: up to channel.length - inflow.band) or leave room for the "
+            "largest grain diameter above the floor: in " +
+                room);
+    if (placed_fill && s.fill.height == 0 && s.fill_top() < d_max)
+        r.fail_value(s, "fill.height", 0.0,
+                     "the fill goes up to channel.length - inflow.band = " + fmt(s.fill_top()) +
+                         " m, which leaves no room for the largest grain diameter " + fmt(d_max) +
+                         " m above the floor: " + r.named(s, "channel.length", L) +
+                         " is shorter than " + r.named(s, "inflow.band", s.inflow.band) +
+                         " plus that diameter; set fill.height in " + room +
+                         (L >= d_max ? ", or a smaller inflow.band" : ""));
 
     s.sink.depth = r.number(s, "sink.depth", kLength, positive(), 2 * s.grains.diameter, "2 d");
 
@@ -500,9 +572,34 @@ Scene read(toml::table& root, const std::string& source,
     s.window.x_center = r.number(s, "window.x_center", kLength, within(0, s.channel.width, false),
                                  s.channel.width / 2, "the channel's centre");
     s.window.y_bottom = r.number(s, "window.y_bottom", kLength, within(0, s.channel.length, false), 0.0);
-    if (s.window.x_center - s.window.width / 2 < 0 || s.window.x_center + s.window.width / 2 > s.channel.width)
-        r.fail("window.width", root.at_path("window.width").node(),
-               "the window must lie within the channel's width " + fmt(s.channel.width) + " m");
+    // The window [x_center - width/2, x_center + width/2] x [y_bottom, y_bottom + height] must lie
+    // in the channel [0, W] x [0, L] (when it is measured; a disabled window is neither measured
+    // nor drawn). The size is named when it alone cannot fit, else the position when it was given.
+    if (s.window.enabled) {
+        const double W = s.channel.width, ww = s.window.width, wh = s.window.height;
+        const double xc = s.window.x_center, yb = s.window.y_bottom;
+        const double tol = 1e-12;  // relative: a window ending at a wall, up to rounding, is in
+        if (ww > W * (1 + tol))
+            r.fail_value(s, "window.width", ww,
+                         "the window must lie within the channel: at most " +
+                             r.named(s, "channel.width", W));
+        if (xc - ww / 2 < -tol * W || xc + ww / 2 > W * (1 + tol))
+            r.fail_value(s, "window.x_center", xc,
+                         "the window (" + r.named(s, "window.width", ww) +
+                             ") must lie within the channel's width (" +
+                             r.named(s, "channel.width", W) + "): window.x_center must be in [" +
+                             fmt(ww / 2) + ", " + fmt(W - ww / 2) + "] m");
+        if (wh > L * (1 + tol))
+            r.fail_value(s, "window.height", wh,
+                         "the window must lie within the channel: at most " +
+                             r.named(s, "channel.length", L));
+        if (yb + wh > L * (1 + tol))
+            r.fail_value(s, "window.y_bottom", yb,
+                         "the window (" + r.named(s, "window.height", wh) +
+                             ") must lie within the channel's length (" +
+                             r.named(s, "channel.length", L) +
+                             "): window.y_bottom must be in [0, " + fmt(L - wh) + "] m");
+    }
 
     s.checkpoint.interval = r.number(s, "checkpoint.interval", kTime, nonnegative(), 1.0);
     s.onset.window = r.number(s, "onset.window", kTime, positive(), 0.5);

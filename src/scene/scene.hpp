@@ -197,6 +197,16 @@ struct Scene {
 
     // Whether any output needs pictures (and so a renderer): movie, snapshots or PNG frames.
     bool renders() const { return movie.enabled || frames.enabled || !snapshots.times.empty(); }
+
+    // The placement rules shared by the reader (which checks them at load) and physics::Sources
+    // (which places the grains by them), so that the two cannot disagree.
+    // The largest grain diameter, grains.diameter (1 + grains.polydispersity).
+    double largest_diameter() const { return grains.diameter * (1 + grains.polydispersity); }
+    // Top of a lattice or random fill: fill.height, or channel.length - inflow.band when that is 0.
+    // Grains are placed with their disk in [0, W] x [0, fill_top()], so the reader requires
+    // fill_top() >= largest_diameter(); the inflow places them in [0, W] x [L - band, L], so it
+    // requires band in [largest_diameter(), L].
+    double fill_top() const { return fill.height > 0 ? fill.height : channel.length - inflow.band; }
 };
 
 // "#rrggbb" (or "rrggbb") -> {r, g, b}; false when the text is not six hex digits.
