@@ -69,10 +69,16 @@ refused set_seed "run.seed" --resume "$tmp/INT/checkpoint.bin" --until "$until" 
 # Resume the INT run for a few more milliseconds of simulated time, with output keys changed:
 # dumps, which the interrupted run had off.
 "$bin" run --resume "$tmp/INT/checkpoint.bin" --out "$tmp/resumed" --until "$until" --set dump.enabled=true \
-    --set dump.interval=0.001 >/dev/null 2>"$tmp/err" \
+    --set dump.interval=0.001 --set frames.enabled=true --set frames.interval=0.001 >/dev/null 2>"$tmp/err" \
     || { echo "FAIL resume: exit $?"; cat "$tmp/err"; fail=1; }
 [[ -s $tmp/resumed/timeseries.csv ]] || { echo "FAIL resume: no timeseries"; fail=1; }
 ls "$tmp"/resumed/dumps/dump_*.xyz >/dev/null 2>&1 || { echo "FAIL resume: --set dump.enabled=true wrote no dumps"; fail=1; }
+# Frames are numbered by their time (frame_<k>.png at t = k frames.interval), so the resumed run's
+# continue the interrupted run's numbers: its first is k = round(t / 0.001) or the one after.
+first=$(ls "$tmp/resumed/frames" 2>/dev/null | sort | head -n 1 | sed 's/^frame_0*\([0-9][0-9]*\)\.png$/\1/')
+want=$(python3 -c "print(round($t / 0.001))")
+[[ $first =~ ^[0-9]+$ ]] && (( first == want || first == want + 1 )) \
+    || { echo "FAIL resume: first frame number '$first', expected $want or $((want + 1)) (t = $t s)"; fail=1; }
 # The resumed timeseries starts with every row of the interrupted one.
 head -n "$(wc -l <"$tmp/INT/timeseries.csv")" "$tmp/resumed/timeseries.csv" | cmp -s - "$tmp/INT/timeseries.csv" \
     || { echo "FAIL resume: rows before the checkpoint changed"; fail=1; }

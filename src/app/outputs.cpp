@@ -298,7 +298,8 @@ void RunOutputs::attach(measure::RunOptions& opt) {
                      frames_->begin(img.width, img.height);
                      frames_begun_ = true;
                  }
-                 frames_->frame(img, w.time);
+                 // Due at the step nearest k interval (interval >= dt), so this is k.
+                 frames_->frame_numbered(img, std::lround(w.time / s_.frames.interval));
              }});
     // One capture per snapshot time, so that each knows the name it writes.
     for (double t : s_.snapshots.times) {

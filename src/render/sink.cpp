@@ -26,9 +26,9 @@ namespace granflow::render {
 PngSequenceSink::PngSequenceSink(std::string dir, std::string stem)
     : dir_(std::move(dir)), stem_(std::move(stem)) {}
 
-std::string PngSequenceSink::path_of(int index) const {
+std::string PngSequenceSink::path_of(long index) const {
     char num[32];
-    std::snprintf(num, sizeof num, "_%06d.png", index);
+    std::snprintf(num, sizeof num, "_%06ld.png", index);
     return (std::filesystem::path(dir_) / (stem_ + num)).string();
 }
 
@@ -45,12 +45,16 @@ void PngSequenceSink::begin(int width, int height) {
 }
 
 void PngSequenceSink::frame(const Image& image, double /*t*/) {
+    frame_numbered(image, count_);
+}
+
+void PngSequenceSink::frame_numbered(const Image& image, long index) {
     if (image.width != width_ || image.height != height_)
         throw std::invalid_argument("PngSequenceSink " + dir_ + ": frame is " +
                                     std::to_string(image.width) + "x" +
                                     std::to_string(image.height) + ", begin() said " +
                                     std::to_string(width_) + "x" + std::to_string(height_));
-    write_png(path_of(count_), image);
+    write_png(path_of(index), image);
     ++count_;
 }
 

@@ -25,10 +25,13 @@ class PngSequenceSink : public FrameSink {
   public:
     explicit PngSequenceSink(std::string dir, std::string stem = "frame");
     void begin(int width, int height) override;
-    void frame(const Image& image, double t) override;
+    void frame(const Image& image, double t) override;  // numbered by the calls so far
+    // The same, numbered `index` (a run numbers its frames by their time, k of t = k interval, so
+    // that a resumed run's frames continue the interrupted run's numbers).
+    void frame_numbered(const Image& image, long index);
     void end() override;
     int frames_written() const { return count_; }
-    std::string path_of(int index) const;  // the file name frame `index` gets
+    std::string path_of(long index) const;  // the file name frame `index` gets
 
   private:
     std::string dir_, stem_;
