@@ -71,5 +71,10 @@ mkdir -p "$tmp/full" && echo keep >"$tmp/full/keep.txt"
 rc=$?
 [[ $rc -eq 2 ]] || { echo "FAIL non-empty out: exit $rc"; fail=1; }
 [[ $(ls "$tmp/full") == keep.txt ]] || { echo "FAIL non-empty out: folder changed"; fail=1; }
+# --until and restitution --speed: 0, negative, nan, inf are refused, never read as "not given".
+for u in 0 -1 nan inf; do
+    check "until-$u" "--until: must be a positive finite number" run "$scene" --out "$tmp/o" --until "$u"
+done
+check speed-negative "--speed: must be a positive finite number" restitution "$scene" --speed -1
 [[ $fail -eq 0 ]] && echo "cli bad input: all checks passed"
 exit $fail

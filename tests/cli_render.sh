@@ -29,6 +29,8 @@ head -c 300 "$dump" >"$tmp/cut.xyz"
 expect render-truncated 2 render "$tmp/cut.xyz" --out "$tmp/c.png"
 grep -q "cut.xyz" "$tmp/err" || { echo "FAIL render-truncated: message lacks the file name"; cat "$tmp/err"; fail=1; }
 [[ ! -e $tmp/c.png && ! -e $tmp/c.png.part ]] || { echo "FAIL render-truncated wrote a file"; fail=1; }
+expect render-out-is-folder 2 render "$dump" --out "$tmp"
+expect render-out-no-folder 2 render "$dump" --out "$tmp/none/c.png"
 expect render-bad-mode 2 render "$dump" --out "$tmp/c.png" --color rainbow
 expect render-bad-camera 2 render "$dump" --out "$tmp/c.png" --camera 1,2,3
 expect run-bad-colour 2 run "$scene" --out "$tmp/o" --set render.color=rainbow
@@ -36,5 +38,16 @@ grep -qF "render.color = 'rainbow'" "$tmp/err" || { echo "FAIL run-bad-colour: s
 [[ ! -e $tmp/o ]] || { echo "FAIL run-bad-colour: output folder was created"; fail=1; }
 expect run-bad-size 2 run "$scene" --out "$tmp/o" --set render.height=3
 grep -qF 'render.height = 3' "$tmp/err" || { echo "FAIL run-bad-size: stderr lacks the key"; cat "$tmp/err"; fail=1; }
+# --force replaces what an earlier run wrote into the folder: a movie and snapshot the new run does
+# not make do not stay beside its logs; a file of the user's does.
+"$bin" run "$scene" --out "$tmp/again" --until 0.02 --set 'time.dt={reduced=2e-4}' --set 'snapshots.times=[0.01]' \
+    --set render.height=200 >/dev/null 2>"$tmp/err" || { echo "FAIL first run into again/"; cat "$tmp/err"; fail=1; }
+echo mine >"$tmp/again/notes.txt"
+"$bin" run "$scene" --out "$tmp/again" --force --until 0.01 --set 'time.dt={reduced=2e-4}' --set movie.enabled=false \
+    --set 'snapshots.times=[]' >/dev/null 2>"$tmp/err" || { echo "FAIL --force run into again/"; cat "$tmp/err"; fail=1; }
+[[ ! -e $tmp/again/movie.mp4 && ! -e $tmp/again/snapshot_t0.01.png ]] ||
+    { echo "FAIL --force: the earlier run's movie or snapshot stayed"; ls "$tmp/again"; fail=1; }
+[[ -f $tmp/again/notes.txt && -f $tmp/again/timeseries.csv ]] ||
+    { echo "FAIL --force: a user's file was removed or no new logs"; ls "$tmp/again"; fail=1; }
 [[ $fail -eq 0 ]] && echo "cli render: all checks passed"
 exit $fail

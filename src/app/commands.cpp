@@ -33,8 +33,32 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// What a run writes into its folder (README, `run`): with --force these are removed first, so that
+// nothing of an earlier run (a movie, a snapshot, frames the new run does not make) stays beside
+// the new logs as if it were theirs. Other files in the folder are left alone.
+// `keep`: the checkpoint a resume reads, which may lie in this folder (a sweep continues a run in
+// place).
+void clear_run_outputs(const std::string& out, const std::string& keep) {
+    static const char* const kNames[] = {"timeseries.csv", "exits.csv", "state.csv", "summary.json",
+                                         "movie.mp4", "onset_snapshot.png", "onset_movie.mp4",
+                                         "checkpoint.bin", "failed_state.csv", "frames", "dumps"};
+    std::error_code ec;
+    for (const char* n : kNames) {
+        if (!keep.empty() && fs::equivalent(fs::path(out) / n, keep, ec)) continue;
+        fs::remove_all(fs::path(out) / n, ec);
+        fs::remove(fs::path(out) / (std::string(n) + ".part"), ec);
+    }
+    if (!fs::is_directory(out, ec)) return;
+    for (const auto& e : fs::directory_iterator(out, ec)) {
+        const std::string n = e.path().filename().string();
+        const bool png = n.size() > 4 && n.compare(n.size() - 4, 4, ".png") == 0;
+        const bool part = n.size() > 9 && n.compare(n.size() - 9, 9, ".png.part") == 0;
+        if (n.rfind("snapshot_t", 0) == 0 && (png || part)) fs::remove(e.path(), ec);
+    }
+}
+
 // The output folder must be new or empty unless --force; created before anything is written.
-bool prepare_out(const std::string& out, bool force) {
+bool prepare_out(const std::string& out, bool force, const std::string& keep) {
     std::error_code ec;
     if (fs::exists(out, ec)) {
         if (!fs::is_directory(out, ec)) {
@@ -47,6 +71,7 @@ bool prepare_out(const std::string& out, bool force) {
             return false;
         }
     }
+    if (force) clear_run_outputs(out, keep);
     fs::create_directories(out, ec);
     if (ec) {
         std::cerr << "granflow: --out " << out << ": cannot create folder: " << ec.message() << "\n";
@@ -150,7 +175,7 @@ int cmd_run(const RunArgs& a) {
 #endif
     std::error_code exists_ec;
     const bool out_existed = fs::exists(a.out, exists_ec);
-    if (!prepare_out(a.out, a.force)) return 2;
+    if (!prepare_out(a.out, a.force, a.resume)) return 2;
     measure::RunOptions opt;
     opt.out_dir = a.out;
     opt.progress = a.progress || isatty(STDERR_FILENO);
@@ -202,13 +227,15 @@ int cmd_run(const RunArgs& a) {
         outputs->finish();
         for (const auto& w : outputs->written()) files += ", " + w;
 #endif
+        const bool checkpoint = fs::exists(a.out + "/checkpoint.bin", exists_ec);
         if (res.interrupted) {
             std::cerr << "granflow: interrupted by signal " << g_signal << " at t = " << static_cast<double>(res.steps) * s.dt
-                      << " s (step " << res.steps << "); logs, movie and " << a.out
-                      << "/checkpoint.bin written; continue with: granflow run --resume " << a.out
+                      << " s (step " << res.steps << "); wrote " << a.out << "/: " << files
+                      << ", checkpoint.bin; continue with: granflow run --resume " << a.out
                       << "/checkpoint.bin --out NEW_FOLDER\n";
             return 128 + static_cast<int>(g_signal);
         }
+        if (checkpoint) files += ", checkpoint.bin (checkpoint.interval)";
         std::cout << "granflow run: " << res.steps << " steps, " << res.wall_seconds << " s wall";
         if (!opt.captures.empty()) std::cout << " (" << res.capture_seconds << " s of it pictures and dumps)";
         std::cout << ", " << res.grain_steps_per_second() << " grain-steps/s; inserted "
@@ -285,6 +312,20 @@ int cmd_render(const RenderArgs& a) {
         std::cerr << "granflow render: --width/--height must be in [16, 8192] (0: from the camera's aspect)\n";
         return 2;
     }
+    {
+        // Where the PNG goes is bad input like any option: checked before the dump is read.
+        std::error_code ec;
+        const fs::path parent = fs::path(a.out).parent_path();
+        if (fs::is_directory(a.out, ec)) {
+            std::cerr << "granflow render: --out " << a.out << ": is a folder; give the PNG's file name\n";
+            return 2;
+        }
+        if (!parent.empty() && !fs::is_directory(parent, ec)) {
+            std::cerr << "granflow render: --out " << a.out << ": folder " << parent.string()
+                      << " does not exist\n";
+            return 2;
+        }
+    }
     render::Frame f;
     try {
         f = render::read_dump(a.dump);
@@ -317,6 +358,8 @@ int cmd_imgdiff(const ImgdiffArgs& a) {
         return 2;
     }
     const int rc = render::imgdiff_main(a.a, a.b, a.tol, a.max_fraction);
+    if (rc == 0 && !a.diff.empty())
+        std::cout << "no difference image: the images are the same within --tol and --max-fraction\n";
     if (rc == 1 && !a.diff.empty()) {
         try {
             render::write_png(a.diff, render::difference_image(render::read_png(a.a), render::read_png(a.b), a.tol));
