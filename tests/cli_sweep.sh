@@ -152,6 +152,12 @@ for j in 0 -1; do
     [[ -e $tmp/jobs ]] && { err "--jobs $j: the output folder was created"; rm -rf "$tmp/jobs"; }
 done
 
+# A sweep file that cannot be read: rc 2, named as such (it said "FILE:0:").
+"$bin" sweep "$tmp/none.toml" --out "$tmp/none" >"$tmp/out" 2>"$tmp/err"
+rc=$?
+[[ $rc -eq 2 ]] && grep -qF "none.toml: cannot read the sweep file" "$tmp/err" ||
+    { err "missing sweep file: exit $rc, want 2 and 'cannot read the sweep file'"; cat "$tmp/err"; }
+
 # 5. A run that fails (a damaged fill.file, found when the run starts): reported FAILED, listed at
 # the end, exit 1; the other run's row is written; given again, the failed run is run again.
 printf 'not a state file\n' >"$tmp/bad.csv"

@@ -94,8 +94,11 @@ Plan read_plan(const std::string& path) {
     try {
         t = toml::parse_file(path);
     } catch (const toml::parse_error& e) {
-        throw scene::SceneError(path + ":" + std::to_string(e.source().begin.line) + ": " +
-                                std::string(e.description()));
+        const std::string desc(e.description());
+        if (e.source().begin.line == 0)  // as load_scene: no line to point at
+            throw scene::SceneError(path + ": cannot read the sweep file (" + desc + ")");
+        throw scene::SceneError(path + ":" + std::to_string(e.source().begin.line) + ":" +
+                                std::to_string(e.source().begin.column) + ": malformed TOML: " + desc);
     }
     Plan p;
     const std::string dir = fs::path(path).parent_path().string();
