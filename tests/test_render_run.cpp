@@ -132,8 +132,10 @@ TEST(RenderRun, AFailedRunClosesTheMovieUpToItsLastFrame) {
           short_scene("[render]\nheight = 128\n[movie]\nenabled = true\ninterval = 0.01\n"
                       "[snapshots]\ntimes = [0.02]\n"));
     // The snapshot at 0.02 s cannot be written (its .part name is taken by a folder): the run
-    // fails there, after the movie's frames at 0, 0.01 and 0.02 s.
+    // fails there, after the movie's frames at 0, 0.01 and 0.02 s. (Not empty: --force removes
+    // an earlier run's snapshot_t*.png.part files, and would remove an empty folder too.)
     fs::create_directories(dir / "out" / "snapshot_t0.02.png.part");
+    write(dir / "out" / "snapshot_t0.02.png.part" / "keep", "x");
     auto a = run_args(dir / "s.toml", dir / "out");
     a.force = true;
     EXPECT_EQ(app::cmd_run(a), 1);
