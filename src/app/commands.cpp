@@ -1,4 +1,5 @@
 #include "app/commands.hpp"
+#include "app/stop_signals.hpp"
 
 #include <signal.h>
 #include <unistd.h>
@@ -189,18 +190,7 @@ int cmd_run(const RunArgs& a) {
                   << cores << " (the results are the same)\n";
     g_signal = 0;
     opt.stop = &g_signal;
-    struct sigaction sa {};
-    sa.sa_handler = on_stop_signal;
-    struct sigaction old_int {}, old_term {};
-    sigaction(SIGINT, &sa, &old_int);
-    sigaction(SIGTERM, &sa, &old_term);
-    struct RestoreSignals {
-        struct sigaction i, t;
-        ~RestoreSignals() {
-            sigaction(SIGINT, &i, nullptr);
-            sigaction(SIGTERM, &t, nullptr);
-        }
-    } restore{old_int, old_term};
+    const StopSignals signals(on_stop_signal);
 #ifdef GRANFLOW_HAVE_RENDER
     std::unique_ptr<RunOutputs> outputs;
 #endif

@@ -33,6 +33,7 @@
 #include <toml++/toml.h>
 
 #include "app/commands.hpp"
+#include "app/stop_signals.hpp"
 #include "measure/logs.hpp"
 #include "measure/onset.hpp"
 #include "measure/run.hpp"
@@ -548,19 +549,7 @@ int cmd_sweep(const SweepArgs& a) {
 
     const std::string self = fs::read_symlink("/proc/self/exe", ec).string();
     g_stop = 0;
-    struct sigaction sa {};
-    sa.sa_handler = on_signal;
-    struct sigaction old_int = {};
-    struct sigaction old_term = {};
-    sigaction(SIGINT, &sa, &old_int);
-    sigaction(SIGTERM, &sa, &old_term);
-    struct RestoreSignals {
-        struct sigaction i, t;
-        ~RestoreSignals() {
-            sigaction(SIGINT, &i, nullptr);
-            sigaction(SIGTERM, &t, nullptr);
-        }
-    } restore{old_int, old_term};
+    const StopSignals signals(on_signal);
 
     std::map<pid_t, std::size_t> running;
     std::vector<std::string> interrupted, failed;
