@@ -99,6 +99,31 @@ TEST(RenderRun, MovieSnapshotAndDumpsOfAShortRun) {
     EXPECT_GT(last.x.size(), 50u);  // ~100 grains inserted by 0.05 s
     EXPECT_EQ(last.contacts.size(), last.x.size());
     EXPECT_EQ(last.mean_sin2.size(), last.x.size());
+    // Each dump line carries the grain's own id (not its row): the last dump, at the end of the
+    // run, holds state.csv's grains, id for id at the same positions (both print the same
+    // doubles; 1e-12 m only absorbs the two files' number formatting).
+    {
+        std::ifstream st(out / "state.csv");
+        std::string line;
+        std::getline(st, line);  // header: id,x,y,...
+        std::map<std::uint64_t, std::pair<double, double>> pos;
+        while (std::getline(st, line)) {
+            std::stringstream ls(line);
+            std::string id, x, y;
+            std::getline(ls, id, ',');
+            std::getline(ls, x, ',');
+            std::getline(ls, y, ',');
+            pos[std::stoull(id)] = {std::stod(x), std::stod(y)};
+        }
+        ASSERT_EQ(last.id.size(), last.x.size());
+        ASSERT_EQ(pos.size(), last.x.size());
+        for (std::size_t i = 0; i < last.x.size(); ++i) {
+            const auto it = pos.find(last.id[i]);
+            ASSERT_NE(it, pos.end()) << "dump id " << last.id[i] << " not in state.csv";
+            EXPECT_NEAR(it->second.first, last.x[i], 1e-12);
+            EXPECT_NEAR(it->second.second, last.y[i], 1e-12);
+        }
+    }
 
     // The dump re-renders with `granflow render`.
     app::RenderArgs ra;

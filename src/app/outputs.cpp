@@ -24,6 +24,7 @@ render::Frame make_frame(const physics::World& w, const scene::Scene& s,
     f.x.assign(g.x.begin(), g.x.end());
     f.y.assign(g.y.begin(), g.y.end());
     f.radius.assign(g.r.begin(), g.r.end());
+    f.id.assign(g.id.begin(), g.id.end());
     f.vx.assign(g.vx.begin(), g.vx.end());
     f.vy.assign(g.vy.begin(), g.vy.end());
     // Contacts by geometry (overlap > 0), as the observables count them.
@@ -102,6 +103,7 @@ render::Frame crop(const render::Frame& f, const render::Rect& r, double d) {
     c.x.clear();
     c.y.clear();
     c.radius.clear();
+    c.id.clear();
     c.vx.clear();
     c.vy.clear();
     c.contacts.clear();
@@ -116,6 +118,7 @@ render::Frame crop(const render::Frame& f, const render::Rect& r, double d) {
         c.x.push_back(f.x[i]);
         c.y.push_back(f.y[i]);
         c.radius.push_back(f.radius[i]);
+        if (f.id.size() == f.x.size()) c.id.push_back(f.id[i]);
         c.vx.push_back(f.vx[i]);
         c.vy.push_back(f.vy[i]);
         c.contacts.push_back(f.contacts[i]);

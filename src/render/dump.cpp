@@ -145,7 +145,9 @@ void write_dump(const std::string& path, const Frame& f) {
             << " outflow_rate=" << num(f.outflow_rate)
             << " window_contacts=" << num(f.window_contacts) << "\n";
         for (std::size_t i = 0; i < n; ++i)
-            out << i << " " << num(f.x[i]) << " " << num(f.y[i]) << " " << num(f.radius[i]) << " "
+            // The grain's own id (state.csv, exits.csv), so that a grain can be followed from
+            // dump to dump: the engine reorders its grains at each neighbour-list build.
+            out << (f.id.size() == n ? f.id[i] : static_cast<std::uint64_t>(i)) << " " << num(f.x[i]) << " " << num(f.y[i]) << " " << num(f.radius[i]) << " "
                 << num(get(f.vx, i)) << " " << num(get(f.vy, i)) << " " << get(f.contacts, i) << " "
                 << num(get(f.mean_sin2, i)) << "\n";
         out.flush();
@@ -222,6 +224,7 @@ Frame read_dump(const std::string& path) {
     const Column* velo = col("velo", 2);
     const Column* con = col("contacts", 1);
     const Column* ms2 = col("mean_sin2", 1);
+    const Column* idc = col("id", 1);
     if (!pos || !rad) throw DumpError(path, 2, "Properties lacks pos or radius");
 
     auto number = [&](const char* key, double& out) {
@@ -257,6 +260,7 @@ Frame read_dump(const std::string& path) {
     f.vy.assign(n, 0.0);
     f.contacts.assign(n, 0);
     f.mean_sin2.assign(n, 0.0);
+    if (idc) f.id.assign(n, 0);
     for (std::size_t i = 0; i < n; ++i) {
         next(("grain line " + std::to_string(i + 1) + " of " + std::to_string(n)).c_str());
         const auto fields = split_ws(line);
@@ -286,6 +290,11 @@ Frame read_dump(const std::string& path) {
                 throw DumpError(path, lineno, "bad contact count \"" + std::string(t) + "\"");
         }
         if (ms2) f.mean_sin2[i] = real(ms2, 0);
+        if (idc) {
+            const std::string_view t = fields[static_cast<std::size_t>(idc->first)];
+            if (!parse_num(t, f.id[i]))
+                throw DumpError(path, lineno, "bad id \"" + std::string(t) + "\"");
+        }
     }
     while (std::getline(in, line)) {
         ++lineno;

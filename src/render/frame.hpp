@@ -22,6 +22,7 @@ struct Frame {
     // Per grain, all the same length.
     std::vector<double> x, y;         // centre, m
     std::vector<double> radius;       // m
+    std::vector<std::uint64_t> id;    // the grains' ids (a run's, as in state.csv); may be empty
     std::vector<double> vx, vy;       // m/s (for the speed colour mode)
     std::vector<int> contacts;        // grain-grain contacts of each grain
     std::vector<double> mean_sin2;    // mean sin^2 of its contact angles (0 when no contact)
