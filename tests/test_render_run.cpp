@@ -383,6 +383,10 @@ TEST(OnsetSnapshot, ShowsTheTimeseriesRowAtTheOnset) {
     EXPECT_NE(std::llround(multiple / s.dt), std::llround(t_on / s.dt));
 
     EXPECT_EQ(snap->time, t_on);
+    // The onset movie: the frames of [onset - before, onset + after] at onset.movie_interval,
+    // 0.02 / 0.01 * 2 + 1 = 5 of them, the first included although its capture step lies before
+    // the onset row's step minus 0.02 s (it was dropped), none past the end.
+    EXPECT_EQ(granflow::render::test::probe(dir / "onset_movie.mp4")["nb_read_frames"], "5");
     EXPECT_EQ(snap->window_contacts, col("window_contacts"));
     EXPECT_EQ(snap->n_channel, static_cast<int>(col("n_channel")));
     EXPECT_EQ(snap->outflow_rate, col("outflow_rate"));

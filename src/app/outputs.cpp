@@ -238,15 +238,23 @@ void RunOutputs::onset_frame(const physics::World& w, const measure::Sample& smp
             onset_movie_->begin(wd, ht);
             o.mode = render::ColourMode::chain;
             o.show_contacts = true;
+            // The frames of [onset - before, onset + after]: frames are taken at the step nearest
+            // each multiple of movie_interval, the onset is a timeseries row's time (the first step
+            // at or past a multiple of output.interval), so the ends are matched to half a frame
+            // interval (they were a step apart: the first frame was dropped). The onset is found
+            // one window after it, so with onset.after <= onset.window the buffer holds the whole
+            // movie, and frames past its end.
+            const double half = 0.5 * s_.onset.movie_interval;
             for (const auto& f : onset_buffer_)
-                if (f.time >= onset_time_ - s_.onset.before - 1e-12)
+                if (f.time >= onset_time_ - s_.onset.before - half &&
+                    f.time <= onset_time_ + s_.onset.after + half)
                     onset_movie_->frame(onset_renderer_->render(f, o), f.time);
         }
         onset_buffer_.clear();
         if (!onset_movie_) onset_done_ = true;
         return;
     }
-    if (w.time > onset_time_ + s_.onset.after + 1e-12) {
+    if (w.time > onset_time_ + s_.onset.after + 0.5 * s_.onset.movie_interval) {
         close_onset_movie();
         return;
     }
