@@ -305,11 +305,18 @@ Image Renderer::Impl::render(const Frame& frame, const RenderOptions& opt) {
     // scales by its width instead, so that the text still fits across it.
     const double ui = std::min(H / 720.0, W / 540.0);
 
-    // Speed range for the speed mode.
+    // Speed range for the speed mode: the largest speed among the grains in the picture (a disk
+    // that reaches into the view), so that a zoomed camera is not scaled by a fast grain out of
+    // sight.
     double vmax = opt.speed_max;
     if (opt.mode == ColourMode::speed && vmax <= 0.0) {
-        for (std::size_t i = 0; i < frame.vx.size(); ++i)
+        for (std::size_t i = 0; i < frame.vx.size(); ++i) {
+            const double r = i < frame.radius.size() ? frame.radius[i] : 0.0;
+            if (frame.x[i] + r < cam.view_x0 || frame.x[i] - r > cam.view_x1() ||
+                frame.y[i] + r < cam.view_y0() || frame.y[i] - r > cam.view_y1)
+                continue;
             vmax = std::max(vmax, std::hypot(frame.vx[i], frame.vy.empty() ? 0.0 : frame.vy[i]));
+        }
         if (vmax <= 0.0) vmax = 1.0;
     }
 

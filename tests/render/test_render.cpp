@@ -93,6 +93,27 @@ TEST(RenderGolden, Speed) {
                           "speed");
 }
 
+// The speed scale's top is the largest speed among the grains in the picture: a fast grain out of
+// a zoomed camera's view changes nothing in it (it used to scale the whole bar, darkening every
+// grain in view).
+TEST(RenderModes, SpeedScaleFollowsTheGrainsInView) {
+    Frame f = sample_frame();
+    RenderOptions o = small(ColourMode::speed);
+    o.camera = Rect{0.002, 0.001, 0.016, 0.011};  // the horizontal chain, bottom left
+    o.show_legend = false;
+    o.show_window = false;
+    const Image in_view = shared_renderer().render(f, o);
+    test::add_grain(f, 0.030, 0.028, 0.0015, 5.0, 0.0);  // far out of view, 125 times the chain's fastest
+    test::fill_contacts(f);
+    const Image with_fast = shared_renderer().render(f, o);
+    EXPECT_EQ(with_fast.pixels, in_view.pixels);
+    // Control: with the fast grain in view the chain's grains are drawn darker.
+    o.camera = std::nullopt;
+    const Image all_a = shared_renderer().render(sample_frame(), o);
+    const Image all_b = shared_renderer().render(f, o);
+    EXPECT_NE(all_a.pixels, all_b.pixels);
+}
+
 TEST(RenderGolden, None) {
     RenderOptions o = small(ColourMode::none);
     o.show_contacts = true;
