@@ -146,7 +146,7 @@ int cmd_run(const RunArgs& a) {
         physics::configure(s);  // the law-dependent checks, before anything is written
         if (const std::string w = physics::dt_warning(s); !w.empty()) std::cerr << "granflow: warning: " << w << "\n";
         if (!a.resume.empty()) {
-            if (std::llround(s.until / s.dt) <= static_cast<long long>(cs.steps)) {
+            if (measure::total_steps(s) <= cs.steps) {
                 std::cerr << "granflow: "
                           << (a.until > 0 ? "--until " + measure::format_double(a.until)
                                           : "time.until " + measure::format_double(s.until))

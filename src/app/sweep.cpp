@@ -403,9 +403,8 @@ bool is_complete(const std::string& dir, const scene::Scene& s) {
     std::error_code ec;
     if (!fs::exists(dir + "/summary.json", ec)) return false;
     const std::string json = slurp(dir + "/summary.json");
-    const auto total = std::llround(s.until / s.dt);  // as measure::run_scene counts its steps
     return json_field(json, "interrupted") == "false" &&
-           json_field(json, "steps") == std::to_string(static_cast<long long>(total));
+           json_field(json, "steps") == std::to_string(measure::total_steps(s));
 }
 
 // Resumable: a checkpoint of this very run (the same overrides of the same base scene).

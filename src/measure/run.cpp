@@ -205,6 +205,10 @@ void check_resume(const scene::Scene& s, const std::string& path) {
     load_state(c, path, w, src);
 }
 
+std::uint64_t total_steps(const scene::Scene& s) {
+    return static_cast<std::uint64_t>(std::llround(s.until / s.dt));
+}
+
 RunResult run_scene(const scene::Scene& s, const RunOptions& opt) {
     physics::Config cfg = physics::configure(s);
     cfg.threads = std::max(1, opt.threads);
@@ -259,8 +263,7 @@ RunResult run_scene(const scene::Scene& s, const RunOptions& opt) {
         if (opt.on_sample) opt.on_sample(world, smp);
     };
 
-    // Step counts are integers so that sample times are exact multiples of dt.
-    const auto total = static_cast<std::uint64_t>(std::llround(s.until / s.dt));
+    const std::uint64_t total = total_steps(s);
     // A row at the first step at or past each multiple of output.interval, and at the end.
     auto slot = [&](std::uint64_t k) {
         return static_cast<std::uint64_t>(

@@ -113,6 +113,10 @@ extern const char* const kSettableOnResume;
 // that starts does not fail on its checkpoint. Throws physics::CheckpointError as above.
 void check_resume(const scene::Scene& s, const std::string& path);
 
+// The steps a run of s takes: round(until / dt), an integer so that sample times are exact
+// multiples of dt (the run ends within dt / 2 of until). Step k is at t = k dt.
+std::uint64_t total_steps(const scene::Scene& s);
+
 // Runs the scene and writes DIR/timeseries.csv, DIR/exits.csv and DIR/summary.json.
 RunResult run_scene(const scene::Scene& s, const RunOptions& opt);
 
