@@ -382,7 +382,8 @@ std::vector<std::string> RunOutputs::written() const {
 std::vector<double> RunOutputs::unreachable_snapshots() const {
     std::vector<double> out;
     for (double t : s_.snapshots.times)
-        if (std::llround(t / s_.dt) > static_cast<long long>(measure::total_steps(s_))) out.push_back(t);
+        if (std::llround(t / s_.dt) > static_cast<long long>(measure::total_steps(s_)))
+            out.push_back(t);
     return out;
 }
 
