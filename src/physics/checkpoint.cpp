@@ -165,9 +165,6 @@ Checkpoint::Info Checkpoint::info(std::string_view record) {
     Info i;
     i.time = in.get<double>();
     i.steps = in.get<std::uint64_t>();
-    in.get<std::uint64_t>();  // generation
-    i.grains =
-        static_cast<std::size_t>(in.get<std::uint64_t>());  // the length of x, the first array
     return i;
 }
 
@@ -211,14 +208,12 @@ void Checkpoint::load(std::string_view record, World& w, Sources& src) {
         nl.build(ref, c.bounds, c.r_max, c.brute_force ? 0.0 : c.skin, c.brute_force, c.walls);
         return ref.id == grains.id;
     };
-    // Tried on a list of its own first, so that a state that does not fit this scene (its list
-    // would sort the grains differently) changes nothing either.
-    if (current) {
-        NeighbourList trial;
-        if (!rebuild(trial, g))
-            throw CheckpointError(
-                "checkpoint does not fit this scene (the neighbour list did not rebuild in order)");
-    }
+    // Built on a list of its own first, so that a state that does not fit this scene (its list
+    // would sort the grains differently) changes nothing either; then that list is the World's.
+    NeighbourList built;
+    if (current && !rebuild(built, g))
+        throw CheckpointError(
+            "checkpoint does not fit this scene (the neighbour list did not rebuild in order)");
 
     w.grains = std::move(g);
     w.time = time;
@@ -226,8 +221,11 @@ void Checkpoint::load(std::string_view record, World& w, Sources& src) {
     w.grains.generation = generation;
     NeighbourList& nl = w.list_;
     if (current) {
-        if (!rebuild(nl, w.grains))
-            throw CheckpointError("checkpoint: the neighbour list did not rebuild in order");
+        // One more build of the World's list, as when it was rebuilt in place (a thread team
+        // keys its split on the build count).
+        const std::uint64_t builds = nl.builds_ + 1;
+        nl = std::move(built);
+        nl.builds_ = builds;
         nl.generation_ = generation;
     } else {
         nl.generation_ = ~0ULL;  // rebuilt at the next step, as in the run that wrote it

@@ -140,11 +140,10 @@ struct Checkpoint {
     static void load(std::istream& in, World& w, Sources& src);
     static void load(std::string_view record, World& w, Sources& src);
 
-    // The time, step and grain count of a record, verified as load verifies it.
+    // The time and step of a record, verified as load verifies it.
     struct Info {
         double time = 0;
         std::uint64_t steps = 0;
-        std::size_t grains = 0;
     };
     static Info info(std::string_view record);
 };
