@@ -90,13 +90,6 @@ bool prepare_out(const std::string& out, bool force, const std::string& keep) {
 volatile std::sig_atomic_t g_signal = 0;
 extern "C" void on_stop_signal(int sig) { g_signal = sig; }
 
-std::string slurp_file(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    std::ostringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-}
-
 }  // namespace
 
 int cmd_run(const RunArgs& a) {
@@ -141,7 +134,7 @@ int cmd_run(const RunArgs& a) {
                 return 2;
             }
             s = scene::load_scene(a.scene, sets);
-            scene_text = slurp_file(a.scene);
+            scene_text = measure::read_text_file(a.scene);
         }
         physics::configure(s);  // the law-dependent checks, before anything is written
         if (const std::string w = physics::dt_warning(s); !w.empty()) std::cerr << "granflow: warning: " << w << "\n";

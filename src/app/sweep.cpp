@@ -370,12 +370,6 @@ std::string definition_difference(const std::string& recorded, const std::string
     return "";
 }
 
-std::string slurp(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    std::ostringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-}
 
 // --- The state of a run's folder ---------------------------------------------------------------
 
@@ -393,7 +387,7 @@ std::string json_field(const std::string& json, const std::string& key) {
 
 // How far a run's summary.json says it got, in s (NaN: no summary).
 double simulated_seconds(const std::string& dir) {
-    const std::string s = json_field(slurp(dir + "/summary.json"), "simulated_seconds");
+    const std::string s = json_field(measure::read_text_file(dir + "/summary.json"), "simulated_seconds");
     return s.empty() ? NAN : std::strtod(s.c_str(), nullptr);
 }
 
@@ -402,7 +396,7 @@ double simulated_seconds(const std::string& dir) {
 bool is_complete(const std::string& dir, const scene::Scene& s) {
     std::error_code ec;
     if (!fs::exists(dir + "/summary.json", ec)) return false;
-    const std::string json = slurp(dir + "/summary.json");
+    const std::string json = measure::read_text_file(dir + "/summary.json");
     return json_field(json, "interrupted") == "false" &&
            json_field(json, "steps") == std::to_string(measure::total_steps(s));
 }
@@ -472,7 +466,7 @@ int cmd_sweep(const SweepArgs& a) {
         return 2;
     }
     if (fs::exists(def_path, ec)) {
-        const std::string diff = definition_difference(slurp(def_path), body, a.sweep);
+        const std::string diff = definition_difference(measure::read_text_file(def_path), body, a.sweep);
         if (!diff.empty()) {
             std::cerr << "granflow sweep: --out " << a.out << " holds a different sweep ("
                       << def_path << "): " << diff

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <fstream>
+#include <sstream>
 #include <stdexcept>
 
 namespace granflow::measure {
@@ -39,6 +41,13 @@ void write_text_file(const std::string& path, const std::string& text) {
     AtomicFile f(path);
     f.out() << text;
     f.commit();
+}
+
+std::string read_text_file(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    std::ostringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
 }
 
 }  // namespace granflow::measure

@@ -25,5 +25,7 @@ private:
 std::string format_double(double v);
 
 void write_text_file(const std::string& path, const std::string& text);
+// The whole file, bytes as they are ("" when it cannot be read).
+std::string read_text_file(const std::string& path);
 
 }  // namespace granflow::measure
