@@ -34,6 +34,31 @@ key = "channel.width"
 values = [{ reduced = 20 }, { reduced = 30 }]
 EOF
 
+# What a sweep given again must find in DIR, from the run folders themselves: a run is complete
+# (summary not interrupted), to continue (a checkpoint, not complete) or to start. Which runs the
+# signal caught depends on how fast this machine is, so the counts are read, not assumed.
+counts() {  # counts DIR -> "C complete, R to continue from their checkpoint, S to start"
+    python3 - "$1" "${runs[@]}" <<'PY'
+import json, os, sys
+d, runs = sys.argv[1], sys.argv[2:]
+c = r = 0
+for run in runs:
+    p = os.path.join(d, run)
+    try:
+        if not json.load(open(os.path.join(p, "summary.json")))["interrupted"]:
+            c += 1
+            continue
+    except (OSError, ValueError, KeyError):
+        pass
+    r += os.path.exists(os.path.join(p, "checkpoint.bin"))
+print(f"{c} complete, {r} to continue from their checkpoint, {len(runs) - c - r} to start")
+PY
+}
+interrupted_mid_run() {  # interrupted_mid_run SUMMARY: interrupted before its end
+    python3 -c "import json,sys; s=json.load(open(sys.argv[1])); sys.exit(0 if s['interrupted'] and 0 < s['simulated_seconds'] < $until - 0.01 else 1)" \
+        "$1" 2>/dev/null
+}
+
 # The run folders of two sweeps are the same bits, but for the summary's timings.
 same_runs() {  # same_runs WHAT DIR_A DIR_B
     cmp -s "$2/sweep.csv" "$3/sweep.csv" || { err "$1: sweep.csv differs from the local sweep's"; diff "$2/sweep.csv" "$3/sweep.csv"; }
@@ -89,9 +114,10 @@ done
 grep -q "2 runs: 1 complete, 0 to continue from their checkpoint, 1 to start" "$tmp/err" || { err "failed run, pass 2: the failed run is not to start again"; cat "$tmp/err"; }
 
 # 3. SIGTERM to mpirun once run 001 has written its first checkpoint (2 ranks: one runs them in
-# order): the runs stop with checkpoints, rank 0 says so (and exits 143; mpirun, signalled itself,
-# exits 1), no sweep.csv; given again (on 3 ranks), it continues them and ends with the local
-# sweep's bits.
+# order): the run under way stops with a checkpoint, rank 0 says so (and exits 143; mpirun,
+# signalled itself, exits 1), no sweep.csv; given again (on 3 ranks), it continues from what is on
+# disk and ends with the local sweep's bits. On a fast machine run 001 may end before the signal
+# reaches it; then a later run is the one interrupted (4 runs of ~0.5 s on one rank leave time).
 # (mpirun itself in the background, so that $! is its pid)
 "$mpiexec" --allow-run-as-root --oversubscribe --mca btl self,vader -n 2 "$bin" sweep "$tmp/s.toml" --out "$tmp/int" --mpi \
     >"$tmp/out" 2>"$tmp/err1" &
@@ -104,18 +130,20 @@ kill -TERM "$pid"
 wait "$pid"
 rc=$?
 [[ $rc -ne 0 ]] || { err "interrupted MPI sweep: exit 0"; cat "$tmp/out" "$tmp/err1"; }
-grep -q "${runs[1]} interrupted at t = " "$tmp/err1" || { err "interrupted MPI sweep: run 001 not reported interrupted"; cat "$tmp/err1"; }
-grep -q "interrupted by signal 15: 1 of 4 runs complete, 1 interrupted" "$tmp/err1" || { err "interrupted MPI sweep: no summary line"; cat "$tmp/err1"; }
+hit=""
+for r in "${runs[@]}"; do interrupted_mid_run "$tmp/int/$r/summary.json" && hit=$r; done
+[[ -n $hit ]] || { err "interrupted MPI sweep: no run stopped mid-run"; cat "$tmp/err1"; }
+[[ -z $hit ]] || grep -q "$hit interrupted at t = " "$tmp/err1" || { err "interrupted MPI sweep: $hit not reported interrupted"; cat "$tmp/err1"; }
+[[ -z $hit ]] || [[ -s $tmp/int/$hit/checkpoint.bin ]] || err "interrupted MPI sweep: $hit has no checkpoint.bin"
+want=$(counts "$tmp/int")
+ndone=${want%% complete*}
+grep -q "interrupted by signal 15: $ndone of 4 runs complete, 1 interrupted" "$tmp/err1" || { err "interrupted MPI sweep: no summary line ($ndone complete)"; cat "$tmp/err1"; }
 [[ -e $tmp/int/sweep.csv ]] && err "interrupted MPI sweep: wrote a sweep.csv"
-[[ -s $tmp/int/${runs[1]}/checkpoint.bin ]] || err "interrupted MPI sweep: run 001 has no checkpoint.bin"
-python3 -c "import json,sys; s=json.load(open(sys.argv[1])); sys.exit(0 if s['interrupted'] and 0 < s['simulated_seconds'] < $until - 0.01 else 1)" \
-    "$tmp/int/${runs[1]}/summary.json" 2>/dev/null || err "interrupted MPI sweep: run 001 was not stopped mid-run"
 mpi 3 sweep "$tmp/s.toml" --out "$tmp/int" --mpi >"$tmp/out" 2>"$tmp/err2"
 rc=$?
 [[ $rc -eq 0 ]] || { err "continued MPI sweep: exit $rc"; cat "$tmp/err2"; }
-grep -q "4 runs: 1 complete, 1 to continue from their checkpoint, 2 to start" "$tmp/err2" \
-    || { err "continued MPI sweep: did not count 1 complete, 1 to continue, 2 to start"; cat "$tmp/err2"; }
-grep -q "continuing this run from its checkpoint.bin" "$tmp/int/${runs[1]}/run.log" || err "continued MPI sweep: run 001 was not resumed"
+grep -q "4 runs: $want" "$tmp/err2" || { err "continued MPI sweep: did not count $want"; cat "$tmp/err2"; }
+[[ -z $hit ]] || grep -q "continuing this run from its checkpoint.bin" "$tmp/int/$hit/run.log" || err "continued MPI sweep: $hit was not resumed"
 same_runs "continued MPI sweep" "$tmp/local" "$tmp/int"
 
 # 4. --jobs with --mpi: exit 2, nothing written.
@@ -156,12 +184,20 @@ for ((i = 0; i < 100; ++i)); do  # up to 5 s for the runs to write their checkpo
 done
 left=$(pgrep -f -- "--out $tmp/dead/")
 [[ -n $left ]] && { err "killed rank: a run goes on after the job ended"; kill -KILL $left; }
-grep -q "interrupted by signal 15" "$tmp/dead/${runs[1]}/run.log" || { err "killed rank: its run did not stop on SIGTERM"; cat "$tmp/dead/${runs[1]}/run.log"; }
+# The killed rank's run (001 was under way at the kill unless it had just ended) stops on SIGTERM.
+if [[ -n $child ]]; then
+    interrupted_mid_run "$tmp/dead/${runs[1]}/summary.json" && { grep -q "interrupted by signal 15" "$tmp/dead/${runs[1]}/run.log" \
+        || { err "killed rank: its run did not stop on SIGTERM"; cat "$tmp/dead/${runs[1]}/run.log"; }; }
+fi
+hit=""
+for r in "${runs[@]}"; do interrupted_mid_run "$tmp/dead/$r/summary.json" && hit=$r; done
+[[ -n $hit ]] || err "killed rank: no run was stopped mid-run by the job's end"
+want=$(counts "$tmp/dead")
+[[ $want == "4 complete"* ]] && err "killed rank: every run had ended before the kill (the check saw nothing)"
 mpi 3 sweep "$tmp/s.toml" --out "$tmp/dead" --mpi >"$tmp/out" 2>"$tmp/err2"
 rc=$?
 [[ $rc -eq 0 ]] || { err "sweep after a killed rank: exit $rc"; cat "$tmp/err2"; }
-grep -q "4 runs: 0 complete, 2 to continue from their checkpoint, 2 to start" "$tmp/err2" \
-    || { err "sweep after a killed rank: did not continue the 2 runs"; cat "$tmp/err2"; }
+grep -q "4 runs: $want" "$tmp/err2" || { err "sweep after a killed rank: did not count $want"; cat "$tmp/err2"; }
 same_runs "sweep after a killed rank" "$tmp/local" "$tmp/dead"
 
 [[ $fail -eq 0 ]] && echo "cli sweep mpi: all checks passed"
