@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <string>
 
 #include "physics/config.hpp"
 #include "helpers.hpp"
@@ -122,4 +124,42 @@ TEST(Collision, CollisionTimeFormulaLimits) {
     // Hertz constant 2.9432 (Johnson 11.2).
     const double dmax = std::pow(5.0 / 4.0, 0.4);
     EXPECT_NEAR(physics::collision_time(1.5, 1.0, 1.0, 1.0), 2.9432 * dmax, 1e-4);
+}
+
+// The speeds at which undamped collisions reach kValidOverlap d, against the analytic maximum
+// overlap of an undamped spring F = k delta^p (energy conservation, laws.hpp collision_time:
+// delta_max = ((p+1) m_eff v^2 / (2k))^(1/(p+1)), so v = sqrt(2 k delta^(p+1) / ((p+1) m_eff)),
+// written out here): Hertz p = 3/2 grain on grain (m_eff = m/2), the linear wall p = 1 (m_eff =
+// m). The engine's maximum overlap is within 1e-3 of the analytic one at > 200 steps per
+// collision (UndampedHertzDurationMatchesAnalytic), and v goes as delta^((p+1)/2), so 2e-3 in v.
+TEST(Collision, ValidSpeedsMatchAnalyticUndampedSprings) {
+    auto s = test::paper_scene({"contact.gamma_n=0", "contact.gamma_s=0", "contact.mu=0", "wall.gamma=0"});
+    auto cfg = physics::configure(s);
+    ASSERT_EQ(cfg.laws.wall_gamma, 0.0);
+    const double limit = physics::kValidOverlap * s.grains.diameter;
+    const double m = s.grains.mass;
+    const double v_grain = std::sqrt(2 * s.contact.k_n * std::pow(limit, 2.5) / (2.5 * m / 2));
+    const double v_wall = std::sqrt(2 * s.wall.k_n * std::pow(limit, 2.0) / (2.0 * m));
+    const auto v = physics::valid_speeds(s, cfg);
+    EXPECT_NEAR(v.grain, v_grain, 2e-3 * v_grain);
+    EXPECT_NEAR(v.wall, v_wall, 2e-3 * v_wall);
+    // Below both: no warning; above either: a warning naming the overlap reached.
+    EXPECT_EQ(physics::overlap_warning(s, cfg, 0.9 * std::min(v_grain, v_wall)), "");
+    const double fast = 1.1 * std::max(v_grain, v_wall);
+    const std::string w = physics::overlap_warning(s, cfg, fast);
+    const double dmax = std::pow(2.5 * (m / 2) * fast * fast / (2 * s.contact.k_n), 0.4);
+    char expect[64];
+    std::snprintf(expect, sizeof expect, "maximum overlap of %.4g d grain on grain", dmax / s.grains.diameter);
+    EXPECT_NE(w.find(expect), std::string::npos) << w;
+}
+
+// The case: at 50 m/s the paper's laws let the grains nearly pass through each other
+// (0.9975 d) and the wall does not stop the grain; both are named in the warning.
+TEST(Collision, OverlapWarningAtFiftyMetresPerSecond) {
+    const auto s = test::paper_scene();
+    const auto cfg = physics::configure(s);
+    const std::string w = physics::overlap_warning(s, cfg, 50.0);
+    EXPECT_NE(w.find("0.9975 d grain on grain"), std::string::npos) << w;
+    EXPECT_NE(w.find("d (not stopped) grain on wall"), std::string::npos) << w;
+    EXPECT_EQ(physics::overlap_warning(s, cfg, 1.0), "");  // 0.049 d at 1 m/s
 }

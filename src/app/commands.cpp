@@ -162,6 +162,7 @@ int cmd_run(const RunArgs& a) {
     const std::unique_ptr<measure::Run> run = build_run(a, in, rc);
     if (!run) return rc;
     if (!run->dt_warning().empty()) std::cerr << "granflow: warning: " << run->dt_warning() << "\n";
+    if (!run->overlap_warning().empty()) std::cerr << "granflow: warning: " << run->overlap_warning() << "\n";
     const measure::RunFolder folder(a.out);
     if (const std::string why = folder.prepare(a.force, output_names(), a.resume); !why.empty()) {
         std::cerr << "granflow: " << why << "\n";
@@ -243,6 +244,8 @@ int cmd_restitution(const RestitutionArgs& a) {
     else
         std::printf("grain-wall  restitution not resolved  (the grain passes through the wall: max overlap %.4g d)\n",
                     gw.max_overlap / d);
+    const std::string w = physics::overlap_warning(s, cfg, a.speed);
+    if (!w.empty()) std::cerr << "granflow: warning: " << w << "\n";
     if (!gg.resolved || !gw.resolved) {
         std::cerr << "granflow: restitution: at " << a.speed
                   << " m/s the contact laws do not stop the collision; use a lower --speed or stiffer laws\n";

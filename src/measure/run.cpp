@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "measure/observers.hpp"
+#include "physics/restitution.hpp"
 #include "measure/run_folder.hpp"
 #include "physics/checkpoint.hpp"
 
@@ -112,6 +113,7 @@ Run::Run(const scene::Scene& s, RunSetup setup)
       cfg_(configured(s_, setup_.threads)),
       derived_(physics::derive(s_, cfg_)),
       dt_warning_(physics::dt_warning(s_, cfg_)),
+      overlap_warning_(physics::overlap_warning(s_, cfg_, derived_.impact_speed)),
       world_(cfg_),
       sources_scene_(setup_.resume ? without_fill(s_) : s_),
       sources_(std::make_unique<physics::Sources>(sources_scene_, world_)),

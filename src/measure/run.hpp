@@ -120,6 +120,9 @@ class Run {
     const physics::Config& config() const { return cfg_; }
     const physics::Derived& derived() const { return derived_; }
     const std::string& dt_warning() const { return dt_warning_; }
+    // physics::overlap_warning at the scene's largest expected impact speed (Derived::impact_speed):
+    // empty when its collisions stay within the contact laws' range of validity.
+    const std::string& overlap_warning() const { return overlap_warning_; }
     const physics::World& world() const { return world_; }
     const physics::Sources& sources() const { return *sources_; }
     const RunSetup& setup() const { return setup_; }
@@ -160,6 +163,7 @@ class Run {
     physics::Config cfg_;
     physics::Derived derived_;
     std::string dt_warning_;
+    std::string overlap_warning_;
     physics::World world_;
     scene::Scene sources_scene_;
     std::unique_ptr<physics::Sources> sources_;
