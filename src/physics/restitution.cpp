@@ -111,6 +111,7 @@ ValidSpeeds valid_speeds(const scene::Scene& s, const Config& cfg) {
 }
 
 std::string overlap_warning(const scene::Scene& s, const Config& cfg, double speed) {
+    if (!(speed > 0) || !std::isfinite(speed)) return "";  // no impacts expected: nothing to check
     const double d = s.grains.diameter;
     const CollisionResult gg = grain_collision(s, cfg, speed);
     const CollisionResult gw = wall_collision(s, cfg, speed);
