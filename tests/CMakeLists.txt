@@ -105,3 +105,8 @@ if(GRANFLOW_RENDER)
                    $<TARGET_FILE:granflow> ${CMAKE_SOURCE_DIR}/bench/bench_A.toml)
   set_tests_properties(python_read_outputs_ase_vtk PROPERTIES TIMEOUT 180)
 endif()
+
+# scripts/phase_diagram.py (the critical width W_c(D) of issue 16's phase diagram) against
+# outcomes drawn from a known logistic model and a separated case.
+add_test(NAME python_phase_diagram_fit
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/phase_diagram_fit.py)
