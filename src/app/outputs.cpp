@@ -131,7 +131,7 @@ render::RenderOptions render_options(const scene::Scene& s) {
 namespace {
 
 // The grains of f whose centres lie in r (grown by two diameters, so grains cut by the edge are
-// drawn whole), with their contacts; walls, window and overlay values kept.
+// drawn whole), with their contacts and marks; walls, window and overlay values kept.
 render::Frame crop(const render::Frame& f, const render::Rect& r, double d) {
     render::Frame c = f;
     c.x.clear();
@@ -145,6 +145,7 @@ render::Frame crop(const render::Frame& f, const render::Rect& r, double d) {
     c.omega.clear();
     c.contact_pairs.clear();
     c.contact_forces.clear();
+    c.marked.clear();
     std::vector<std::int32_t> at(f.x.size(), -1);
     for (std::size_t i = 0; i < f.x.size(); ++i) {
         if (f.x[i] < r.x0 - 2 * d || f.x[i] > r.x1 + 2 * d || f.y[i] < r.y0 - 2 * d ||
@@ -169,6 +170,8 @@ render::Frame crop(const render::Frame& f, const render::Rect& r, double d) {
         if (k.b >= 0) k.b = at[k.b];
         c.contact_forces.push_back(k);
     }
+    for (const std::int32_t m : f.marked)
+        if (at[m] >= 0) c.marked.push_back(at[m]);
     return c;
 }
 

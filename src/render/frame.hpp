@@ -2,6 +2,7 @@
 // the physics state and the measure part) or read back from a per-grain dump. The renderer never
 // reaches back into the simulation: this struct is its whole input.
 #pragma once
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <string>
@@ -45,6 +46,10 @@ struct Frame {
     std::vector<int> contacts;        // grain-grain contacts of each grain
     std::vector<double> mean_sin2;    // mean sin^2 of its contact angles (0 when no contact)
     std::vector<double> omega;        // spin, rad/s (counter-clockwise); may be empty
+    // Grains drawn with the mark (the arch of a clog): indices into the arrays above, each at most
+    // once; empty draws no mark (and costs nothing). The mark is an overlay on the colour mode's
+    // fill (renderer.hpp), so it reads in every mode. mark_ids fills it from grain ids.
+    std::vector<std::int32_t> marked;
     // Grain-grain contacts as index pairs into the arrays above.
     std::vector<std::array<std::int32_t, 2>> contact_pairs;
     // Every contact with its force (grain pairs and wall contacts), when has_forces: the force
@@ -67,5 +72,20 @@ struct Frame {
     double grain_mass = 0.0;  // kg, the reference grain's
     double gravity = 0.0;     // m/s^2
 };
+
+// Sets f.marked to the indices of the grains whose id (Frame::id) is among ids, in index order;
+// ids of grains not in the frame are skipped. Returns how many distinct ids were not found (all
+// of them when the frame has no ids; grain ids are unique).
+inline std::size_t mark_ids(Frame& f, const std::vector<std::uint64_t>& ids) {
+    f.marked.clear();
+    std::vector<std::uint64_t> want(ids);
+    std::sort(want.begin(), want.end());
+    want.erase(std::unique(want.begin(), want.end()), want.end());
+    if (f.id.size() != f.x.size()) return want.size();
+    for (std::size_t i = 0; i < f.id.size(); ++i)
+        if (std::binary_search(want.begin(), want.end(), f.id[i]))
+            f.marked.push_back(static_cast<std::int32_t>(i));
+    return want.size() - f.marked.size();
+}
 
 }  // namespace granflow::render

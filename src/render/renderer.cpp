@@ -100,6 +100,9 @@ constexpr Rgb k_wall{50, 50, 60};
 constexpr Rgb k_obstacle{150, 150, 160};  // fill of a disk obstacle
 constexpr Rgb k_window{200, 0, 150};
 constexpr Rgb k_plain{170, 172, 185};
+// The mark (Frame::marked): a bright cyan ring between two black ones (renderer.hpp says why).
+constexpr Rgb k_mark{0, 235, 255};
+constexpr Rgb k_mark_edge = k_black;
 
 std::string fmt(const char* f, double v) {
     char b[64];
@@ -127,6 +130,10 @@ void validate(const Frame& f) {
             throw std::invalid_argument("render: contact pair (" + std::to_string(p[0]) + ", " +
                                         std::to_string(p[1]) + ") out of range for " +
                                         std::to_string(n) + " grains");
+    for (const std::int32_t m : f.marked)
+        if (m < 0 || static_cast<std::size_t>(m) >= n)
+            throw std::invalid_argument("render: marked grain " + std::to_string(m) +
+                                        " out of range for " + std::to_string(n) + " grains");
     for (const Contact& c : f.contact_forces)
         if (c.a < 0 || static_cast<std::size_t>(c.a) >= n || c.b < -1 ||
             (c.b >= 0 && static_cast<std::size_t>(c.b) >= n))
@@ -306,6 +313,31 @@ std::vector<GrainInst> grain_instances(const Frame& frame, const RenderOptions& 
              rgba(k_obstacle), rgba(k_wall)});
     }
     return grain_insts;
+}
+
+// The marked grains' rings, drawn over the grains and contact lines: per grain of radius r px, a
+// band of width w = clamp(0.45 r, 3, r) px inside its rim, black with a cyan core (the black
+// edges e = max(1, 0.22 w) px wide). Two disc instances each: a black ring, then a narrower cyan
+// ring inside it (transparent fills). Nothing when no grain is marked.
+std::vector<GrainInst> mark_instances(const Frame& frame, const Camera& cam, int W, int H) {
+    std::vector<GrainInst> insts;
+    if (frame.marked.empty()) return insts;
+    insts.reserve(2 * frame.marked.size());
+    for (const std::int32_t m : frame.marked) {
+        const auto i = static_cast<std::size_t>(m);
+        const double r = std::max(frame.radius[i] * cam.scale, 0.5);
+        const double cx = cam.px(frame.x[i]), cy = cam.py(frame.y[i]);
+        if (cx + r < -2.0 || cx - r > W + 2.0 || cy + r < -2.0 || cy - r > H + 2.0) continue;
+        const double w = std::min(std::max(0.45 * r, 3.0), r);
+        const double e = std::max(1.0, 0.22 * w);
+        insts.push_back({static_cast<float>(cx), static_cast<float>(cy), static_cast<float>(r),
+                         static_cast<float>(w), rgba(k_mark_edge, 0), rgba(k_mark_edge)});
+        if (w > 2.0 * e)
+            insts.push_back({static_cast<float>(cx), static_cast<float>(cy),
+                             static_cast<float>(r - e), static_cast<float>(w - 2.0 * e),
+                             rgba(k_mark, 0), rgba(k_mark)});
+    }
+    return insts;
 }
 
 // The force mode's contact lines, coloured and widened by the normal force over fmax, weakest
@@ -524,8 +556,8 @@ struct Renderer::Impl {
     // ranges).
     Ui build_ui(const Frame& frame, const RenderOptions& opt, double ui, double vmax, double fmax);
     void draw(const RenderOptions& opt, double ui, const std::vector<GrainInst>& grain_insts,
-              const std::vector<LineInst>& line_insts, const std::vector<LineInst>& wall_insts,
-              const Ui& ui_items);
+              const std::vector<LineInst>& line_insts, const std::vector<GrainInst>& mark_insts,
+              const std::vector<LineInst>& wall_insts, const Ui& ui_items);
     Image read_back();
     // vmax: the top of the speed bar (m/s) or of the force bar (in the bar's unit, force_label).
     void build_legend(const RenderOptions& opt, double vmax, const std::string& force_label,
@@ -554,9 +586,10 @@ Image Renderer::Impl::render(const Frame& frame, const RenderOptions& opt) {
 
     const std::vector<GrainInst> grain_insts = grain_instances(frame, opt, cam, W, H, vmax);
     const std::vector<LineInst> line_insts = contact_lines(frame, opt, cam, fmax);
+    const std::vector<GrainInst> mark_insts = mark_instances(frame, cam, W, H);
     const std::vector<LineInst> wall_insts = wall_lines(frame, opt, cam, ui);
     const Ui ui_items = build_ui(frame, opt, ui, vmax, fmax);
-    draw(opt, ui, grain_insts, line_insts, wall_insts, ui_items);
+    draw(opt, ui, grain_insts, line_insts, mark_insts, wall_insts, ui_items);
     return read_back();
 }
 
@@ -590,10 +623,12 @@ Ui Renderer::Impl::build_ui(const Frame& frame, const RenderOptions& opt, double
     return ui_items;
 }
 
-// Grains, then contact lines and walls, then the legend and overlay (rects, discs, text).
+// Grains, then contact lines, the marks (only when a grain is marked) and walls, then the legend
+// and overlay (rects, discs, text).
 void Renderer::Impl::draw(const RenderOptions& opt, double ui,
                           const std::vector<GrainInst>& grain_insts,
                           const std::vector<LineInst>& line_insts,
+                          const std::vector<GrainInst>& mark_insts,
                           const std::vector<LineInst>& wall_insts, const Ui& ui_items) {
     glBindFramebuffer(GL_FRAMEBUFFER, fbo);
     glViewport(0, 0, fb_w, fb_h);
@@ -608,6 +643,11 @@ void Renderer::Impl::draw(const RenderOptions& opt, double ui,
     grains.draw(grain_insts);
     use(*line_prog);
     lines.draw(line_insts);
+    if (!mark_insts.empty()) {
+        use(*grain_prog);
+        grains.draw(mark_insts);
+        use(*line_prog);
+    }
     lines.draw(wall_insts);
     use(*rect_prog);
     rects.draw(ui_items.rects);

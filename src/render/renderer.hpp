@@ -4,7 +4,8 @@
 //
 // Drawing, back to front: grains (instanced anti-aliased discs), contact lines (between centres
 // of the pairs in Frame::contact_pairs; in the force mode every contact of Frame::contact_forces,
-// a wall contact from the centre to the touched wall point, weakest first), walls (thick lines),
+// a wall contact from the centre to the touched wall point, weakest first), the marks of
+// Frame::marked (below), walls (thick lines),
 // the observation window outline (dashed), then the legend (top right) and the text overlay (top
 // left).
 //
@@ -12,6 +13,15 @@
 // the largest fn among the contacts in the picture), is a line of colour force_colour(t) and half
 // width max(0.6, 0.4 t r) px, r the smaller radius of its grains in pixels; grains are filled
 // k_force_grain with a k_force_grain_edge outline.
+//
+// The mark (Frame::marked, the arch grains of a clog): a ring inside the grain's rim, a bright
+// cyan band (0, 235, 255) between two black edges, over the grain's fill and the contact lines.
+// An overlay rather than a fill colour, because a fill would hide what the colour mode says about
+// that grain, and every hue is already used by some mode (the contact palette, the angle, speed
+// and force maps; magenta by the window outline). Black-light-black reads as a ring on black,
+// white, pale or dark grains alike and in a greyscale print; cyan is the hue farthest from the
+// force mode's reds and yellows and from the contact mode's black, where an arch is mostly drawn.
+// With nothing marked nothing is added (no pass, no per-grain work): the pictures are unchanged.
 #pragma once
 #include <memory>
 #include <optional>
