@@ -64,9 +64,10 @@ if(GRANFLOW_RENDER)
   add_subdirectory(render)
 endif()
 
-# The renderer wired into runs and the picture commands (app library in-process, then the binary).
+# The renderer wired into runs, the clog pictures and the picture commands (app library
+# in-process, then the binary).
 if(GRANFLOW_RENDER)
-  add_executable(test_app test_render_run.cpp)
+  add_executable(test_app test_render_run.cpp test_clog_pictures.cpp)
   target_link_libraries(test_app PRIVATE granflow_app GTest::gtest_main granflow_warnings)
   gtest_discover_tests(test_app DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
   add_test(NAME cli_render_commands

@@ -7,7 +7,8 @@ namespace granflow::app {
 const std::vector<std::string>& output_names() {
     static const std::vector<std::string> names = {"movie.mp4", "onset_snapshot.png", "onset_movie.mp4",
                                                    "frames",    "dumps",              "snapshot_t*.png",
-                                                   "vtk",       "contacts"};
+                                                   "vtk",       "contacts",           "clog_*.png",
+                                                   "clog_movie.mp4"};
     return names;
 }
 

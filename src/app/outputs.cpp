@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 
 #include "measure/logs.hpp"
 #include "measure/observables.hpp"
@@ -126,6 +127,40 @@ render::RenderOptions render_options(const scene::Scene& s) {
                          o.camera),
              o.width, o.height);
     return o;
+}
+
+render::Rect opening_region(const physics::World& w, const scene::Scene& s) {
+    const double d = s.grains.diameter, inf = std::numeric_limits<double>::infinity();
+    const auto& walls = w.walls();
+    const auto& props = w.wall_props();
+    // As physics' check of the opening: the x-ranges the container's walls cover, seen from above.
+    std::vector<std::pair<double, double>> cover;
+    double x_lo = inf, x_hi = -inf, y_lo = inf;
+    for (std::size_t k = 0; k < walls.size(); ++k) {
+        const physics::Segment& g = walls[k];
+        const bool has_props = !props.empty();
+        if (has_props && props[k].obstacle) continue;
+        const double rad = has_props ? props[k].radius : 0.0;
+        x_lo = std::min({x_lo, g.x0, g.x1});
+        x_hi = std::max({x_hi, g.x0, g.x1});
+        y_lo = std::min({y_lo, g.y0 - rad, g.y1 - rad});
+        if (has_props && props[k].remove_at < inf) continue;  // a gate: it opens
+        cover.emplace_back(std::min(g.x0, g.x1) - rad, std::max(g.x0, g.x1) + rad);
+    }
+    std::sort(cover.begin(), cover.end());
+    double reach = x_lo, widest = 0, a = 0, b = 0;
+    auto gap = [&](double to) {
+        if (to - reach > widest) widest = to - reach, a = reach, b = to;
+    };
+    for (const auto& [c0, c1] : cover) {
+        gap(c0);
+        reach = std::max(reach, c1);
+    }
+    gap(x_hi);
+    if (widest <= 0)
+        return {s.geometry.x0, s.geometry.y0, s.geometry.x0 + s.channel.width,
+                s.geometry.y0 + s.channel.length};
+    return {a - 6 * d, y_lo - 3 * d, b + 6 * d, y_lo + (b - a) + 8 * d};
 }
 
 namespace {
@@ -333,7 +368,101 @@ void RunOutputs::close_onset_movie() {
     onset_done_ = true;
 }
 
+render::RenderOptions RunOutputs::clog_render_options() const {
+    render::RenderOptions o = ropt_.width > 0 ? ropt_ : render_options(s_);
+    o.show_overlay = true;
+    return o;
+}
+
+void RunOutputs::clog(const physics::World& w, const measure::Sample& smp,
+                      const std::vector<std::uint64_t>& arch_ids, int clog_index) {
+    if (!clog_opt_.snapshot && !clog_opt_.movie) return;
+    const double d = s_.grains.diameter;
+    if (!clog_region_) clog_region_ = opening_region(w, s_);
+    if (clog_opt_.snapshot) {
+        render::Frame f = frame(w, smp);
+        render::mark_ids(f, arch_ids);
+        render::Rect r = *clog_region_;  // grown to hold every arch grain, with a diameter around
+        for (const std::int32_t m : f.marked) {
+            const auto i = static_cast<std::size_t>(m);
+            r = {std::min(r.x0, f.x[i] - d), std::min(r.y0, f.y[i] - d),
+                 std::max(r.x1, f.x[i] + d), std::max(r.y1, f.y[i] + d)};
+        }
+        render::RenderOptions o = clog_render_options();
+        o.camera = r;
+        o.width = 0;
+        o.height = clog_opt_.height;
+        fit_size(r, o.width, o.height);
+        if (!clog_renderer_) clog_renderer_ = std::make_unique<render::Renderer>(o.width, o.height);
+        render::write_png(dir_ + "/clog_" + std::to_string(clog_index) + ".png",
+                          clog_renderer_->render(crop(f, r, d), o));
+        ++clog_snapshots_;
+    }
+    if (!clog_opt_.movie || clog_movie_begun_ || clog_movie_done_) return;
+    // The first clog: the movie begins with the kept frames of [detection - before, detection],
+    // matched to half a frame interval (a frame is the step nearest a multiple of the interval).
+    clog_time_ = w.time;
+    clog_ids_ = arch_ids;
+    render::Mp4Options mo;
+    mo.fps = s_.movie.fps;
+    mo.crf = s_.movie.crf;
+    mo.preset = s_.movie.preset;
+    int wd = 0, ht = clog_opt_.height;
+    fit_size(*clog_region_, wd, ht);
+    clog_movie_ = std::make_unique<render::Mp4Sink>(dir_ + "/clog_movie.mp4", mo);
+    clog_movie_->begin(wd, ht);
+    clog_movie_begun_ = true;
+    const double half = 0.5 * clog_opt_.interval;
+    for (render::Frame& f : clog_buffer_)
+        if (f.time >= clog_time_ - clog_opt_.before - half) clog_movie_frame(std::move(f));
+    clog_buffer_.clear();
+}
+
+// A frame of the clog movie: the first clog's arch marked, over the opening region.
+void RunOutputs::clog_movie_frame(render::Frame f) {
+    render::mark_ids(f, clog_ids_);
+    render::RenderOptions o = clog_render_options();
+    o.camera = *clog_region_;
+    o.width = 0;
+    o.height = clog_opt_.height;
+    fit_size(*clog_region_, o.width, o.height);
+    if (!clog_renderer_) clog_renderer_ = std::make_unique<render::Renderer>(o.width, o.height);
+    clog_movie_->frame(clog_renderer_->render(f, o), f.time);
+    clog_last_frame_t_ = f.time;
+}
+
+// The clog capture (every ClogPictureOptions::interval): before the first clog, the recent
+// frames of the opening region; after it, the movie's frames up to `after` past it.
+void RunOutputs::clog_frame(const physics::World& w, const measure::Sample& smp) {
+    if (clog_movie_done_) return;
+    if (!clog_region_) clog_region_ = opening_region(w, s_);
+    const double half = 0.5 * clog_opt_.interval;
+    if (clog_movie_begun_ && w.time > clog_time_ + clog_opt_.after + half) {
+        close_clog_movie();
+        return;
+    }
+    render::Frame c = crop(frame(w, smp), *clog_region_, s_.grains.diameter);
+    if (clog_movie_begun_) {
+        if (c.time > clog_last_frame_t_) clog_movie_frame(std::move(c));  // not one drawn already
+        return;
+    }
+    clog_buffer_.push_back(std::move(c));
+    while (clog_buffer_.front().time < w.time - clog_opt_.before - 2 * half)
+        clog_buffer_.pop_front();
+}
+
+void RunOutputs::close_clog_movie() {
+    if (clog_movie_) clog_movie_->end();
+    clog_movie_.reset();
+    if (clog_movie_begun_) clog_movie_done_ = true;
+}
+
 void RunOutputs::attach(measure::RunOptions& opt) {
+    if (clog_opt_.movie)
+        opt.captures.push_back(
+            {clog_opt_.interval,
+             {},
+             [this](const physics::World& w, const measure::Sample& smp) { clog_frame(w, smp); }});
     if (onset_outputs_)
         opt.captures.push_back(
             {s_.onset.movie_interval,
@@ -418,6 +547,7 @@ void RunOutputs::finish() {
     if (movie_ && movie_begun_) movie_->end();
     movie_.reset();
     close_onset_movie();  // an onset too near the end gets a shorter movie
+    close_clog_movie();   // so does a clog
 }
 
 std::string RunOutputs::abandon() {
@@ -427,6 +557,13 @@ std::string RunOutputs::abandon() {
         onset_movie_.reset();
         std::error_code ec;
         fs::remove(dir_ + "/onset_movie.mp4.part", ec);
+    }
+    try {
+        close_clog_movie();
+    } catch (const std::exception&) {
+        clog_movie_.reset();
+        std::error_code ec;
+        fs::remove(dir_ + "/clog_movie.mp4.part", ec);
     }
     if (!movie_) return {};
     std::string msg;
@@ -463,6 +600,8 @@ std::vector<std::string> RunOutputs::written() const {
                       " steps of grains and contacts .vtp)");
     if (onset_snapshot_written_) out.push_back("onset_snapshot.png");
     if (onset_renderer_ && s_.onset.movie) out.push_back("onset_movie.mp4");
+    if (clog_snapshots_ > 0) out.push_back(std::to_string(clog_snapshots_) + " clog_*.png");
+    if (clog_movie_begun_) out.push_back("clog_movie.mp4");
     return out;
 }
 

@@ -4,6 +4,7 @@
 // measure never sees the renderer): RunOutputs registers measure::Capture callbacks, each on its
 // own simulated-time schedule, and draws or dumps the state when they are called.
 #pragma once
+#include <cstdint>
 #include <deque>
 #include <memory>
 #include <optional>
@@ -38,6 +39,26 @@ render::Rect view_region(const render::Rect& domain, const std::optional<render:
 // The scene's [render] section as renderer options, with the size resolved.
 render::RenderOptions render_options(const scene::Scene& s);
 
+// The opening the grains leave through, seen from above: the widest x-gap between the container's
+// walls (disk and listed obstacles and gates left out: a gate opens), at the height of their
+// lowest point; for the paper's channel (no wall props) every wall counts. Grown by 6 d to the
+// sides, 3 d below (grains leaving) and the gap's width plus 8 d above (where an arch forms).
+// The container (Frame::domain) when the walls leave no gap (a closed container).
+render::Rect opening_region(const physics::World& w, const scene::Scene& s);
+
+// The pictures of a clog (measure's clog detector gives, at each clog, its arch grains' ids),
+// drawn over the region of opening_region with the arch grains marked (render::Frame::marked),
+// in the scene's [render] colour mode with the overlay. Off by default: nothing is drawn or kept
+// until a caller turns them on (RunOutputs::set_clog_pictures, from the scene's [clog] keys).
+struct ClogPictureOptions {
+    bool snapshot = false;   // clog_<index>.png at each clog RunOutputs::clog is told of
+    bool movie = false;      // clog_movie.mp4 around the first clog
+    double before = 0.5;     // s of movie before the first clog's detection
+    double after = 0.5;      // s of movie after it
+    double interval = 0.01;  // s between movie frames (the step nearest each multiple)
+    int height = 720;        // pixels of the clog pictures (the width follows the region)
+};
+
 class RunOutputs : public OutputSet {
   public:
     // Makes the output folders and, only when the scene asks for pictures, the Renderer (an
@@ -61,6 +82,17 @@ class RunOutputs : public OutputSet {
     bool has_renderer() const { return renderer_ != nullptr; }
     // Snapshot times that lie after the end of the run (never reached; the app says so).
     std::vector<double> unreachable_snapshots() const override;
+    // The clog pictures to draw; call before attach() (the movie's frames come from a capture).
+    void set_clog_pictures(const ClogPictureOptions& o) { clog_opt_ = o; }
+    // At a clog found at this step (w, smp: the run's state and sample there), with its arch
+    // grains by grain id (physics::Grains::id, as in state.csv; ids no longer in the world are
+    // skipped): writes clog_<clog_index>.png (with ClogPictureOptions::snapshot), the region grown
+    // to hold every arch grain; at the first clog (with ::movie) begins clog_movie.mp4 with the
+    // kept frames of the last `before` seconds, and the captures add frames until `after`
+    // seconds past it. Every movie frame marks the same ids, so the arch is seen forming.
+    void clog(const physics::World& w, const measure::Sample& smp,
+              const std::vector<std::uint64_t>& arch_ids, int clog_index);
+
     // The frame onset_snapshot.png was drawn from (cropped to the region above the opening), or
     // null when none was drawn. It is the state of the timeseries row at the onset time, so its
     // time and overlay values are that row's.
@@ -90,6 +122,22 @@ class RunOutputs : public OutputSet {
     std::unique_ptr<render::Mp4Sink> onset_movie_;
     double onset_time_ = 0;
     bool onset_snapshot_written_ = false;
+
+    // The clog pictures (see clog()): frames of the opening region kept until the first clog,
+    // then the movie up to `after` past it.
+    void clog_frame(const physics::World& w, const measure::Sample& smp);
+    void clog_movie_frame(render::Frame f);
+    render::RenderOptions clog_render_options() const;
+    void close_clog_movie();
+    ClogPictureOptions clog_opt_;
+    std::optional<render::Rect> clog_region_;  // opening_region, at the first clog capture
+    std::deque<render::Frame> clog_buffer_;     // cropped frames before the first clog
+    std::unique_ptr<render::Renderer> clog_renderer_;
+    std::unique_ptr<render::Mp4Sink> clog_movie_;
+    std::vector<std::uint64_t> clog_ids_;  // the first clog's arch, marked in the movie
+    double clog_time_ = 0, clog_last_frame_t_ = 0;
+    bool clog_movie_begun_ = false, clog_movie_done_ = false;
+    int clog_snapshots_ = 0;
 
     const scene::Scene& s_;
     std::string dir_;
