@@ -12,9 +12,11 @@
 #include <fstream>
 #include <string>
 
+#include "app/commands.hpp"
 #include "app/outputs.hpp"
 #include "measure/run.hpp"
 #include "physics/config.hpp"
+#include "render/dump.hpp"
 #include "render/image.hpp"
 #include "render/probe.hpp"
 #include "scene/reader.hpp"
@@ -204,4 +206,47 @@ TEST(ClogPictures, RunDrawsTheGateUntilItsRemoval) {
     const render::Rgb g = closed.at(px, py), bg = open.at(px, py);
     EXPECT_TRUE(g.r < 90 && g.g < 90 && g.b < 100) << int{g.r} << "," << int{g.g} << "," << int{g.b};
     EXPECT_EQ(bg, (render::Rgb{245, 245, 240})) << int{bg.r} << "," << int{bg.g} << "," << int{bg.b};
+}
+
+// `granflow render --mark` redraws an arch from a dump: the marked id's grain has the ring, the
+// other does not; an id not in the dump is exit 2 and writes no picture.
+TEST(ClogPictures, RenderCommandMarksGrainIdsOfADump) {
+    const auto dir = fresh_dir("cmd");
+    render::Frame f;
+    f.domain = {0, 0, 0.04, 0.03};
+    for (int k = 0; k < 2; ++k) {
+        f.x.push_back(0.01 + 0.02 * k);
+        f.y.push_back(0.015);
+        f.radius.push_back(0.003);
+        f.vx.push_back(0);
+        f.vy.push_back(0);
+        f.id.push_back(70 + k);
+    }
+    render::write_dump((dir / "d.xyz").string(), f);
+    app::RenderArgs a;
+    a.dump = (dir / "d.xyz").string();
+    a.out = (dir / "m.png").string();
+    a.width = 400;
+    a.height = 300;
+    a.no_legend = true;
+    a.mark = {71};
+    ASSERT_EQ(app::cmd_render(a), 0);
+    const render::Image img = render::read_png(a.out);
+    // camera.hpp's rule: the domain grown by 5% of 0.04 m on each side, 0.044 x 0.034 m fitted.
+    const double sc = std::min(400 / 0.044, 300 / 0.034);
+    const double vx0 = 0.02 - 200 / sc, vy1 = 0.015 + 150 / sc;
+    auto cyan = [&](double x, double y) {
+        const render::Rgb c = img.at(static_cast<int>(std::floor((x - vx0) * sc)),
+                                     static_cast<int>(std::floor((vy1 - y) * sc)));
+        return c.r < 40 && c.g > 200 && c.b > 220;
+    };
+    const double at = 0.775 * 0.003;  // in the ring (renderer.hpp), 20 px from the centre
+    EXPECT_TRUE(cyan(0.03 + at, 0.015));
+    EXPECT_TRUE(cyan(0.03, 0.015 - at));
+    EXPECT_FALSE(cyan(0.01 + at, 0.015));
+    EXPECT_FALSE(cyan(0.01, 0.015 - at));
+    a.out = (dir / "bad.png").string();
+    a.mark = {71, 99};
+    EXPECT_EQ(app::cmd_render(a), 2);
+    EXPECT_FALSE(fs::exists(a.out));
 }

@@ -1,6 +1,7 @@
 // The subcommands of the granflow program. Each returns the process exit code:
 // 0 success, 1 a failure while running, 2 bad input (scene, arguments, files).
 #pragma once
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -55,6 +56,7 @@ struct RenderArgs {
     bool contacts = false, overlay = false, no_legend = false, no_window = false;
     std::string force_unit = "mg";  // force mode: "mg" (the dump's grain_mass times gravity) or "N"
     double force_max = 0;           // force mode: the bar's top in force_unit; 0: the largest in view
+    std::vector<std::uint64_t> mark;  // grain ids drawn with the mark (an arch); each must be in the dump
 };
 int cmd_render(const RenderArgs& a);
 

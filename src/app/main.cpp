@@ -105,6 +105,8 @@ CLI::App* add_render(CLI::App& app, granflow::app::RenderArgs& ren) {
         ->capture_default_str();
     rd->add_option("--force-max", ren.force_max,
                    "Force mode: the force at the top of the bar, in --force-unit (default: the largest in view)");
+    rd->add_option("--mark", ren.mark, "Grain ids to mark, comma-separated (an arch): a cyan ring on each")
+        ->delimiter(',');
     return rd;
 }
 

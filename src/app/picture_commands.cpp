@@ -1,5 +1,6 @@
 // `granflow render` and `granflow imgdiff`: the commands that need the renderer (built only with
 // it; main.cpp offers them only then).
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -90,6 +91,15 @@ int cmd_render(const RenderArgs& a) {
         f = render::read_dump(a.dump);
     } catch (const std::exception& e) {
         std::cerr << "granflow render: " << e.what() << "\n";
+        return 2;
+    }
+    if (render::mark_ids(f, a.mark) > 0) {
+        std::cerr << "granflow render: --mark: grain ids not in " << a.dump << ":";
+        for (std::uint64_t id : a.mark)
+            if (std::none_of(f.marked.begin(), f.marked.end(),
+                             [&](std::int32_t i) { return f.id[static_cast<std::size_t>(i)] == id; }))
+                std::cerr << " " << id;
+        std::cerr << (f.id.empty() ? " (the dump has no id column)\n" : "\n");
         return 2;
     }
     o.width = a.width;
