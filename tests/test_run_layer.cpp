@@ -265,3 +265,34 @@ TEST(RunLayer, DischargeRateIsTheLeastSquaresSlopeOverTheMiddleSixtyPercent) {
     EXPECT_FALSE(measure::discharge_rate(std::vector<double>(even.begin(), even.begin() + 12)));
     EXPECT_FALSE(measure::discharge_rate({}));
 }
+
+// onset.stop: a narrow channel whose 5 d opening cannot pass the 2000 grains/s (it turns dense at
+// 0.78 s, one window after its first exits) ends at the step its onset is found, complete and not
+// interrupted; up to there its timeseries is the same bits as the run without the stop (the stop
+// only ends the run), and the onset is found one window (0.5 s) after the onset time, at the first
+// row that closes that window (rows every 0.005 s: within 0.005 s). At the recommended dt
+// (docs/ACCURACY.md) to keep the two runs at a few seconds.
+TEST(RunLayer, OnsetStopEndsTheRunWhereItsOnsetIsFound) {
+    auto scene = [](bool stop) {
+        std::vector<std::string> sets = {"inflow.rate=2000", "inflow.speed=0.4", "output.interval=0.005",
+                                         "channel.width={ reduced = 14 }", "channel.opening={ reduced = 5 }",
+                                         "window.width={ reduced = 5 }"};
+        if (stop) sets.push_back("onset.stop=true");
+        return scene::parse_scene(test::paper_text("dt = { reduced = 5e-4 }\nuntil = 1.5\n"), "narrow.toml", sets);
+    };
+    const std::string a = fresh_dir("onset_stop"), b = fresh_dir("onset_nostop");
+    run_into(scene(true), a);
+    run_into(scene(false), b);
+    const auto sa = measure::RunFolder(a).read_summary(), sb = measure::RunFolder(b).read_summary();
+    ASSERT_TRUE(sa && sb);
+    ASSERT_TRUE(sb->onset) << "the narrow channel did not turn dense: no onset to stop at";
+    EXPECT_TRUE(sa->stopped_at_onset);
+    EXPECT_FALSE(sa->interrupted);
+    EXPECT_FALSE(sb->stopped_at_onset);
+    EXPECT_EQ(sa->onset, sb->onset);
+    EXPECT_LT(sa->simulated_seconds, 1.5 - 0.1);
+    EXPECT_NEAR(sa->simulated_seconds, *sa->onset + 0.5, 0.005 + 1e-9);
+    const std::string ta = slurp(a + "/timeseries.csv"), tb = slurp(b + "/timeseries.csv");
+    ASSERT_LT(ta.size(), tb.size());
+    EXPECT_EQ(tb.substr(0, ta.size()), ta);
+}

@@ -287,7 +287,7 @@ double simulated_seconds(const std::string& dir) {
 // a failed run's folder has its summary removed by the sweep).
 bool is_complete(const std::string& dir, const scene::Scene& s) {
     const auto m = measure::RunFolder(dir).read_summary();
-    return m && !m->interrupted && m->steps == measure::total_steps(s);
+    return m && !m->interrupted && (m->steps == measure::total_steps(s) || m->stopped_at_onset);
 }
 
 // Resumable: a checkpoint of this very run (the same overrides of the same base scene).

@@ -90,7 +90,7 @@ void CheckpointFile::write(const Run& run) const {
 }
 
 bool run_key_settable_on_resume(std::string_view key) {
-    return key == "checkpoint.interval" || key == "time.until";
+    return key == "checkpoint.interval" || key == "time.until" || key == "onset.stop";
 }
 
 std::uint64_t total_steps(const scene::Scene& s) {
@@ -189,6 +189,10 @@ bool Run::after_step() {
         record(sample_, false, on_grid);
     }
     for (Observer* o : observers_) o->on_step(*this);
+    if (s_.onset.stop && onset_.result().onset && k_ < total_) {
+        res_.stopped_at_onset = true;
+        return false;
+    }
     return k_ == total_ || before_step();
 }
 

@@ -98,6 +98,7 @@ struct RunResult {
     std::uint64_t final_grains = 0;
     OnsetResult onset;  // dense-state onset and N crossing (only with inflow)
     bool interrupted = false;  // ended early by RunSetup::stop
+    bool stopped_at_onset = false;  // ended, complete, at its onset (onset.stop)
 };
 
 class Run {

@@ -118,6 +118,7 @@ std::optional<RunSummary> RunFolder::read_summary() const {
     RunSummary s;
     s.steps = j["steps"].get<std::uint64_t>();
     s.interrupted = j["interrupted"].get<bool>();
+    s.stopped_at_onset = j.value("stopped_at_onset", false);
     s.simulated_seconds = number_or_nan(j.value("simulated_seconds", json()));
     if (j.contains("onset") && j["onset"].is_object()) {
         s.onset = optional_number(j["onset"].value("time", json()));
@@ -169,6 +170,7 @@ json summary_json(const Run& run) {
     j["exited"] = res.exited;
     j["final_grains"] = res.final_grains;
     j["interrupted"] = res.interrupted;
+    j["stopped_at_onset"] = res.stopped_at_onset;
     // The segments the geometry expanded into, as the run began (gates included).
     j["walls"] = physics::describe_walls(run.config());
     j["means"] = {{"from", number(res.mean_from)}, {"to", number(res.mean_to)}, {"values", means}};

@@ -30,6 +30,7 @@ inline constexpr const char* log = "run.log";  // a sweep's run: its stdout and 
 struct RunSummary {
     std::uint64_t steps = 0;
     bool interrupted = false;
+    bool stopped_at_onset = false;  // complete, ended at its onset by onset.stop
     double simulated_seconds = 0;
     std::optional<double> onset, contacts_crossing;
     double mean_from = 0, mean_to = 0;

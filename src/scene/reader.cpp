@@ -1046,6 +1046,7 @@ void read_run_settings(Reader& r, Scene& s) {
     s.onset.rise_fraction = r.number(s, "onset.rise_fraction", kDimless, positive(), 0.1);
     s.onset.outflow_fraction = r.number(s, "onset.outflow_fraction", kDimless, within(0, 1, false), 0.9);
     s.onset.contacts_level = r.number(s, "onset.contacts_level", kDimless, positive(), 1.2, "the paper's 1.2");
+    s.onset.stop = r.boolean(s, "onset.stop", false);
     s.onset.snapshot = r.boolean(s, "onset.snapshot", true);
     s.onset.movie = r.boolean(s, "onset.movie", true);
     s.onset.before = r.number(s, "onset.before", kTime, nonnegative(), 0.5);
@@ -1278,7 +1279,8 @@ toml::table to_table(const Scene& s) {
         {"checkpoint", toml::table{{"interval", s.checkpoint.interval}}},
         {"onset", toml::table{{"window", s.onset.window}, {"rise_fraction", s.onset.rise_fraction},
                               {"outflow_fraction", s.onset.outflow_fraction},
-                              {"contacts_level", s.onset.contacts_level}, {"snapshot", s.onset.snapshot},
+                              {"contacts_level", s.onset.contacts_level}, {"stop", s.onset.stop},
+                              {"snapshot", s.onset.snapshot},
                               {"movie", s.onset.movie}, {"before", s.onset.before}, {"after", s.onset.after},
                               {"movie_interval", s.onset.movie_interval}, {"height", s.onset.height}}},
         {"time", toml::table{{"dt", s.dt}, {"until", s.until}}},

@@ -153,6 +153,9 @@ struct Onset {
     double rise_fraction = 0.1;     // onset.rise_fraction, of inflow.rate
     double outflow_fraction = 0.9;  // onset.outflow_fraction, of inflow.rate
     double contacts_level = 1.2;    // onset.contacts_level
+    // End the run at the step its onset is found (one window after the onset time): an ensemble
+    // that asks only whether and when runs turn dense need not simulate the dense state.
+    bool stop = false;              // onset.stop
     // At the onset, with the renderer: a Figure 5-style snapshot (contact mode) at the onset time
     // and a movie (chain mode, contact lines) of the region above the opening from `before`
     // seconds before to `after` seconds after it. Frames are kept from the run as it goes, so the
