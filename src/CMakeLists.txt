@@ -61,6 +61,7 @@ add_library(granflow_measure STATIC
   measure/run_folder.cpp
   measure/discharge.cpp
   measure/onset.cpp
+  measure/clogs.cpp
   measure/accuracy.cpp
 )
 granflow_part(granflow_measure measure)

@@ -278,7 +278,7 @@ TEST(Checkpoint, TheResumeChecksSeeTheCheckpointsTimeAndState) {
     } catch (const physics::CheckpointError& e) {
         EXPECT_NE(std::string(e.what()).find(
                       "written by another version of granflow (run checkpoint format 1; "
-                      "this build reads format 2"),
+                      "this build reads format 3"),
                   std::string::npos)
             << e.what();
     }

@@ -189,6 +189,8 @@ int cmd_run(const RunArgs& a) {
         const measure::RunResult res = measure::run_in_folder(*run, opt);
         outputs->finish();
         std::string files = "timeseries.csv, exits.csv, state.csv, summary.json";
+        if (run->clog_detector().active())
+            files += std::string(", ") + measure::run_files::clogs + ", " + measure::run_files::avalanches;
         for (const auto& w : outputs->written()) files += ", " + w;
         files += std::string(", ") + measure::run_files::checkpoint;
         return report(a, res, in.scene, files, !opt.captures.empty());

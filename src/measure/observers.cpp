@@ -36,6 +36,13 @@ void ExitsFile::on_end(Run& run, bool failed) {
     f.commit();
 }
 
+void ClogFiles::on_end(Run& run, bool failed) {
+    const ClogDetector& det = run.clog_detector();
+    if (failed || !det.active()) return;
+    write_text_file(clogs_path_, clogs_csv(det.clogs()));
+    write_text_file(avalanches_path_, avalanches_csv(det.avalanches(run.sources().exits())));
+}
+
 void StateFile::on_end(Run& run, bool failed) {
     AtomicFile f(failed ? failed_path_ : path_);
     physics::write_state(f.out(), run.world().grains, format_double);

@@ -41,6 +41,18 @@ class ExitsFile : public Observer {
     std::string path_;
 };
 
+// DIR/clogs.csv and DIR/avalanches.csv at the end of a run that did not fail, when the scene
+// detects clogs (measure/clogs.hpp: the columns and the rules); each written whole and renamed.
+class ClogFiles : public Observer {
+  public:
+    ClogFiles(std::string clogs_path, std::string avalanches_path)
+        : clogs_path_(std::move(clogs_path)), avalanches_path_(std::move(avalanches_path)) {}
+    void on_end(Run& run, bool failed) override;
+
+  private:
+    std::string clogs_path_, avalanches_path_;
+};
+
 // DIR/state.csv at the end, or, when the step guard stopped the run, DIR/failed_state.csv: the
 // state at that step, for inspection (same columns).
 class StateFile : public Observer {

@@ -31,10 +31,12 @@ double RunResult::mean(std::string_view column) const {
 
 namespace {
 
-// A run checkpoint (format 2): one record (physics/checkpoint.hpp: magic, length, payload,
+// A run checkpoint (format 3): one record (physics/checkpoint.hpp: magic, length, payload,
 // CRC-32) holding the scene as it was read (its file's name and text, the --set overrides), the
-// timeseries rows so far, the grain-steps so far, then the physics record.
-constexpr physics::RecordFormat kRunFormat{"GFRUN", 2, "run checkpoint"};
+// timeseries rows so far, the grain-steps so far, the clog detector's record (format 3: the
+// clogs so far and the state of the detection, so a resumed run's clogs.csv equals the
+// uninterrupted run's; arches cannot be replayed from the exits), then the physics record.
+constexpr physics::RecordFormat kRunFormat{"GFRUN", 3, "run checkpoint"};
 
 // The scene a resumed run's Sources are made with: its grains come from the checkpoint, so no
 // fill is placed (nor its fill.file read) only to be replaced.
@@ -63,6 +65,7 @@ RunCheckpoint read_checkpoint(const std::string& path) {
         for (std::uint64_t i = 0; i < n; ++i) c.overrides.emplace_back(in.get_string());
         c.rows = in.get_string();
         c.grain_steps = in.get<double>();
+        c.clogs = in.get_string();
         c.physics = in.get_string();
         in.finish();
         const auto info = physics::Checkpoint::info(c.physics);
@@ -82,6 +85,7 @@ void CheckpointFile::write(const Run& run) const {
     for (const auto& ov : run.setup().overrides) o.put_string(ov);
     o.put_string(run.checkpoint_rows());
     o.put(run.grain_steps());
+    o.put_string(run.clog_detector().save());
     o.put_string(physics::Checkpoint::record(run.world(), run.sources()));
     AtomicFile f(path_);
     f.out() << o.finish();
@@ -118,11 +122,13 @@ Run::Run(const scene::Scene& s, RunSetup setup)
       sampler_(s_, cfg_),
       means_(s_.output.mean_from, s_.dt),
       onset_(s_),
+      clogs_(s_),
       total_(measure::total_steps(s_)) {
     world_.compute_forces();
     if (setup_.resume) {
         try {
             physics::Checkpoint::load(setup_.resume->physics, world_, *sources_);
+            clogs_.load(setup_.resume->clogs);
         } catch (const physics::CheckpointError& e) {
             throw physics::CheckpointError(setup_.resume->path + ": " + e.what());
         }
@@ -179,6 +185,7 @@ bool Run::before_step() {
 bool Run::after_step() {
     ++k_;
     sources_->after_step(world_);
+    if (clogs_.active()) check_clogs();
     const bool on_grid = slot(k_) != slot(k_ - 1);
     row_due_ = on_grid || k_ == total_;
     if (row_due_) {
@@ -188,6 +195,30 @@ bool Run::after_step() {
     }
     for (Observer* o : observers_) o->on_step(*this);
     return k_ == total_ || before_step();
+}
+
+// The clog detection of a step (measure/clogs.hpp): observers see a new clog with its arch in the
+// world; with clog.restart the arch's grains are then removed.
+void Run::check_clogs() {
+    const ClogEvent e = clogs_.after_step(world_, sources_->exits());
+    if (e == ClogEvent::none) return;
+    if (e == ClogEvent::detected)
+        for (Observer* o : observers_) o->on_clog(*this, clogs_.clogs().back());
+    if (s_.clog.restart == scene::ClogRestart::remove_arch) remove_grains(clogs_.arch_now());
+}
+
+// Removes the grains with these ids (swap-remove, as the sink does: Grains::swap_remove marks the
+// generation, so the world rebuilds its lists before the next force evaluation).
+void Run::remove_grains(const std::vector<std::uint64_t>& ids) {
+    std::uint64_t n = 0;
+    for (std::uint64_t id : ids)
+        for (std::size_t i = 0; i < world_.grains.size(); ++i)
+            if (world_.grains.id[i] == id) {
+                world_.grains.swap_remove(i);
+                ++n;
+                break;
+            }
+    clogs_.add_removed(n);
 }
 
 void Run::finish_result(double wall_seconds) {
@@ -246,6 +277,7 @@ RunResult run_in_folder(Run& run, const RunOptions& opt) {
     // The logs; the summary last, so that a summary.json means the run's other files are there.
     obs.push_back(std::make_unique<TimeseriesFile>(dir.path(run_files::timeseries)));
     obs.push_back(std::make_unique<ExitsFile>(dir.path(run_files::exits)));
+    obs.push_back(std::make_unique<ClogFiles>(dir.path(run_files::clogs), dir.path(run_files::avalanches)));
     obs.push_back(std::make_unique<StateFile>(dir.path(run_files::state), dir.path(run_files::failed_state)));
     obs.push_back(std::make_unique<CheckpointFile>(dir.path(run_files::checkpoint), run));
     if (opt.progress) obs.push_back(std::make_unique<Progress>());

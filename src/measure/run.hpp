@@ -16,6 +16,7 @@
 #include <string_view>
 #include <vector>
 
+#include "measure/clogs.hpp"
 #include "measure/onset.hpp"
 #include "measure/row_stats.hpp"
 #include "measure/sample.hpp"
@@ -37,6 +38,7 @@ struct RunCheckpoint {
     std::uint64_t steps = 0;             // steps done
     std::string rows;                    // the timeseries rows so far (csv_row text)
     double grain_steps = 0;
+    std::string clogs;    // the clog detector's record (ClogDetector::save)
     std::string physics;  // the physics record
 };
 // Throws physics::CheckpointError whose message starts with the path: "PATH: damaged or truncated
@@ -63,6 +65,12 @@ class Observer {
     virtual void on_row(const Run&, const Sample&, bool /*replayed*/) {}
     // After every step (and once at the start of a fresh run, step 0); cheap unless due.
     virtual void on_step(Run&) {}
+    // At the step a clog is detected (measure/clogs.hpp), right after that step's sources and
+    // before its row and on_step calls: the record (start, detection time, the arch's grain ids)
+    // is run.clogs().back(), and the world still holds the arch (clog.restart removes it only
+    // after every on_clog), so a picture drawn here shows it. Not called on resume for the clogs
+    // of the run it continues (run.clogs() has them).
+    virtual void on_clog(Run&, const ClogRecord&) {}
     // After the last step, or when the run was interrupted or its physics failed (failed = true:
     // the state is the one the step guard stopped at; write nothing that looks complete).
     virtual void on_end(Run&, bool /*failed*/) {}
@@ -143,6 +151,10 @@ class Run {
     const Sample& last_row() const { return last_row_; }
     double grain_steps() const { return res_.grain_steps; }
     const OnsetResult& onset() const { return onset_.result(); }
+    // The clog detector (measure/clogs.hpp): its opening (nullopt: no detection in this scene),
+    // the clogs so far, the grains removed to break them.
+    const ClogDetector& clog_detector() const { return clogs_; }
+    const std::vector<ClogRecord>& clogs() const { return clogs_.clogs(); }
     // The result so far (complete when on_end is called).
     const RunResult& result() const { return res_; }
     // Time spent inside picture callbacks, added by them (RunResult::capture_seconds).
@@ -152,6 +164,8 @@ class Run {
     void record(Sample& smp, bool replayed, bool on_grid);
     bool before_step();
     bool after_step();
+    void check_clogs();
+    void remove_grains(const std::vector<std::uint64_t>& ids);
     void finish_result(double wall_seconds);
     std::uint64_t slot(std::uint64_t k) const;
 
@@ -166,6 +180,7 @@ class Run {
     Sampler sampler_;
     Means means_;
     Onset onset_;
+    ClogDetector clogs_;
     std::vector<Observer*> observers_;
     RunResult res_;
     std::uint64_t total_ = 0, k0_ = 0;

@@ -66,11 +66,32 @@ double number_or_nan(const json& j) {
     return j.is_number() ? j.get<double>() : std::nan("");
 }
 
+// The clogs block: the clog time, the restart, the count, and the avalanche size over the "full"
+// avalanches (mean and its standard error s / sqrt(n)).
+json clogs_json(const Run& run) {
+    const ClogDetector& det = run.clog_detector();
+    if (!det.active()) return nullptr;
+    const std::vector<Avalanche> av = det.avalanches(run.sources().exits());
+    const AvalancheStats st = ClogDetector::stats(av);
+    return {{"time", run.scene().clog.time},
+            {"restart", scene::to_string(run.scene().clog.restart)},
+            {"count", det.clogs().size()},
+            {"clogged_at_end", det.clogged()},
+            {"removed_grains", det.removed()},
+            {"avalanches", av.size()},
+            {"full_avalanches", st.full},
+            {"mean_avalanche", number(st.mean)},
+            {"mean_avalanche_std_error", number(st.std_error)},
+            {"avalanche_rule", "full: between two clogs; the first (from the first exit) and the cut one "
+                               "(flowing at the run's end) are not counted"}};
+}
+
 }  // namespace
 
 void RunFolder::clear(const std::vector<std::string>& outputs, const std::string& keep) const {
     std::vector<std::string> names = {run_files::timeseries, run_files::exits,      run_files::state,
-                                      run_files::summary,    run_files::checkpoint, run_files::failed_state};
+                                      run_files::summary,    run_files::checkpoint, run_files::failed_state,
+                                      run_files::clogs,      run_files::avalanches};
     names.insert(names.end(), outputs.begin(), outputs.end());
     std::error_code ec;
     if (!fs::is_directory(dir_, ec)) return;
@@ -186,6 +207,8 @@ json summary_json(const Run& run) {
                                   {"window", "from the ceil(0.2 N)-th to the floor(0.8 N)-th exit of the N in the run"}}
                            : json(nullptr);
     }
+    // Clogs (measure/clogs.hpp): null when the scene has no opening to clog.
+    j["clogs"] = clogs_json(run);
     // The onset: a time in s, or null when the criterion never held (docs/REPRODUCTION.md).
     j["onset"] = {{"time", time_or_null(res.onset.onset)},
                   {"contacts_crossing", time_or_null(res.onset.contacts_crossing)}};

@@ -18,6 +18,8 @@ class Run;
 namespace run_files {
 inline constexpr const char* timeseries = "timeseries.csv";
 inline constexpr const char* exits = "exits.csv";
+inline constexpr const char* clogs = "clogs.csv";            // measure/clogs.hpp
+inline constexpr const char* avalanches = "avalanches.csv";  // measure/clogs.hpp
 inline constexpr const char* state = "state.csv";
 inline constexpr const char* summary = "summary.json";
 inline constexpr const char* checkpoint = "checkpoint.bin";

@@ -55,6 +55,7 @@ const char* to_string(ShapeKind k) {
     return "?";
 }
 
+const char* to_string(ClogRestart r) { return r == ClogRestart::none ? "none" : "remove_arch"; }
 const char* to_string(Shape s) { return s == Shape::bead ? "bead" : "disk"; }
 const char* to_string(FillKind k) {
     switch (k) {
@@ -1072,6 +1073,24 @@ void read_time(Reader& r, toml::table& root, Scene& s) {
                                   "half of time.until");
 }
 
+// [clog] (docs/SCENE.md, "Clogging"): read only where a clog can happen (Scene::clog_detection);
+// elsewhere any [clog] key is an error saying why. The default clog.time is 10 tau = 10 sqrt(d/g):
+// several times the longest pause of a flowing discharge and the fall time through a small opening.
+void read_clog(Reader& r, toml::table& root, Scene& s) {
+    if (!s.clog_detection()) {
+        for (const char* key : {"clog.time", "clog.restart"})
+            if (r.present(key))
+                r.fail(key, root.at_path(key).node(),
+                       "clogs are detected only with an opening of geometry.shape \"channel\", \"silo\" or "
+                       "\"hopper\" (opening > 0), sink.enabled = true and gravity.g > 0; this scene has none");
+        return;
+    }
+    s.clog.time = r.number(s, "clog.time", kTime, positive(), reduced_default(r, s, 10, kTime), "10 sqrt(d/g)");
+    s.clog.restart = r.choice(s, "clog.restart",
+                              {{"none", ClogRestart::none}, {"remove_arch", ClogRestart::remove_arch}},
+                              ClogRestart::none);
+}
+
 // The sections in the order their keys are read: a key's default or check may use the keys
 // read before it, and the first error a bad scene gets depends on this order.
 Scene read(toml::table& root, const std::string& source,
@@ -1094,6 +1113,7 @@ Scene read(toml::table& root, const std::string& source,
     read_run_settings(r, s);
     read_time(r, root, s);
     check_gate_times(r, root, s);
+    read_clog(r, root, s);
     read_outputs(r, root, s);
     r.reject_unknown();
     return s;
@@ -1276,6 +1296,8 @@ toml::table to_table(const Scene& s) {
                                {"x_center", s.window.x_center}, {"y_bottom", s.window.y_bottom}}},
         {"neighbours", toml::table{{"skin", s.neighbours.skin}}},
         {"checkpoint", toml::table{{"interval", s.checkpoint.interval}}},
+        {"clog", toml::table{{"detection", s.clog_detection()}, {"time", s.clog.time},
+                             {"restart", to_string(s.clog.restart)}}},
         {"onset", toml::table{{"window", s.onset.window}, {"rise_fraction", s.onset.rise_fraction},
                               {"outflow_fraction", s.onset.outflow_fraction},
                               {"contacts_level", s.onset.contacts_level}, {"snapshot", s.onset.snapshot},

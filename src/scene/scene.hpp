@@ -165,6 +165,16 @@ struct Onset {
     int height = 720;               // onset.height, pixels of the onset pictures
 };
 
+// Clogs of the flow through the opening ([clog]; measure/clogs.hpp, docs/SCENE.md "Clogging").
+// Detection is on when a clog is possible: a shape with an opening (channel, silo, hopper with
+// opening > 0), the sink enabled and gravity.g > 0; Scene::clog_detection() says so.
+enum class ClogRestart { none, remove_arch };
+const char* to_string(ClogRestart);
+struct Clog {
+    double time = 0;  // clog.time, s: no exit for this long with grains above the opening is a clog
+    ClogRestart restart = ClogRestart::none;  // clog.restart: how a detected clog's arch is broken
+};
+
 // Checkpoints of a run (DIR/checkpoint.bin), for `granflow run --resume`.
 struct CheckpointKeys {
     double interval = 0;  // checkpoint.interval, s of simulated time; 0: only on interrupt
@@ -245,6 +255,7 @@ struct Scene {
     Window window;
     Neighbours neighbours;
     Onset onset;
+    Clog clog;
     CheckpointKeys checkpoint;
     Output output;
     Render render;
@@ -264,6 +275,11 @@ struct Scene {
     // An error about key, with the place it was set, its value and what is allowed.
     [[noreturn]] void fail(const std::string& key, const std::string& value,
                            const std::string& allowed) const;
+
+    // Whether clogs are detected (Clog above): an opening of a known shape, the sink and gravity.
+    bool clog_detection() const {
+        return geometry.shape != ShapeKind::none && channel.opening > 0 && sink.enabled && gravity > 0;
+    }
 
     // Whether any output needs pictures (and so a renderer): movie, snapshots or PNG frames.
     bool renders() const { return movie.enabled || frames.enabled || !snapshots.times.empty(); }
