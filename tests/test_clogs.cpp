@@ -152,7 +152,17 @@ TEST(Clogs, TheArchSpansTheOpeningAndEachGrainTouchesTheNext) {
 // sizes equal the exits counted from exits.csv between the clogs and sum to all of them.
 TEST(Clogs, ANarrowSiloClogsAWideOneDoesNotAndTheLogsAgreeWithTheExits) {
     const std::string narrow = test::fresh_dir("clog_narrow"), wide = test::fresh_dir("clog_wide");
-    run_into(silo(2.5), narrow);
+    // The app's hook (RunOptions::on_clog): once per clog, the arch's grains in the world it gets.
+    std::size_t calls = 0, arch_grains_seen = 0, arch_grains = 0;
+    measure::RunOptions opt;
+    opt.out_dir = narrow;
+    opt.on_clog = [&](const physics::World& w, const measure::ClogRecord& c) {
+        ++calls;
+        arch_grains += c.arch.size();
+        for (std::uint64_t id : c.arch)
+            arch_grains_seen += static_cast<std::size_t>(std::count(w.grains.id.begin(), w.grains.id.end(), id));
+    };
+    measure::run_scene(silo(2.5), opt);
     run_into(silo(6), wide);
     EXPECT_EQ(csv_rows(wide + "/clogs.csv").size(), 0u);
     ASSERT_GT(exit_times(wide).size(), 50u) << "the wide silo should drain";
@@ -164,6 +174,8 @@ TEST(Clogs, ANarrowSiloClogsAWideOneDoesNotAndTheLogsAgreeWithTheExits) {
     const std::vector<double> t = exit_times(narrow);
     const auto clogs = csv_rows(narrow + "/clogs.csv");
     ASSERT_GE(clogs.size(), 1u);
+    EXPECT_EQ(calls, clogs.size());
+    EXPECT_EQ(arch_grains_seen, arch_grains);
     for (const auto& c : clogs) {
         const double start = std::stod(c[1]), detected = std::stod(c[2]);
         const auto before = std::upper_bound(t.begin(), t.end(), detected);
@@ -266,11 +278,11 @@ TEST(Clogs, EveryBadClogKeyIsAnErrorNamingIt) {
         {"[clog]\ntime = -1\n", "clog.time = -1: must be > 0 (s)"},
         {"[clog]\ntime = 0\n", "clog.time = 0: must be > 0 (s)"},
         {"[clog]\ntime = \"long\"\n", "clog.time = 'long': expected a number in s or { reduced = X }"},
-        {"[clog]\nrestart = \"kick\"\n", "clog.restart = 'kick': must be one of \"none\" \"remove_arch\""},
+        {"[clog]\nrestart = \"kick\"\n", "clog.restart = 'kick': must be one of \"off\" \"remove_arch\""},
         {"[clog]\nrestart = true\n", "clog.restart = true: expected a string"},
         {"[clog]\ntmie = 0.3\n", "clog.tmie = 0.3: unknown key, nearest allowed: 'time'"},
         {"[sink]\nenabled = false\n[clog]\ntime = 0.3\n", "clog.time = 0.3: clogs are detected only with an opening"},
-        {"[clog]\nrestart = \"none\"\n", ""},
+        {"[clog]\nrestart = \"off\"\n", ""},
     };
     for (const auto& [extra, want] : bad) {
         const std::string e = error_of(silo_text(2.5, extra));

@@ -105,6 +105,16 @@ class RowCalls : public Observer {
     std::function<void(const physics::World&, const Sample&)> fn_;
 };
 
+// Calls fn at each clog this run detects (RunOptions::on_clog), with the world holding the arch.
+class ClogCalls : public Observer {
+  public:
+    explicit ClogCalls(std::function<void(const physics::World&, const ClogRecord&)> fn) : fn_(std::move(fn)) {}
+    void on_clog(Run& run, const ClogRecord& c) override { fn_(run.world(), c); }
+
+  private:
+    std::function<void(const physics::World&, const ClogRecord&)> fn_;
+};
+
 // A progress line on stderr at a row step at most once a second, and at the end.
 class Progress : public Observer {
   public:

@@ -274,6 +274,7 @@ RunResult run_in_folder(Run& run, const RunOptions& opt) {
     std::vector<std::unique_ptr<Observer>> obs;
     for (const Capture& c : opt.captures) obs.push_back(std::make_unique<CaptureCalls>(c, run));
     if (opt.on_sample) obs.push_back(std::make_unique<RowCalls>(opt.on_sample));
+    if (opt.on_clog) obs.push_back(std::make_unique<ClogCalls>(opt.on_clog));
     // The logs; the summary last, so that a summary.json means the run's other files are there.
     obs.push_back(std::make_unique<TimeseriesFile>(dir.path(run_files::timeseries)));
     obs.push_back(std::make_unique<ExitsFile>(dir.path(run_files::exits)));

@@ -217,6 +217,9 @@ struct RunOptions {
     int threads = 1;
     // Called with every timeseries row this run takes (not the replayed ones).
     std::function<void(const physics::World&, const Sample&)> on_sample;
+    // Called at each clog this run detects (Observer::on_clog: the world still holds the arch),
+    // e.g. to draw it; not for the clogs of the run a resume continues.
+    std::function<void(const physics::World&, const ClogRecord&)> on_clog;
     std::vector<Capture> captures;
 };
 

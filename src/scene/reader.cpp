@@ -55,7 +55,7 @@ const char* to_string(ShapeKind k) {
     return "?";
 }
 
-const char* to_string(ClogRestart r) { return r == ClogRestart::none ? "none" : "remove_arch"; }
+const char* to_string(ClogRestart r) { return r == ClogRestart::off ? "off" : "remove_arch"; }
 const char* to_string(Shape s) { return s == Shape::bead ? "bead" : "disk"; }
 const char* to_string(FillKind k) {
     switch (k) {
@@ -1087,8 +1087,8 @@ void read_clog(Reader& r, toml::table& root, Scene& s) {
     }
     s.clog.time = r.number(s, "clog.time", kTime, positive(), reduced_default(r, s, 10, kTime), "10 sqrt(d/g)");
     s.clog.restart = r.choice(s, "clog.restart",
-                              {{"none", ClogRestart::none}, {"remove_arch", ClogRestart::remove_arch}},
-                              ClogRestart::none);
+                              {{"off", ClogRestart::off}, {"remove_arch", ClogRestart::remove_arch}},
+                              ClogRestart::off);
 }
 
 // The sections in the order their keys are read: a key's default or check may use the keys

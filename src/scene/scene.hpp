@@ -168,11 +168,11 @@ struct Onset {
 // Clogs of the flow through the opening ([clog]; measure/clogs.hpp, docs/SCENE.md "Clogging").
 // Detection is on when a clog is possible: a shape with an opening (channel, silo, hopper with
 // opening > 0), the sink enabled and gravity.g > 0; Scene::clog_detection() says so.
-enum class ClogRestart { none, remove_arch };
+enum class ClogRestart { off, remove_arch };
 const char* to_string(ClogRestart);
 struct Clog {
     double time = 0;  // clog.time, s: no exit for this long with grains above the opening is a clog
-    ClogRestart restart = ClogRestart::none;  // clog.restart: how a detected clog's arch is broken
+    ClogRestart restart = ClogRestart::off;  // clog.restart: how a detected clog's arch is broken
 };
 
 // Checkpoints of a run (DIR/checkpoint.bin), for `granflow run --resume`.
