@@ -296,6 +296,17 @@ TEST(Clogs, EveryBadClogKeyIsAnErrorNamingIt) {
     EXPECT_NE(error_of(test::paper_text(), closed_floor).find("--set clog.time=0.3: clog.time = 0.3: clogs are detected only"),
               std::string::npos)
         << error_of(test::paper_text(), closed_floor);
+    // Listed walls alone (shape "none"): their opening is not derived, so no detection either.
+    const std::string funnel = "[geometry]\nshape = \"none\"\n[window]\nenabled = false\n"
+                               "[[walls]]\npoints = [[0, 0.05], [0, 0], [0.015, 0]]\n"
+                               "[[walls]]\npoints = [[0.025, 0], [0.04, 0], [0.04, 0.05]]\n"
+                               "[time]\ndt = 1e-6\nuntil = 0.1\n";
+    EXPECT_EQ(error_of(funnel), "");
+    EXPECT_FALSE(scene::parse_scene(funnel, "funnel.toml").clog_detection());
+    EXPECT_NE(error_of(funnel + "[clog]\nrestart = \"remove_arch\"\n")
+                  .find("clog.restart = 'remove_arch': clogs are detected only with an opening of geometry.shape"),
+              std::string::npos)
+        << error_of(funnel + "[clog]\nrestart = \"remove_arch\"\n");
     // Without a [clog] section such scenes are fine and detect nothing.
     const scene::Scene closed = scene::parse_scene(silo_text(2.5, "[sink]\nenabled = false\n"), "ok.toml");
     EXPECT_FALSE(closed.clog_detection());
