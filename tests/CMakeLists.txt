@@ -105,3 +105,9 @@ if(GRANFLOW_RENDER)
                    $<TARGET_FILE:granflow> ${CMAKE_SOURCE_DIR}/bench/bench_A.toml)
   set_tests_properties(python_read_outputs_ase_vtk PROPERTIES TIMEOUT 180)
 endif()
+
+# The 2D Beverloo fit of scripts/discharge_fit.py recovers k and C from synthetic rates made by the
+# law written out directly, with and without noise (tests/python/discharge_fit_test.py; numpy of
+# /usr/bin/python3, as above).
+add_test(NAME python_discharge_fit
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/discharge_fit_test.py)
