@@ -2,13 +2,15 @@
 """The discharge studies of docs/GEOMETRY.md: the 2D Beverloo fit over the silo's opening and the
 discharge rate against the hopper's angle, from the run folders of two `granflow sweep`s.
 
-    /usr/bin/python3 scripts/discharge_fit.py BEVERLOO_SWEEP HOPPER_SWEEP FIG_DIR
+    /usr/bin/python3 scripts/discharge_fit.py beverloo SWEEP_DIR FIG_DIR
+    /usr/bin/python3 scripts/discharge_fit.py hopper_angle SWEEP_DIR FIG_DIR
 
-BEVERLOO_SWEEP is the output folder of `granflow sweep examples/beverloo_sweep.toml`,
-HOPPER_SWEEP that of examples/hopper_angle_sweep.toml. Writes FIG_DIR/beverloo.png,
-FIG_DIR/hopper_angle.png, FIG_DIR/hopper_angles.png (a montage of one snapshot per angle), the
-plotted tables FIG_DIR/data/beverloo.tsv, hopper_angle.tsv, and FIG_DIR/discharge_numbers.md with
-the numbers docs/GEOMETRY.md quotes; prints the same.
+SWEEP_DIR is the output folder of `granflow sweep examples/beverloo_sweep.toml` (beverloo) or of
+examples/hopper_angle_sweep.toml (hopper_angle). Writes FIG_DIR/beverloo.png, the plotted tables
+FIG_DIR/data/beverloo.tsv and beverloo_fit.tsv, and FIG_DIR/beverloo_numbers.md (the numbers
+docs/GEOMETRY.md quotes, and the checks per run); or FIG_DIR/hopper_angle.png,
+FIG_DIR/hopper_angles.png (one snapshot per angle, side by side), FIG_DIR/data/hopper_angle.tsv
+and FIG_DIR/hopper_angle_numbers.md. Prints the numbers file.
 
 Each run's discharge rate Q and its standard error come from its summary.json ("discharge":
 granflow's least-squares slope of the exit count against the exit time from the ceil(0.2 N)-th to
@@ -172,10 +174,14 @@ def read_sweep(sweep_dir):
     return runs
 
 
-def group(runs, key):
+def by_value(runs, key, what):
+    """The runs grouped by run[key] (sorted), each group of at least two seeds (for its SE)."""
     out = {}
     for r in runs:
         out.setdefault(round(r[key], 6), []).append(r)
+    thin = [v for v, rs in out.items() if len(rs) < 2]
+    if thin:
+        raise SystemExit(f"{what} {thin}: fewer than two complete runs, no standard error")
     return dict(sorted(out.items()))
 
 
@@ -201,15 +207,20 @@ CHECK_HEAD = ["| run | Q (beads/s) | OLS SE | window (s) | exits in window | bea
               "|---|---|---|---|---|---|---|---|"]
 
 
-def main(bev_dir, hop_dir, figs):
-    data = os.path.join(figs, "data")
-    os.makedirs(data, exist_ok=True)
-    md = []
+def write_numbers(path, md):
+    text = "\n".join(md) + "\n"
+    with open(path, "w") as f:
+        f.write("<!-- written by scripts/discharge_fit.py -->\n" + text)
+    print(text)
 
-    # --- Beverloo -------------------------------------------------------------------------
+
+def beverloo(bev_dir, figs, data):
+    md = []
     runs = read_sweep(bev_dir)
     d, g = runs[0]["d"], runs[0]["g"]
-    by_D = group(runs, "opening_d")
+    by_D = by_value(runs, "opening_d", "opening (D/d)")
+    if len(by_D) < 3:
+        raise SystemExit(f"{bev_dir}: {len(by_D)} openings, the fit of two parameters needs at least three")
     Dd, Q, sQ, seeds = [], [], [], []
     for D, rs in by_D.items():
         m, se = mean_se([r["rate"] for r in rs])
@@ -246,10 +257,13 @@ def main(bev_dir, hop_dir, figs):
     md += ["", "Per run:", ""] + CHECK_HEAD + check_lines(runs)
     md += ["", f"Wall time of the runs (summary.json wall_seconds): total {sum(r['wall_seconds'] for r in runs):.0f} s, "
            f"mean {np.mean([r['wall_seconds'] for r in runs]):.1f} s per run", ""]
+    write_numbers(os.path.join(figs, "beverloo_numbers.md"), md)
 
-    # --- Hopper angle ---------------------------------------------------------------------
+
+def hopper_angle(hop_dir, figs, data):
+    md = []
     hruns = read_sweep(hop_dir)
-    by_a = group(hruns, "angle")
+    by_a = by_value(hruns, "angle", "hopper angle")
     with open(os.path.join(data, "hopper_angle.tsv"), "w") as f:
         f.write("# Hopper discharge rate against the inclines' angle to the horizontal (scripts/discharge_fit.py):\n"
                 "# per angle the mean and standard error over the seeds of summary.json's discharge rate.\n"
@@ -277,17 +291,18 @@ def main(bev_dir, hop_dir, figs):
         if os.path.exists(png):
             tiles += ["(", png, "-resize", "x600", "-gravity", "north", "-splice", "0x36", "-pointsize", "26",
                       "-annotate", "+0+4", f"{a:g} deg", ")"]
-    if tiles:
+    if tiles and not os.path.exists("/usr/bin/convert"):
+        print("no /usr/bin/convert (ImageMagick): hopper_angles.png not made")
+    elif tiles:
         subprocess.run(["/usr/bin/convert", "-background", "white"] + tiles + ["+append", os.path.join(figs, "hopper_angles.png")],
                        check=True)
-
-    text = "\n".join(md) + "\n"
-    with open(os.path.join(figs, "discharge_numbers.md"), "w") as f:
-        f.write("<!-- written by scripts/discharge_fit.py -->\n" + text)
-    print(text)
+    write_numbers(os.path.join(figs, "hopper_angle_numbers.md"), md)
 
 
 if __name__ == "__main__":
-    if len(sys.argv) != 4:
+    studies = {"beverloo": beverloo, "hopper_angle": hopper_angle}
+    if len(sys.argv) != 4 or sys.argv[1] not in studies:
         sys.exit(__doc__)
-    main(*sys.argv[1:])
+    fig_dir = sys.argv[3]
+    os.makedirs(os.path.join(fig_dir, "data"), exist_ok=True)
+    studies[sys.argv[1]](sys.argv[2], fig_dir, os.path.join(fig_dir, "data"))

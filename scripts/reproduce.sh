@@ -1,17 +1,37 @@
 #!/usr/bin/env bash
-# Regenerates the reproduction of Hu et al. 2004 from scratch: the width sweep, the ensembles near
-# the transition, the two modelling variants, the onset run with its Figure 5 snapshot and movie,
-# the figures (docs/figures/) and the table of docs/REPRODUCTION.md.
-#   bash scripts/reproduce.sh [OUT]        (default OUT = out/reproduction)
-# Sweeps continue where they stopped when the command is given again. Wall time on a 2-core
-# machine: see docs/REPRODUCTION.md (each sweep's time is printed).
+# Regenerates a study from scratch: its sweeps, its figures (docs/figures/) and its numbers.
+#   bash scripts/reproduce.sh [OUT]                  the paper (below), as before
+#   bash scripts/reproduce.sh TARGET [OUT]           TARGET one of
+#     paper         the reproduction of Hu et al. 2004: the width sweep, the ensembles near the
+#                   transition, the two modelling variants, the onset run with its Figure 5
+#                   snapshot and movie, the figures and the table of docs/REPRODUCTION.md
+#     beverloo      the silo over its opening (examples/beverloo_sweep.toml) and the 2D Beverloo
+#                   fit: docs/figures/beverloo.png, beverloo_numbers.md (docs/GEOMETRY.md)
+#     hopper_angle  the hopper over its angle (examples/hopper_angle_sweep.toml): hopper_angle.png,
+#                   hopper_angles.png, hopper_angle_numbers.md (docs/GEOMETRY.md)
+# (default OUT = out/reproduction). Sweeps continue where they stopped when the command is given
+# again. Wall time on a 2-core machine: see docs/REPRODUCTION.md and docs/GEOMETRY.md (each
+# sweep's time is printed).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+target=paper
+case ${1:-} in paper | beverloo | hopper_angle) target=$1; shift ;; esac
 out=${1:-out/reproduction}
 bash scripts/setup.sh
 bash scripts/build.sh
 mkdir -p "$out"
 start=$(date +%s)
+
+# The discharge studies (docs/GEOMETRY.md): one sweep each, then scripts/discharge_fit.py. Two
+# runs at a time: the machine these were measured on has 2 cores.
+if [[ $target != paper ]]; then
+    sweep=${target}_sweep
+    ./build/granflow sweep "examples/$sweep.toml" --out "$out/$sweep" --jobs 2
+    echo "reproduce: $sweep took $(( $(date +%s) - start )) s (wall, $(nproc) cores)"
+    /usr/bin/python3 scripts/discharge_fit.py "$target" "$out/$sweep" docs/figures
+    echo "reproduce: done in $(( $(date +%s) - start )) s; figures and ${target}_numbers.md in docs/figures"
+    exit 0
+fi
 for sweep in paper_sweep paper_ensemble paper_sweep_wall_gamma paper_sweep_reading_a; do
     t0=$(date +%s)
     ./build/granflow sweep "examples/$sweep.toml" --out "$out/$sweep"
