@@ -140,8 +140,9 @@ def read_run(folder):
     total = s["exited"] + s["final_grains"] + s["dropped"]
     gate = sc["geometry"]["gate"]
     with open(os.path.join(folder, "timeseries.csv")) as f:
-        dens = [float(r["window_density"]) for r in csv.DictReader(f)
-                if gate - 0.1 <= float(r["t"]) < gate]
+        before = [r for r in csv.DictReader(f) if float(r["t"]) < gate]
+    dens = [float(r["window_density"]) for r in before if float(r["t"]) >= gate - 0.1]
+    ke = [float(r["kinetic_energy"]) for r in before]
     d = sc["grains"]["diameter"]
     return {
         "folder": os.path.basename(folder),
@@ -163,6 +164,8 @@ def read_run(folder):
         "mean_interval": float((tw[-1] - tw[0]) / (len(tw) - 1)),
         "half_ratio": slope(tw[half:], k[half:]) / slope(tw[:half], k[:half]),
         "rho_d2": float(np.mean(dens)),
+        # Settled at the gate: the kinetic energy of the last row before it over its peak.
+        "ke_at_gate": ke[-1] / max(ke),
         "wall_seconds": s["wall_seconds"],
     }
 
@@ -198,13 +201,13 @@ def check_lines(runs):
     for r in runs:
         lines.append(f"| {r['folder']} | {r['rate']:.1f} | {r['ols_se']:.1f} | {r['from']:.3f}-{r['to']:.3f} | "
                      f"{r['window_exits']} | {r['left_at_window_end']} of {r['total']} | "
-                     f"{1e3 * r['max_pause']:.1f} ({1e3 * r['mean_interval']:.2f}) | {r['half_ratio']:.3f} |")
+                     f"{1e3 * r['max_pause']:.1f} ({1e3 * r['mean_interval']:.2f}) | {r['half_ratio']:.3f} | {r['ke_at_gate']:.1e} |")
     return lines
 
 
 CHECK_HEAD = ["| run | Q (beads/s) | OLS SE | window (s) | exits in window | beads left at window end | "
-              "longest pause, ms (mean interval) | slope 2nd half / 1st half |",
-              "|---|---|---|---|---|---|---|---|"]
+              "longest pause, ms (mean interval) | slope 2nd half / 1st half | KE at gate / peak KE |",
+              "|---|---|---|---|---|---|---|---|---|"]
 
 
 def write_numbers(path, md):
