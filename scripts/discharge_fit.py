@@ -152,6 +152,7 @@ def read_run(folder):
         "g": sc["gravity"]["g"],
         "opening_d": sc["geometry"]["opening"] / d,
         "angle": sc["geometry"].get("angle"),
+        "height": sc["channel"]["length"],
         "rate": q["rate"],
         "ols_se": q["std_error"],
         "from": q["from"],
@@ -263,6 +264,41 @@ def beverloo(bev_dir, figs, data):
     write_numbers(os.path.join(figs, "beverloo_numbers.md"), md)
 
 
+def montage(runs, sweep_dir, out):
+    """One snapshot (t = 0.5 s) per run side by side, on one scale, each labelled with its angle.
+
+    Each snapshot is drawn 900 px tall whatever the hopper's height, so each is shrunk by its
+    container's height (summary.json's channel.length, the shape's bounding box) over the tallest
+    one's: the hoppers then appear on one scale. Pillow (python3-pil, which python3-ase of
+    scripts/setup.sh brings in through matplotlib) and the DejaVu font of scripts/setup.sh.
+    """
+    from PIL import Image, ImageDraw, ImageFont
+    tiles = []
+    for r in runs:
+        png = os.path.join(sweep_dir, r["folder"], "snapshot_t0.5.png")
+        if not os.path.exists(png):
+            print(f"{png}: missing, {out} not made")
+            return
+        tiles.append((r, Image.open(png).convert("RGB")))
+    h_max = max(r["height"] for r, _ in tiles)
+    label_h, gap = 40, 12
+    scaled = []
+    for r, im in tiles:
+        f = r["height"] / h_max
+        scaled.append((r, im.resize((round(im.width * f), round(im.height * f)), Image.LANCZOS)))
+    H = label_h + max(im.height for _, im in scaled)
+    W = sum(im.width for _, im in scaled) + gap * (len(scaled) - 1)
+    sheet = Image.new("RGB", (W, H), "white")
+    draw = ImageDraw.Draw(sheet)
+    font = ImageFont.truetype("/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf", 24)
+    x = 0
+    for r, im in scaled:
+        sheet.paste(im, (x, H - im.height))  # bottoms (the openings) aligned
+        draw.text((x + im.width // 2, 6), f"{r['angle']:g} deg", fill="black", font=font, anchor="ma")
+        x += im.width + gap
+    sheet.save(out)
+
+
 def hopper_angle(hop_dir, figs, data):
     md = []
     hruns = read_sweep(hop_dir)
@@ -286,19 +322,7 @@ def hopper_angle(hop_dir, figs, data):
     md += ["", f"Wall time of the runs (summary.json wall_seconds): total {sum(r['wall_seconds'] for r in hruns):.0f} s, "
            f"mean {np.mean([r['wall_seconds'] for r in hruns]):.1f} s per run", ""]
 
-    # One snapshot per angle (seed 1, t = 0.5 s), side by side, labelled with the angle.
-    tiles = []
-    for a, rs in by_a.items():
-        r = min(rs, key=lambda r: r["seed"])
-        png = os.path.join(hop_dir, r["folder"], "snapshot_t0.5.png")
-        if os.path.exists(png):
-            tiles += ["(", png, "-resize", "x600", "-gravity", "north", "-splice", "0x36", "-pointsize", "26",
-                      "-annotate", "+0+4", f"{a:g} deg", ")"]
-    if tiles and not os.path.exists("/usr/bin/convert"):
-        print("no /usr/bin/convert (ImageMagick): hopper_angles.png not made")
-    elif tiles:
-        subprocess.run(["/usr/bin/convert", "-background", "white"] + tiles + ["+append", os.path.join(figs, "hopper_angles.png")],
-                       check=True)
+    montage([min(rs, key=lambda r: r["seed"]) for rs in by_a.values()], hop_dir, os.path.join(figs, "hopper_angles.png"))
     write_numbers(os.path.join(figs, "hopper_angle_numbers.md"), md)
 
 
