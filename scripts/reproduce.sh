@@ -5,10 +5,13 @@
 #     paper         the reproduction of Hu et al. 2004: the width sweep, the ensembles near the
 #                   transition, the two modelling variants, the onset run with its Figure 5
 #                   snapshot and movie, the figures and the table of docs/REPRODUCTION.md
-#     beverloo      the silo over its opening (examples/beverloo_sweep.toml) and the 2D Beverloo
-#                   fit: docs/figures/beverloo.png, beverloo_numbers.md (docs/GEOMETRY.md)
-#     hopper_angle  the hopper over its angle (examples/hopper_angle_sweep.toml): hopper_angle.png,
-#                   hopper_angles.png, hopper_angle_numbers.md (docs/GEOMETRY.md)
+#     beverloo      the silo over its opening (examples/beverloo_sweep.toml, 52 runs) and the 2D
+#                   Beverloo fit: docs/figures/beverloo.png, beverloo_numbers.md (docs/GEOMETRY.md);
+#                   the sweep took 23 min of wall time (650 s of CPU) on this project's 2-core
+#                   machine while two builds ran beside it
+#     hopper_angle  the hopper over its angle (examples/hopper_angle_sweep.toml, 18 runs):
+#                   hopper_angle.png, hopper_angles.png, hopper_angle_numbers.md (docs/GEOMETRY.md);
+#                   the sweep took 5 min of wall time (150 s of CPU) on the same machine, loaded
 # (default OUT = out/reproduction). Sweeps continue where they stopped when the command is given
 # again. Wall time on a 2-core machine: see docs/REPRODUCTION.md and docs/GEOMETRY.md (each
 # sweep's time is printed).
