@@ -12,9 +12,12 @@ docs/GEOMETRY.md quotes, and the checks per run); or FIG_DIR/hopper_angle.png,
 FIG_DIR/hopper_angles.png (one snapshot per angle, side by side), FIG_DIR/data/hopper_angle.tsv
 and FIG_DIR/hopper_angle_numbers.md. Prints the numbers file.
 
-Each run's discharge rate Q and its standard error come from its summary.json ("discharge":
-granflow's least-squares slope of the exit count against the exit time from the ceil(0.2 N)-th to
-the floor(0.8 N)-th of the N exits; sweep.csv has no discharge column). The exits themselves
+Each run's discharge rate Q comes from its summary.json ("discharge": granflow's least-squares
+slope of the exit count against the exit time from the ceil(0.2 N)-th to the floor(0.8 N)-th of
+the N exits; sweep.csv has no discharge column). A point's error is the standard error of the mean
+over its seeds; the summary's own least-squares error is printed but not used, since it treats the
+successive values of a cumulative count as independent and cannot see one fill differ from
+another (it is several times smaller than the seeds' spread). The exits themselves
 (exits.csv) give the checks printed per run: the beads left in the container at the window's end,
 the longest pause between two exits in the window (a clog would show as a pause) and the ratio of
 the slopes over the window's second and first halves (1 for a steady discharge).
