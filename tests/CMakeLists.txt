@@ -112,3 +112,9 @@ endif()
 # outcomes drawn from a known logistic model and a separated case.
 add_test(NAME python_phase_diagram_fit
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/phase_diagram_fit.py)
+
+# The 2D Beverloo fit of scripts/discharge_fit.py recovers k and C from synthetic rates made by the
+# law written out directly, with and without noise (tests/python/discharge_fit_test.py; numpy of
+# /usr/bin/python3, as above).
+add_test(NAME python_discharge_fit
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/discharge_fit_test.py)
