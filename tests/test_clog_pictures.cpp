@@ -163,9 +163,11 @@ TEST(ClogPictures, SnapshotMarksTheArchAndTheMovieSpansTheFirstClog) {
     for (const auto& e : fs::directory_iterator(dir)) EXPECT_NE(e.path().extension(), ".part");
 }
 
-TEST(ClogPictures, OffByDefaultWritesNothing) {
+// clog.snapshot = false (clog.movie is off by default): nothing drawn, kept or written.
+TEST(ClogPictures, OffWritesNothing) {
     const auto dir = fresh_dir("off");
-    const auto s = scene::parse_scene(kPile, "pile.toml", {"time.until=0.01"});
+    const auto s = scene::parse_scene(kPile, "pile.toml", {"time.until=0.01", "clog.snapshot=false"});
+    ASSERT_TRUE(s.clog_detection());
     app::RunOutputs outputs(s, dir.string());
     measure::RunOptions opt;
     opt.out_dir = dir.string();
@@ -177,7 +179,7 @@ TEST(ClogPictures, OffByDefaultWritesNothing) {
     outputs.finish();
     EXPECT_FALSE(outputs.has_renderer());
     for (const auto& e : fs::directory_iterator(dir))
-        EXPECT_EQ(e.path().filename().string().rfind("clog", 0), std::string::npos) << e.path();
+        EXPECT_EQ(e.path().filename().string().rfind("clog_", 0), std::string::npos) << e.path();
     EXPECT_TRUE(outputs.written().empty());
 }
 

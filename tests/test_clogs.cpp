@@ -156,7 +156,7 @@ TEST(Clogs, ANarrowSiloClogsAWideOneDoesNotAndTheLogsAgreeWithTheExits) {
     std::size_t calls = 0, arch_grains_seen = 0, arch_grains = 0;
     measure::RunOptions opt;
     opt.out_dir = narrow;
-    opt.on_clog = [&](const physics::World& w, const measure::ClogRecord& c) {
+    opt.on_clog = [&](const physics::World& w, const measure::Sample&, const measure::ClogRecord& c) {
         ++calls;
         arch_grains += c.arch.size();
         for (std::uint64_t id : c.arch)

@@ -19,14 +19,16 @@ bool settable_on_resume(const std::string& key) {
         if (key.compare(0, n, section) == 0 && (key.size() == n || key[n] == '.')) return true;
     }
     for (const char* k : {"onset.snapshot", "onset.movie", "onset.before", "onset.after",
-                          "onset.movie_interval", "onset.height"})
+                          "onset.movie_interval", "onset.height", "clog.snapshot", "clog.movie", "clog.before",
+                          "clog.after", "clog.movie_interval", "clog.height"})
         if (key == k) return true;
     return false;
 }
 
 const char* const kSettableOnResume =
     "[render], [movie], [snapshots], [frames], [dump], [vtk], [contacts], checkpoint.interval, onset.snapshot, "
-    "onset.movie, onset.before, onset.after, onset.movie_interval, onset.height and time.until "
+    "onset.movie, onset.before, onset.after, onset.movie_interval, onset.height, the clog.* picture keys "
+    "(snapshot, movie, before, after, movie_interval, height) and time.until "
     "(or --until)";
 
 }  // namespace granflow::app

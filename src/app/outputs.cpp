@@ -227,6 +227,14 @@ RunOutputs::RunOutputs(const scene::Scene& s, std::string dir) : s_(s), dir_(std
         const physics::Rect win = measure::window_rect(s_);
         onset_region_ = {win.x0 - 6 * d, -3 * d, win.x1 + 6 * d, win.y1 + 6 * d};
     }
+    if (s_.clog_detection()) {  // the clog pictures' renderer is made at the first clog
+        clog_opt_.snapshot = s_.clog.snapshot;
+        clog_opt_.movie = s_.clog.movie;
+        clog_opt_.before = s_.clog.before;
+        clog_opt_.after = s_.clog.after;
+        clog_opt_.interval = s_.clog.movie_interval;
+        clog_opt_.height = s_.clog.height;
+    }
     if (!s_.renders()) return;  // no OSMesa context unless a picture is asked for
     ropt_ = render_options(s_);
     renderer_ = std::make_unique<render::Renderer>(ropt_.width, ropt_.height);
@@ -458,6 +466,14 @@ void RunOutputs::close_clog_movie() {
 }
 
 void RunOutputs::attach(measure::RunOptions& opt) {
+    if (clog_opt_.snapshot || clog_opt_.movie) {  // after any on_clog already set
+        auto before = std::move(opt.on_clog);
+        opt.on_clog = [this, before](const physics::World& w, const measure::Sample& smp,
+                                     const measure::ClogRecord& c) {
+            if (before) before(w, smp, c);
+            clog(w, smp, c.arch, c.index);
+        };
+    }
     if (clog_opt_.movie)
         opt.captures.push_back(
             {clog_opt_.interval,

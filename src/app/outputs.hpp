@@ -48,8 +48,8 @@ render::Rect opening_region(const physics::World& w, const scene::Scene& s);
 
 // The pictures of a clog (measure's clog detector gives, at each clog, its arch grains' ids),
 // drawn over the region of opening_region with the arch grains marked (render::Frame::marked),
-// in the scene's [render] colour mode with the overlay. Off by default: nothing is drawn or kept
-// until a caller turns them on (RunOutputs::set_clog_pictures, from the scene's [clog] keys).
+// in the scene's [render] colour mode with the overlay. The constructor sets them from the scene's
+// [clog] keys (scene::Clog) when the scene detects clogs; nothing is drawn or kept when off.
 struct ClogPictureOptions {
     bool snapshot = false;   // clog_<index>.png at each clog RunOutputs::clog is told of
     bool movie = false;      // clog_movie.mp4 around the first clog

@@ -108,11 +108,12 @@ class RowCalls : public Observer {
 // Calls fn at each clog this run detects (RunOptions::on_clog), with the world holding the arch.
 class ClogCalls : public Observer {
   public:
-    explicit ClogCalls(std::function<void(const physics::World&, const ClogRecord&)> fn) : fn_(std::move(fn)) {}
-    void on_clog(Run& run, const ClogRecord& c) override { fn_(run.world(), c); }
+    explicit ClogCalls(std::function<void(const physics::World&, const Sample&, const ClogRecord&)> fn)
+        : fn_(std::move(fn)) {}
+    void on_clog(Run& run, const ClogRecord& c) override { fn_(run.world(), run.sample(), c); }
 
   private:
-    std::function<void(const physics::World&, const ClogRecord&)> fn_;
+    std::function<void(const physics::World&, const Sample&, const ClogRecord&)> fn_;
 };
 
 // A progress line on stderr at a row step at most once a second, and at the end.

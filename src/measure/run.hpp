@@ -224,7 +224,7 @@ struct RunOptions {
     std::function<void(const physics::World&, const Sample&)> on_sample;
     // Called at each clog this run detects (Observer::on_clog: the world still holds the arch),
     // e.g. to draw it; not for the clogs of the run a resume continues.
-    std::function<void(const physics::World&, const ClogRecord&)> on_clog;
+    std::function<void(const physics::World&, const Sample&, const ClogRecord&)> on_clog;
     std::vector<Capture> captures;
 };
 

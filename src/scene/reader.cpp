@@ -1079,7 +1079,8 @@ void read_time(Reader& r, toml::table& root, Scene& s) {
 // several times the longest pause of a flowing discharge and the fall time through a small opening.
 void read_clog(Reader& r, toml::table& root, Scene& s) {
     if (!s.clog_detection()) {
-        for (const char* key : {"clog.time", "clog.restart"})
+        for (const char* key : {"clog.time", "clog.restart", "clog.snapshot", "clog.movie", "clog.before",
+                                "clog.after", "clog.movie_interval", "clog.height"})
             if (r.present(key))
                 r.fail(key, root.at_path(key).node(),
                        "clogs are detected only with an opening of geometry.shape \"channel\", \"silo\" or "
@@ -1090,6 +1091,12 @@ void read_clog(Reader& r, toml::table& root, Scene& s) {
     s.clog.restart = r.choice(s, "clog.restart",
                               {{"off", ClogRestart::off}, {"remove_arch", ClogRestart::remove_arch}},
                               ClogRestart::off);
+    s.clog.snapshot = r.boolean(s, "clog.snapshot", true);
+    s.clog.movie = r.boolean(s, "clog.movie", false);
+    s.clog.before = r.number(s, "clog.before", kTime, nonnegative(), 0.5);
+    s.clog.after = r.number(s, "clog.after", kTime, nonnegative(), 0.5);
+    s.clog.movie_interval = r.number(s, "clog.movie_interval", kTime, positive(), 0.01);
+    s.clog.height = static_cast<int>(r.integer(s, "clog.height", 16, 8192, 720));
 }
 
 // The sections in the order their keys are read: a key's default or check may use the keys
@@ -1298,7 +1305,9 @@ toml::table to_table(const Scene& s) {
         {"neighbours", toml::table{{"skin", s.neighbours.skin}}},
         {"checkpoint", toml::table{{"interval", s.checkpoint.interval}}},
         {"clog", toml::table{{"detection", s.clog_detection()}, {"time", s.clog.time},
-                             {"restart", to_string(s.clog.restart)}}},
+                             {"restart", to_string(s.clog.restart)}, {"snapshot", s.clog.snapshot},
+                             {"movie", s.clog.movie}, {"before", s.clog.before}, {"after", s.clog.after},
+                             {"movie_interval", s.clog.movie_interval}, {"height", s.clog.height}}},
         {"onset", toml::table{{"window", s.onset.window}, {"rise_fraction", s.onset.rise_fraction},
                               {"outflow_fraction", s.onset.outflow_fraction},
                               {"contacts_level", s.onset.contacts_level}, {"stop", s.onset.stop},

@@ -176,6 +176,17 @@ const char* to_string(ClogRestart);
 struct Clog {
     double time = 0;  // clog.time, s: no exit for this long with grains above the opening is a clog
     ClogRestart restart = ClogRestart::off;  // clog.restart: how a detected clog's arch is broken
+    // With the renderer (app/outputs.hpp, ClogPictureOptions): clog_<index>.png at each clog, the
+    // region over the opening with the arch grains ringed; clog_movie.mp4 around the first clog,
+    // from `before` seconds before its detection to `after` seconds after. The movie keeps frames
+    // of the opening region as the run goes (a clog is known only clog.time after it begins), so
+    // it costs a picture every movie_interval for the whole run: off by default.
+    bool snapshot = true;          // clog.snapshot
+    bool movie = false;            // clog.movie
+    double before = 0.5;           // clog.before, s
+    double after = 0.5;            // clog.after, s
+    double movie_interval = 0.01;  // clog.movie_interval, s between frames
+    int height = 720;              // clog.height, pixels
 };
 
 // Checkpoints of a run (DIR/checkpoint.bin), for `granflow run --resume`.
