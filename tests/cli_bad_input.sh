@@ -55,6 +55,8 @@ check window-past-top "window.y_bottom = 0.095" run "$scene" --out "$tmp/o" --se
     --set window.y_bottom=0.095 "${quick[@]}"
 printf '[channel]\nwidth=0.048\nlength=0.1\nopening=0.019\n[window]\nx_center=0.001\n[time]\ndt=1e-6\nuntil=0.02\n' \
     >"$tmp/winpartial.toml"
+check negative-contact-gap "window.contact_gap = -0.001: must be >= 0" run "$scene" --out "$tmp/o" \
+    --set window.contact_gap=-0.001
 check window-sideways "winpartial.toml:6:10: window.x_center = 0.001" run "$tmp/winpartial.toml" --out "$tmp/o"
 # The control: a short channel with room for the default band (L = 8 d) runs, and its grains leave
 # through the opening only.

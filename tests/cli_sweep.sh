@@ -59,6 +59,7 @@ for r, seed, width in zip(rows, [1, 2, 1, 2], [0.04, 0.04, 0.06, 0.06]):
     if abs(float(r["stats_to"]) - until) > 1e-5:
         bad.append("%s: stats_to %s, want %g" % (f, r["stats_to"], until))
     for col, name in [("mean_outflow", "outflow_rate"), ("window_density", "window_density"),
+                      ("window_packing", "window_packing"),
                       ("window_T_over_m", "window_T_over_m"), ("window_contacts", "window_contacts"),
                       ("window_sin2", "window_sin2")]:
         v = [float(x[name]) for x in sel if x[name] != "nan"]

@@ -270,17 +270,18 @@ TEST(Checkpoint, TheResumeChecksSeeTheCheckpointsTimeAndState) {
     b[b.size() / 2] ^= 1;
     spit(dir + "/bad.bin", b);
     EXPECT_THROW(load(dir + "/bad.bin"), physics::CheckpointError);
-    // The old format (no length, no CRC) is named as such.
-    spit(dir + "/old.bin", "GFRUN001" + slurp(ck).substr(8));
-    try {
-        measure::read_checkpoint(dir + "/old.bin");
-        ADD_FAILURE() << "an old-format checkpoint was read";
-    } catch (const physics::CheckpointError& e) {
-        EXPECT_NE(std::string(e.what()).find(
-                      "written by another version of granflow (run checkpoint format 1; "
-                      "this build reads format 2"),
-                  std::string::npos)
-            << e.what();
+    // The old formats are named as such: 1 (no length, no CRC) and 2 (timeseries rows without
+    // the window_packing column, which must not be read with a column missing).
+    for (const char* old : {"GFRUN001", "GFRUN002"}) {
+        spit(dir + "/old.bin", old + slurp(ck).substr(8));
+        try {
+            measure::read_checkpoint(dir + "/old.bin");
+            ADD_FAILURE() << "an old-format checkpoint was read: " << old;
+        } catch (const physics::CheckpointError& e) {
+            const std::string want = std::string("written by another version of granflow (run checkpoint format ") +
+                                     old[7] + "; this build reads format 3";
+            EXPECT_NE(std::string(e.what()).find(want), std::string::npos) << e.what();
+        }
     }
     fs::remove_all(dir);
 }

@@ -124,7 +124,7 @@ TEST(Run, TimeseriesHasTheDocumentedColumns) {
     std::string header;
     std::getline(in, header);
     for (auto col : {"t", "n_channel", "n_inserted", "n_exited", "outflow_rate", "window_n", "window_density",
-                     "window_T_over_m", "window_contacts", "window_sin2", "kinetic_energy"})
+                     "window_packing", "window_T_over_m", "window_contacts", "window_sin2", "kinetic_energy"})
         EXPECT_NE(("," + header + ",").find(std::string(",") + col + ","), std::string::npos) << col;
     auto summary = slurp(dir + "/summary.json");
     for (auto key : {"\"scene\"", "\"seed\"", "\"build_id\"", "\"steps\"", "\"wall_seconds\"",

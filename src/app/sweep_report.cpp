@@ -18,7 +18,7 @@ namespace {
 // Row of sweep.csv: what a complete run's summary.json says.
 struct Row {
     std::optional<double> onset, crossing;
-    double outflow = NAN, density = NAN, T = NAN, contacts = NAN, sin2 = NAN, from = NAN, to = NAN;
+    double outflow = NAN, density = NAN, packing = NAN, T = NAN, contacts = NAN, sin2 = NAN, from = NAN, to = NAN;
     double final_n = NAN;
 };
 
@@ -32,6 +32,7 @@ Row summarise(const measure::RunSummary& m) {
     r.crossing = m.contacts_crossing;
     r.outflow = mean("outflow_rate");
     r.density = mean("window_density");
+    r.packing = mean("window_packing");
     r.T = mean("window_T_over_m");
     r.contacts = mean("window_contacts");
     r.sin2 = mean("window_sin2");
@@ -54,7 +55,7 @@ void write_report(const Sweep& s) {
     auto& o = csv.out();
     for (const auto& ax : s.plan.axes) o << ax.key << ',' << ax.key << "_si,";
     o << "seed,folder,onset_time,contacts_crossing_time,stats_from,stats_to,mean_outflow,"
-         "window_density,window_T_over_m,window_contacts,window_sin2,final_n_channel\n";
+         "window_density,window_packing,window_T_over_m,window_contacts,window_sin2,final_n_channel\n";
     auto num = [](double v) { return measure::format_double(v); };
     auto opt = [](const std::optional<double>& v) {
         return v ? measure::format_double(*v) : std::string("none");
@@ -75,7 +76,7 @@ void write_report(const Sweep& s) {
         }
         o << s.jobs[i].seed << ',' << s.jobs[i].folder << ',' << opt(r.onset) << ',' << opt(r.crossing)
           << ',' << num(r.from) << ',' << num(r.to) << ',' << num(r.outflow) << ','
-          << num(r.density) << ',' << num(r.T) << ',' << num(r.contacts) << ',' << num(r.sin2)
+          << num(r.density) << ',' << num(r.packing) << ',' << num(r.T) << ',' << num(r.contacts) << ',' << num(r.sin2)
           << ',' << num(r.final_n) << '\n';
     }
     csv.commit();

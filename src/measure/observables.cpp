@@ -8,11 +8,11 @@
 namespace granflow::measure {
 
 WindowStats window_stats(const physics::Grains& g, const physics::Rect& win, double r_max,
-                         double d_ref, double m_ref) {
+                         double d_ref, double m_ref, double gap) {
     const double nan = std::numeric_limits<double>::quiet_NaN();
     WindowStats st;
-    // Candidates: every grain that can touch a window grain.
-    const double reach = 2 * r_max;
+    // Candidates: every grain that can touch (within the gap) a window grain.
+    const double reach = 2 * r_max + gap;
     std::vector<int> inside, near;
     for (std::size_t i = 0; i < g.size(); ++i) {
         const double x = g.x[i], y = g.y[i];
@@ -23,6 +23,9 @@ WindowStats window_stats(const physics::Grains& g, const physics::Rect& win, dou
     st.n = static_cast<int>(inside.size());
     const double area_d2 = (win.x1 - win.x0) * (win.y1 - win.y0) / (d_ref * d_ref);
     st.density = st.n / area_d2;
+    double disks = 0;
+    for (int i : inside) disks += M_PI * g.r[i] * g.r[i];
+    st.packing = disks / ((win.x1 - win.x0) * (win.y1 - win.y0));
     if (st.n == 0) {
         st.T_over_m = st.contacts = st.sin2 = nan;
         return st;
@@ -46,7 +49,8 @@ WindowStats window_stats(const physics::Grains& g, const physics::Rect& win, dou
     for (int i : inside) {
         for (int j : near) {
             if (j == i) continue;
-            const double dx = g.x[i] - g.x[j], dy = g.y[i] - g.y[j], rs = g.r[i] + g.r[j];
+            // rs + 0 is rs exactly, so gap = 0 counts the overlapping pairs bit for bit as before.
+            const double dx = g.x[i] - g.x[j], dy = g.y[i] - g.y[j], rs = g.r[i] + g.r[j] + gap;
             const double d2 = dx * dx + dy * dy;
             if (d2 >= rs * rs) continue;
             ++contacts;

@@ -32,10 +32,12 @@ double RunResult::mean(std::string_view column) const {
 
 namespace {
 
-// A run checkpoint (format 2): one record (physics/checkpoint.hpp: magic, length, payload,
+// A run checkpoint (format 3): one record (physics/checkpoint.hpp: magic, length, payload,
 // CRC-32) holding the scene as it was read (its file's name and text, the --set overrides), the
-// timeseries rows so far, the grain-steps so far, then the physics record.
-constexpr physics::RecordFormat kRunFormat{"GFRUN", 2, "run checkpoint"};
+// timeseries rows so far (as text, in the column layout of measure/sample.hpp), the grain-steps
+// so far, then the physics record. Format history: 2 had the rows without window_packing, so a
+// format-2 checkpoint is refused (another version) instead of read with a column missing.
+constexpr physics::RecordFormat kRunFormat{"GFRUN", 3, "run checkpoint"};
 
 // The scene a resumed run's Sources are made with: its grains come from the checkpoint, so no
 // fill is placed (nor its fill.file read) only to be replaced.

@@ -34,6 +34,8 @@ const std::vector<Column>& columns() {
          [](Sample& s, double v) { s.window.n = static_cast<int>(v); }},
         {"window_density", [](const Sample& s) { return s.window.density; },
          [](Sample& s, double v) { s.window.density = v; }},
+        {"window_packing", [](const Sample& s) { return s.window.packing; },
+         [](Sample& s, double v) { s.window.packing = v; }},
         {"window_T_over_m", [](const Sample& s) { return s.window.T_over_m; },
          [](Sample& s, double v) { s.window.T_over_m = v; }},
         {"window_contacts", [](const Sample& s) { return s.window.contacts; },
@@ -98,10 +100,11 @@ Sample Sampler::take(const physics::World& w, const physics::Sources& src) {
     while (first_ < ex.size() && ex[first_].t_exit <= w.time - span) ++first_;
     out.outflow_rate = span > 0 ? static_cast<double>(ex.size() - first_) / span : 0.0;
     if (s_.window.enabled) {
-        out.window = window_stats(w.grains, window_, r_max_, s_.grains.diameter, s_.grains.mass);
+        out.window = window_stats(w.grains, window_, r_max_, s_.grains.diameter, s_.grains.mass,
+                                  s_.window.contact_gap);
     } else {  // not asked for: not computed
         const double nan = std::numeric_limits<double>::quiet_NaN();
-        out.window = {0, nan, nan, nan, nan};
+        out.window = {0, nan, nan, nan, nan, nan};
     }
     out.kinetic_energy = kinetic_energy(w.grains);
     return out;

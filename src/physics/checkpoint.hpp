@@ -11,7 +11,7 @@
 // measure/run.cpp is one too, holding this one):
 //
 //   8 bytes   magic: a tag naming the kind of record and the format version in decimal digits
-//             ("GFPHYS02": tag GFPHYS, version 2; "GFRUN002": tag GFRUN, version 2)
+//             ("GFPHYS02": tag GFPHYS, version 2; "GFRUN003": tag GFRUN, version 3)
 //   8 bytes   the record's whole length in bytes, uint64
 //   ...       the payload (native byte order: a checkpoint is read by the build that wrote it)
 //   4 bytes   CRC-32 of every byte before it, uint32
@@ -24,7 +24,8 @@
 // 0xCBF43926 for the nine bytes "123456789". It detects every error burst of up to 32 bits (and
 // so any one damaged byte) and misses other damage with probability 2^-32.
 //
-// Format history: version 1 (magic GFPHYS01) had no length and no CRC; version 2 adds them.
+// Format history: version 1 (magic GFPHYS01) had no length and no CRC; version 2 adds them. The
+// run record's own versions are listed at kRunFormat (measure/run.cpp).
 #pragma once
 #include <cstdint>
 #include <cstring>

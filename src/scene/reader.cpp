@@ -1014,6 +1014,7 @@ void read_window(Reader& r, Scene& s) {
                                  gx0 + s.channel.width / 2, "the channel's centre");
     s.window.y_bottom = r.number(s, "window.y_bottom", kLength,
                                  within(gy0, gy0 + s.channel.length, false), gy0);
+    s.window.contact_gap = r.number(s, "window.contact_gap", kLength, nonnegative(), 0.0);
     // The window [x_center - width/2, x_center + width/2] x [y_bottom, y_bottom + height] must lie
     // in the channel [0, W] x [0, L] (when it is measured; a disabled window is neither measured
     // nor drawn). The size is named when it alone cannot fit, else the position when it was given.
@@ -1273,7 +1274,8 @@ toml::table to_table(const Scene& s) {
         {"sink", toml::table{{"depth", s.sink.depth}, {"enabled", s.sink.enabled}}},
         {"geometry", geometry_table(s.geometry)},
         {"window", toml::table{{"enabled", s.window.enabled}, {"width", s.window.width}, {"height", s.window.height},
-                               {"x_center", s.window.x_center}, {"y_bottom", s.window.y_bottom}}},
+                               {"x_center", s.window.x_center}, {"y_bottom", s.window.y_bottom},
+                               {"contact_gap", s.window.contact_gap}}},
         {"neighbours", toml::table{{"skin", s.neighbours.skin}}},
         {"checkpoint", toml::table{{"interval", s.checkpoint.interval}}},
         {"onset", toml::table{{"window", s.onset.window}, {"rise_fraction", s.onset.rise_fraction},

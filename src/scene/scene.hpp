@@ -139,6 +139,7 @@ struct Window {
     double width = 0, height = 0;  // window.width, window.height, m
     double x_center = 0;           // window.x_center, m
     double y_bottom = 0;           // window.y_bottom, m
+    double contact_gap = 0;        // window.contact_gap, m: window contacts are pairs closer than r_i + r_j + gap
 };
 
 // Neighbour search: a Verlet list of pairs within r_i + r_j + skin, rebuilt when a grain has moved
