@@ -13,6 +13,7 @@ add_executable(test_core
   test_contacts.cpp
   test_geometry.cpp
   test_observables.cpp
+  test_inflow.cpp
 )
 target_link_libraries(test_core PRIVATE granflow_measure GTest::gtest_main granflow_warnings)
 gtest_discover_tests(test_core DISCOVERY_TIMEOUT 60)

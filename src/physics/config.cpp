@@ -49,7 +49,9 @@ Derived derive(const scene::Scene& s, const Config& cfg) {
     exponents(s.contact.normal, p, q);
     const double d_min = s.grains.diameter * (1 - s.grains.polydispersity);
     const GrainProps small = grain_props(s, d_min);
-    d.impact_speed = std::sqrt(s.inflow.speed * s.inflow.speed + 2 * s.gravity * s.channel.length);
+    // The fastest arrival starts at inflow.speed + inflow.speed_spread.
+    const double v0 = s.inflow.speed + s.inflow.speed_spread;
+    d.impact_speed = std::sqrt(v0 * v0 + 2 * s.gravity * s.channel.length);
     // The Hertz time shrinks with speed as v^(-1/5): the largest expected speed gives the
     // shortest collision. Without any motion source fall back to the reduced unit sqrt(g d).
     const double v = d.impact_speed > 0 ? d.impact_speed : 1.0;

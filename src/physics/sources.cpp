@@ -49,7 +49,14 @@ double Rng::exponential(double rate) { return -std::log1p(-uniform()) / rate; }
 Sources::Sources(const scene::Scene& s, World& world)
     : s_(s), fill_rng_(s.seed * 2 + 0), inflow_rng_(s.seed * 2 + 1) {
     fill(world);
-    if (s_.inflow.rate > 0) next_arrival_ = world.time + inflow_rng_.exponential(s_.inflow.rate);
+    if (s_.inflow.rate > 0) next_arrival_ = world.time + next_gap();
+}
+
+// Poisson arrivals: exponential gaps of mean 1/rate (a draw from the inflow stream); a regular
+// stream: every gap 1/rate, no draw.
+double Sources::next_gap() {
+    if (s_.inflow.arrivals == scene::Arrivals::regular) return 1 / s_.inflow.rate;
+    return inflow_rng_.exponential(s_.inflow.rate);
 }
 
 double Sources::draw_diameter(Rng& rng) const {
@@ -359,7 +366,11 @@ void Sources::insert_arrival(World& world) {
         const double y = inflow_rng_.uniform(y_lo, y_hi);
         if ((plain || fits_walls(world.config(), x, y, r)) && free_at(world, x, y, r, y_lo - r)) {
             const GrainProps gp = grain_props(s_, d);
-            world.grains.add(next_id_++, x, y, 0, -s_.inflow.speed, gp.r, gp.m, gp.I, world.time);
+            // inflow.speed_spread: the downward speed uniform in [speed - spread, speed + spread],
+            // drawn (from the inflow stream) only when the spread is set.
+            const double v0 = s_.inflow.speed, sp = s_.inflow.speed_spread;
+            const double v = sp > 0 ? inflow_rng_.uniform(v0 - sp, v0 + sp) : v0;
+            world.grains.add(next_id_++, x, y, 0, -v, gp.r, gp.m, gp.I, world.time);
             ++inserted_;
             return;
         }
@@ -382,7 +393,7 @@ void Sources::after_step(World& world) {
     if (s_.inflow.rate > 0) {
         while (next_arrival_ <= world.time) {
             insert_arrival(world);
-            next_arrival_ += inflow_rng_.exponential(s_.inflow.rate);
+            next_arrival_ += next_gap();
         }
     }
 }

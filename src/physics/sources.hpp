@@ -57,6 +57,7 @@ private:
     void fill(World& world);
     void fill_from_file(World& world);
     void insert_arrival(World& world);
+    double next_gap();  // time to the next arrival (inflow.arrivals)
 
     const scene::Scene& s_;
     Rng fill_rng_, inflow_rng_;

@@ -55,6 +55,7 @@ const char* to_string(ShapeKind k) {
     return "?";
 }
 
+const char* to_string(Arrivals a) { return a == Arrivals::poisson ? "poisson" : "regular"; }
 const char* to_string(Shape s) { return s == Shape::bead ? "bead" : "disk"; }
 const char* to_string(FillKind k) {
     switch (k) {
@@ -920,7 +921,14 @@ std::string grain_room(const Reader& r, const Scene& s, double d_max) {
 // [inflow]; `room` is grain_room.
 void read_inflow(Reader& r, Scene& s, double d_max, const std::string& room) {
     s.inflow.rate = r.number(s, "inflow.rate", kRate, nonnegative(), 0.0);
+    s.inflow.arrivals = r.choice<Arrivals>(
+        s, "inflow.arrivals", {{"poisson", Arrivals::poisson}, {"regular", Arrivals::regular}}, Arrivals::poisson);
     s.inflow.speed = r.number(s, "inflow.speed", kSpeed, nonnegative(), 0.0);
+    s.inflow.speed_spread = r.number(s, "inflow.speed_spread", kSpeed,
+                                     {[&](double v) { return v >= 0 && v <= s.inflow.speed; },
+                                      "must be in [0, inflow.speed] = [0, " + fmt(s.inflow.speed) +
+                                          "] m/s, so that no arrival starts upwards"},
+                                     0.0);
     const double L = s.channel.length;
     s.inflow.band = r.number(s, "inflow.band", kLength, within(0, L, false),
                              reduced_default(r, s, 4, kLength).value_or(4 * s.grains.diameter), "4 d");
@@ -1267,7 +1275,8 @@ toml::table to_table(const Scene& s) {
                              {"restitution_speed", s.wall.restitution_speed}}},
         {"channel", toml::table{{"width", s.channel.width}, {"length", s.channel.length},
                                 {"opening", s.channel.opening}}},
-        {"inflow", toml::table{{"rate", s.inflow.rate}, {"speed", s.inflow.speed},
+        {"inflow", toml::table{{"rate", s.inflow.rate}, {"arrivals", to_string(s.inflow.arrivals)},
+                               {"speed", s.inflow.speed}, {"speed_spread", s.inflow.speed_spread},
                                {"band", s.inflow.band}, {"max_attempts", s.inflow.max_attempts}}},
         {"fill", toml::table{{"kind", to_string(s.fill.kind)}, {"count", s.fill.count},
                              {"height", s.fill.height}, {"gap", s.fill.gap}, {"file", s.fill.file}}},

@@ -113,9 +113,17 @@ struct Geometry {
     }
 };
 
+// How inflow arrivals are spaced in time (inflow.arrivals): a Poisson process (exponential gaps,
+// mean 1/rate), or a regular stream (every gap 1/rate). Either way positions are random in the band.
+enum class Arrivals { poisson, regular };
+const char* to_string(Arrivals);
+
 struct Inflow {
-    double rate = 0;       // inflow.rate, grains/s (0: no inflow); Poisson arrivals
+    double rate = 0;       // inflow.rate, grains/s (0: no inflow)
+    Arrivals arrivals = Arrivals::poisson;  // inflow.arrivals
     double speed = 0;      // inflow.speed, m/s downwards
+    double speed_spread = 0;  // inflow.speed_spread, m/s: each arrival's downward speed uniform in
+                              // [speed - spread, speed + spread]; at most speed (none starts upward)
     double band = 0;       // inflow.band, m: inserted at random y in [length - band, length]
     int max_attempts = 20; // inflow.max_attempts: positions tried before an arrival is dropped
 };
