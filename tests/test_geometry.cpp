@@ -330,3 +330,55 @@ TEST(Geometry, EachWallHasItsOwnRestitutionAndFriction) {
     ASSERT_EQ(cs.wall_props.size(), 5u);
     for (const physics::WallProps& p : cs.wall_props) EXPECT_EQ(p.mu, 0.1) << p.name;
 }
+
+// channel.floor_thickness: the floor a slab from y = 0 down to -t, its opening a slot with
+// vertical sides. Two grains start inside the slot, moving towards its sides: every contact with
+// a slot side is on the side itself, within the slab (y in [-t, 0]), and the sink lies sink.depth
+// below the slab, where both grains leave.
+TEST(Geometry, FloorSlabSlotSidesAreTouchedOnlyWithinTheSlab) {
+    const double t = 4 * kD;
+    const scene::Scene s = scene_of(
+        "[channel]\nwidth = { reduced = 24 }\nlength = { reduced = 20 }\nopening = { reduced = 9.5 }\n"
+        "floor_thickness = { reduced = 4 }\n");
+    ASSERT_FALSE(s.geometry.plain());
+    physics::World w(physics::configure(s));
+    const physics::Config& c = w.config();
+    EXPECT_NEAR(c.sink_y, -t - s.sink.depth, 1e-15);
+    int left = -1, right = -1;
+    for (std::size_t k = 0; k < c.walls.size(); ++k) {
+        if (c.wall_props[k].name == "slot_left") left = static_cast<int>(k);
+        if (c.wall_props[k].name == "slot_right") right = static_cast<int>(k);
+    }
+    ASSERT_GE(left, 0);
+    ASSERT_GE(right, 0);
+    const double a = (s.channel.width - s.channel.opening) / 2, b = a + s.channel.opening;
+    w.grains.add(0, a + 1.5 * kD, -0.3 * kD, -0.3, 0, kR, kM, 0.4 * kM * kR * kR, 0);
+    w.grains.add(1, b - 1.5 * kD, -0.3 * kD, 0.3, 0, kR, kM, 0.4 * kM * kR * kR, 0);
+    physics::Sources src(s, w);
+    w.compute_forces();
+    int touched_left = 0, touched_right = 0;
+    w.advance(static_cast<std::uint64_t>(std::llround(0.5 / s.dt)), [&] {
+        for (const physics::ContactForce& f : w.contact_forces()) {
+            if (f.wall != left && f.wall != right) continue;
+            (f.wall == left ? touched_left : touched_right)++;
+            EXPECT_NEAR(f.x, f.wall == left ? a : b, 1e-12);  // on the side, not its extension
+            EXPECT_GE(f.y, -t);
+            EXPECT_LE(f.y, 0.0);
+        }
+        for (std::size_t i = 0; i < w.grains.size(); ++i) {
+            if (w.grains.y[i] < -t) continue;  // below the slab: no wall
+            EXPECT_GT(w.grains.x[i], a);  // a grain never passes a side within the slab
+            EXPECT_LT(w.grains.x[i], b);
+        }
+        src.after_step(w);
+        return w.grains.size() > 0;
+    });
+    EXPECT_GT(touched_left, 0);
+    EXPECT_GT(touched_right, 0);
+    // Both left through the sink below the slab, within the slot's x range.
+    ASSERT_EQ(src.exits().size(), 2u);
+    for (const physics::Exit& e : src.exits()) {
+        EXPECT_GT(e.x, a - kR);
+        EXPECT_LT(e.x, b + kR);
+    }
+}

@@ -1,9 +1,11 @@
 #include "physics/walls.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
+#include <vector>
 
 #include "physics/laws.hpp"
 
@@ -44,6 +46,35 @@ WallProps law_of(const scene::Scene& s, const Config& c, const scene::WallMateri
     return p;
 }
 
+// The channel with a floor slab (channel.floor_thickness t > 0): the floor's top at y = 0 and the
+// opening a slot with vertical sides from y = 0 down to y = -t, as two polylines (left wall,
+// floor, slot side; slot side, floor, right wall), so that a grain on the slot's edge, a convex
+// corner, gets one vertex contact (World::general_wall_forces). Every segment runs with the
+// container on its left. The slab's underside is no wall: a grain below it has left the slot and
+// falls to the sink, sink.depth below the slot's bottom (the lowest wall point).
+void add_slab_channel(const scene::Scene& s, Config& c, const WallProps& law) {
+    const double W = s.channel.width, L = s.channel.length, D = s.channel.opening;
+    const double t = s.geometry.floor_thickness, a = (W - D) / 2, b = (W + D) / 2;
+    auto polyline = [&](const std::vector<std::array<double, 2>>& pts, const std::vector<const char*>& names) {
+        const int group = static_cast<int>(c.wall_props.size());
+        const int m = static_cast<int>(names.size());
+        for (int k = 0; k < m; ++k) {
+            const auto& p0 = pts[static_cast<std::size_t>(k)];
+            const auto& p1 = pts[static_cast<std::size_t>(k) + 1];
+            c.walls.push_back({p0[0], p0[1], p1[0], p1[1]});
+            WallProps p = law;
+            p.name = names[static_cast<std::size_t>(k)];
+            p.key = "channel.floor_thickness";
+            p.group = group;
+            p.prev = k > 0 ? -1 : 0;
+            p.next = k + 1 < m ? 1 : 0;
+            c.wall_props.push_back(p);
+        }
+    };
+    polyline({{0, L}, {0, 0}, {a, 0}, {a, -t}}, {"left", "floor_left", "slot_left"});
+    polyline({{b, -t}, {b, 0}, {W, 0}, {W, L}}, {"slot_right", "floor_right", "right"});
+}
+
 // The shape's segments, each with its name, under the scene's wall law; a gate over the opening
 // when geometry.gate is given.
 void add_shape(const scene::Scene& s, Config& c, const WallProps& law) {
@@ -58,6 +89,7 @@ void add_shape(const scene::Scene& s, Config& c, const WallProps& law) {
     };
     const double W = s.channel.width, L = s.channel.length, D = s.channel.opening;
     const double a = (W - D) / 2, b = (W + D) / 2;
+    if (g.shape == scene::ShapeKind::channel && g.floor_thickness > 0) return add_slab_channel(s, c, law);
     switch (g.shape) {
         case scene::ShapeKind::channel:
         case scene::ShapeKind::silo:

@@ -904,6 +904,11 @@ void read_frame(Reader& r, toml::table& root, Scene& s, double d_max) {
                                      {[&](double v) { return v >= 0 && v < s.channel.width; },
                                       "must be in [0, channel.width) = [0, " + fmt(s.channel.width) + ")"},
                                      std::nullopt);
+        s.geometry.floor_thickness = r.number(s, "channel.floor_thickness", kLength, nonnegative(), 0.0,
+                                              "0: a line");
+        if (s.geometry.floor_thickness > 0 && s.channel.opening == 0)
+            r.fail_value(s, "channel.floor_thickness", s.geometry.floor_thickness,
+                         "a floor slab needs an opening to make a slot: channel.opening is 0; use 0");
     } else {
         read_shape_keys(r, root, s, d_max);
     }
@@ -1274,7 +1279,8 @@ toml::table to_table(const Scene& s) {
                              {"restitution", s.wall.restitution},
                              {"restitution_speed", s.wall.restitution_speed}}},
         {"channel", toml::table{{"width", s.channel.width}, {"length", s.channel.length},
-                                {"opening", s.channel.opening}}},
+                                {"opening", s.channel.opening},
+                                {"floor_thickness", s.geometry.floor_thickness}}},
         {"inflow", toml::table{{"rate", s.inflow.rate}, {"arrivals", to_string(s.inflow.arrivals)},
                                {"speed", s.inflow.speed}, {"speed_spread", s.inflow.speed_spread},
                                {"band", s.inflow.band}, {"max_attempts", s.inflow.max_attempts}}},

@@ -101,6 +101,10 @@ struct Geometry {
     double angle = 0;     // geometry.angle, degrees to the horizontal (hopper)
     double vertical = 0;  // geometry.vertical, m: vertical walls above the hopper's inclines
     double gate = -1;     // geometry.gate, s: a gate over the opening, removed then; < 0: none
+    // channel.floor_thickness, m (the channel shape only): 0 the floor is a line at y = 0; > 0 a
+    // slab from y = 0 down to -floor_thickness, its opening a slot with vertical sides. Kept here
+    // since it makes the channel a general geometry (plain() is false).
+    double floor_thickness = 0;
     WallMaterial material;  // geometry.mu, .restitution (.restitution_speed) or .gamma: the shape's walls
     std::vector<WallSpec> walls;      // [[walls]]
     std::vector<WallSpec> obstacles;  // [[obstacles]]
@@ -109,7 +113,7 @@ struct Geometry {
     double x0 = 0, y0 = 0;
     // Only the paper's channel: the engine's original wall path, bits and checks.
     bool plain() const {
-        return shape == ShapeKind::channel && walls.empty() && obstacles.empty();
+        return shape == ShapeKind::channel && walls.empty() && obstacles.empty() && floor_thickness == 0;
     }
 };
 
