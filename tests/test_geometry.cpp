@@ -382,3 +382,29 @@ TEST(Geometry, FloorSlabSlotSidesAreTouchedOnlyWithinTheSlab) {
         EXPECT_LT(e.x, b + kR);
     }
 }
+
+// wall.mu on the paper's channel (its original wall loop): a bead launched sliding along a closed
+// floor without spin ends up rolling at 5/7 of its speed whatever the (non-zero) Coulomb cap,
+// since its angular momentum about the contact point is conserved (I = 2/5 m r^2: v_roll =
+// v0 / (1 + I / (m r^2)) = 5/7 v0); with wall.mu = 0 the floor exerts no tangential force, so the
+// bead slides on at v0, although the grain-grain contact.mu is 0.4. The default is contact.mu.
+TEST(Geometry, WallMuIsTheChannelWallsCoulombCap) {
+    const std::string channel =
+        "[channel]\nwidth = { reduced = 24 }\nlength = { reduced = 20 }\nopening = 0\n";
+    EXPECT_EQ(scene_of(channel + "[contact]\nmu = 0.3\n").wall.mu, 0.3);
+    auto final_vx = [&](const std::string& wall_mu) {
+        const scene::Scene s = scene_of(channel + "[wall]\nmu = " + wall_mu + "\n");
+        EXPECT_TRUE(s.geometry.plain());
+        physics::World w(physics::configure(s));
+        const double delta = kM * s.gravity / s.wall.k_n;  // resting overlap on the linear wall
+        w.grains.add(0, 3 * kD, kR - delta, 0.1, 0, kR, kM, 0.4 * kM * kR * kR, 0);
+        w.compute_forces();
+        w.advance(static_cast<std::uint64_t>(std::llround(0.1 / s.dt)), {});
+        return w.grains.vx[0];
+    };
+    EXPECT_EQ(final_vx("0"), 0.1);
+    // 1e-3 relative: the slip decays with time constant (m / 3.5) / gamma_s ~ 1.4e-4 s, gone
+    // long before 0.1 s; what is left is rounding and the normal spring's small oscillation.
+    EXPECT_NEAR(final_vx("0.4"), 0.1 * 5 / 7, 1e-4);
+    EXPECT_NEAR(final_vx("0.1"), 0.1 * 5 / 7, 1e-4);
+}

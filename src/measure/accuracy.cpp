@@ -151,7 +151,7 @@ double restitution_at(const scene::Scene& s, double dt, double speed) {
 
 double gas_energy_drift(const scene::Scene& s, double dt, double duration) {
     physics::Config c = raw_config(s, dt);
-    c.laws.gamma_n = c.laws.gamma_s = c.laws.mu = c.laws.wall_gamma = 0;
+    c.laws.gamma_n = c.laws.gamma_s = c.laws.mu = c.laws.wall_mu = c.laws.wall_gamma = 0;
     c.friction = false;
     c.gravity = 0;
     const double d = s.grains.diameter, a = 2.2 * d;  // lattice spacing: area fraction 0.16

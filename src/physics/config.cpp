@@ -86,9 +86,12 @@ Config config_of(const scene::Scene& s) {
     c.laws.gamma_s = s.contact.gamma_s;
     c.laws.mu = s.contact.mu;
     c.laws.wall_k = s.wall.k_n;
+    c.laws.wall_mu = s.wall.mu;
     c.gravity = s.gravity;
     c.dt = s.dt;
-    c.friction = s.contact.mu > 0 && s.contact.gamma_s > 0;
+    // Friction (the tangential force and spin) is on when either cap is: wall.mu > 0 with
+    // contact.mu = 0 still needs the spin (as a general wall's own mu does, build_walls).
+    c.friction = (s.contact.mu > 0 || s.wall.mu > 0) && s.contact.gamma_s > 0;
     c.r_max = s.grains.diameter * (1 + s.grains.polydispersity) / 2;
     c.skin = s.neighbours.skin;
 

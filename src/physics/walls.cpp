@@ -31,7 +31,7 @@ WallProps law_of(const scene::Scene& s, const Config& c, const scene::WallMateri
                  const std::string& key) {
     WallProps p;
     p.gamma = c.laws.wall_gamma;
-    p.mu = s.contact.mu;
+    p.mu = s.wall.mu;
     if (m.has_damping && !m.from_restitution) p.gamma = m.gamma;
     if (m.from_restitution) {
         try {

@@ -24,7 +24,7 @@ namespace granflow::physics {
 
 // Expands the scene's geometry into c.walls (and, unless it is the plain channel, c.wall_props),
 // and sets c.bounds, c.container and c.sink_y. The wall laws default to c.laws (set before) and
-// contact.mu; a wall's restitution is solved for its dashpot on grains.mass. Throws SceneError
+// wall.mu; a wall's restitution is solved for its dashpot on grains.mass. Throws SceneError
 // for an unreachable restitution.
 void build_walls(const scene::Scene& s, Config& c);
 

@@ -271,7 +271,7 @@ template <bool Friction>
 void World::wall_forces(int b, int e) {
     Grains& g = grains;
     const Linear wall{cfg_.laws.wall_k, cfg_.laws.wall_gamma};
-    const double gs = cfg_.laws.gamma_s, mu = cfg_.laws.mu;
+    const double gs = cfg_.laws.gamma_s, mu = cfg_.laws.wall_mu;
     const Segment* walls = cfg_.walls.data();
     const int* wall_row = list_.wall_row_.data();
     const int* wall_seg = list_.wall_.data();
@@ -340,7 +340,7 @@ std::vector<ContactForce> World::contacts_impl() const {
                                                          g.x[i], g.y[i], g.r[i], g.px[i], g.py[i], pwi,
                                                          cfg_.laws.wall_k, gs, h)
                         : wall_contact<Friction>(cfg_.walls[k], g.x[i], g.y[i], g.r[i], g.px[i], g.py[i], pwi, wall,
-                                                 gs, mu, h);
+                                                 gs, cfg_.laws.wall_mu, h);
             if (!touch) continue;
             ContactForce c;
             c.i = static_cast<int>(i);

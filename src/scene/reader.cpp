@@ -887,6 +887,7 @@ void read_wall_law(Reader& r, toml::table& root, Scene& s) {
     }
     s.wall.restitution_speed = r.number(s, "wall.restitution_speed", kSpeed, positive(), 1.0,
                                         "the paper's 1 m/s");
+    s.wall.mu = r.number(s, "wall.mu", kDimless, nonnegative(), s.contact.mu, "contact.mu");
     if (has_gamma && r.present("wall.restitution_speed"))
         r.fail("wall.restitution_speed", root.at_path("wall.restitution_speed").node(),
                "only meaningful with wall.restitution");
@@ -1277,7 +1278,7 @@ toml::table to_table(const Scene& s) {
         {"wall", toml::table{{"k_n", s.wall.k_n}, {"gamma", s.wall.gamma},
                              {"damping_from_restitution", s.wall.damping_from_restitution},
                              {"restitution", s.wall.restitution},
-                             {"restitution_speed", s.wall.restitution_speed}}},
+                             {"restitution_speed", s.wall.restitution_speed}, {"mu", s.wall.mu}}},
         {"channel", toml::table{{"width", s.channel.width}, {"length", s.channel.length},
                                 {"opening", s.channel.opening},
                                 {"floor_thickness", s.geometry.floor_thickness}}},

@@ -55,6 +55,7 @@ struct Wall {
     double gamma = 0;         // wall.gamma, kg/s (given, or solved from the restitution)
     double restitution = 0;   // wall.restitution (target, when given)
     double restitution_speed = 0;  // wall.restitution_speed, m/s: impact speed of the target
+    double mu = 0.4;          // wall.mu: Coulomb cap of the tangential force (default contact.mu)
 };
 
 // The channel: side walls x = 0 and x = width from y = 0 to y = length; a floor at y = 0 with a
