@@ -330,3 +330,81 @@ TEST(Geometry, EachWallHasItsOwnRestitutionAndFriction) {
     ASSERT_EQ(cs.wall_props.size(), 5u);
     for (const physics::WallProps& p : cs.wall_props) EXPECT_EQ(p.mu, 0.1) << p.name;
 }
+
+// channel.floor_thickness: the floor a slab from y = 0 down to -t, its opening a slot with
+// vertical sides. Two grains start inside the slot, moving towards its sides: every contact with
+// a slot side is on the side itself, within the slab (y in [-t, 0]), and the sink lies sink.depth
+// below the slab, where both grains leave.
+TEST(Geometry, FloorSlabSlotSidesAreTouchedOnlyWithinTheSlab) {
+    const double t = 4 * kD;
+    const scene::Scene s = scene_of(
+        "[channel]\nwidth = { reduced = 24 }\nlength = { reduced = 20 }\nopening = { reduced = 9.5 }\n"
+        "floor_thickness = { reduced = 4 }\n");
+    ASSERT_FALSE(s.geometry.plain());
+    physics::World w(physics::configure(s));
+    const physics::Config& c = w.config();
+    EXPECT_NEAR(c.sink_y, -t - s.sink.depth, 1e-15);
+    int left = -1, right = -1;
+    for (std::size_t k = 0; k < c.walls.size(); ++k) {
+        if (c.wall_props[k].name == "slot_left") left = static_cast<int>(k);
+        if (c.wall_props[k].name == "slot_right") right = static_cast<int>(k);
+    }
+    ASSERT_GE(left, 0);
+    ASSERT_GE(right, 0);
+    const double a = (s.channel.width - s.channel.opening) / 2, b = a + s.channel.opening;
+    w.grains.add(0, a + 1.5 * kD, -0.3 * kD, -0.3, 0, kR, kM, 0.4 * kM * kR * kR, 0);
+    w.grains.add(1, b - 1.5 * kD, -0.3 * kD, 0.3, 0, kR, kM, 0.4 * kM * kR * kR, 0);
+    physics::Sources src(s, w);
+    w.compute_forces();
+    int touched_left = 0, touched_right = 0;
+    w.advance(static_cast<std::uint64_t>(std::llround(0.5 / s.dt)), [&] {
+        for (const physics::ContactForce& f : w.contact_forces()) {
+            if (f.wall != left && f.wall != right) continue;
+            (f.wall == left ? touched_left : touched_right)++;
+            EXPECT_NEAR(f.x, f.wall == left ? a : b, 1e-12);  // on the side, not its extension
+            EXPECT_GE(f.y, -t);
+            EXPECT_LE(f.y, 0.0);
+        }
+        for (std::size_t i = 0; i < w.grains.size(); ++i) {
+            if (w.grains.y[i] < -t) continue;  // below the slab: no wall
+            EXPECT_GT(w.grains.x[i], a);  // a grain never passes a side within the slab
+            EXPECT_LT(w.grains.x[i], b);
+        }
+        src.after_step(w);
+        return w.grains.size() > 0;
+    });
+    EXPECT_GT(touched_left, 0);
+    EXPECT_GT(touched_right, 0);
+    // Both left through the sink below the slab, within the slot's x range.
+    ASSERT_EQ(src.exits().size(), 2u);
+    for (const physics::Exit& e : src.exits()) {
+        EXPECT_GT(e.x, a - kR);
+        EXPECT_LT(e.x, b + kR);
+    }
+}
+
+// wall.mu on the paper's channel (its original wall loop): a bead launched sliding along a closed
+// floor without spin ends up rolling at 5/7 of its speed whatever the (non-zero) Coulomb cap,
+// since its angular momentum about the contact point is conserved (I = 2/5 m r^2: v_roll =
+// v0 / (1 + I / (m r^2)) = 5/7 v0); with wall.mu = 0 the floor exerts no tangential force, so the
+// bead slides on at v0, although the grain-grain contact.mu is 0.4. The default is contact.mu.
+TEST(Geometry, WallMuIsTheChannelWallsCoulombCap) {
+    const std::string channel =
+        "[channel]\nwidth = { reduced = 24 }\nlength = { reduced = 20 }\nopening = 0\n";
+    EXPECT_EQ(scene_of(channel + "[contact]\nmu = 0.3\n").wall.mu, 0.3);
+    auto final_vx = [&](const std::string& wall_mu) {
+        const scene::Scene s = scene_of(channel + "[wall]\nmu = " + wall_mu + "\n");
+        EXPECT_TRUE(s.geometry.plain());
+        physics::World w(physics::configure(s));
+        const double delta = kM * s.gravity / s.wall.k_n;  // resting overlap on the linear wall
+        w.grains.add(0, 3 * kD, kR - delta, 0.1, 0, kR, kM, 0.4 * kM * kR * kR, 0);
+        w.compute_forces();
+        w.advance(static_cast<std::uint64_t>(std::llround(0.1 / s.dt)), {});
+        return w.grains.vx[0];
+    };
+    EXPECT_EQ(final_vx("0"), 0.1);
+    // 1e-3 relative: the slip decays with time constant (m / 3.5) / gamma_s ~ 1.4e-4 s, gone
+    // long before 0.1 s; what is left is rounding and the normal spring's small oscillation.
+    EXPECT_NEAR(final_vx("0.4"), 0.1 * 5 / 7, 1e-4);
+    EXPECT_NEAR(final_vx("0.1"), 0.1 * 5 / 7, 1e-4);
+}

@@ -34,9 +34,11 @@ namespace {
 
 // A run checkpoint (format 3): one record (physics/checkpoint.hpp: magic, length, payload,
 // CRC-32) holding the scene as it was read (its file's name and text, the --set overrides), the
-// timeseries rows so far, the grain-steps so far, the clog detector's record (format 3: the
-// clogs so far and the state of the detection, so a resumed run's clogs.csv equals the
-// uninterrupted run's; arches cannot be replayed from the exits), then the physics record.
+// timeseries rows so far (as text, in the column layout of measure/sample.hpp), the grain-steps
+// so far, the clog detector's record (the clogs so far and the state of the detection, so a
+// resumed run's clogs.csv equals the uninterrupted run's; arches cannot be replayed from the
+// exits), then the physics record. Format history: 2 had no clog record and the rows without
+// window_packing, so a format-2 checkpoint is refused (another version) instead of misread.
 constexpr physics::RecordFormat kRunFormat{"GFRUN", 3, "run checkpoint"};
 
 // The scene a resumed run's Sources are made with: its grains come from the checkpoint, so no

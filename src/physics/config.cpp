@@ -49,7 +49,9 @@ Derived derive(const scene::Scene& s, const Config& cfg) {
     exponents(s.contact.normal, p, q);
     const double d_min = s.grains.diameter * (1 - s.grains.polydispersity);
     const GrainProps small = grain_props(s, d_min);
-    d.impact_speed = std::sqrt(s.inflow.speed * s.inflow.speed + 2 * s.gravity * s.channel.length);
+    // The fastest arrival starts at inflow.speed + inflow.speed_spread.
+    const double v0 = s.inflow.speed + s.inflow.speed_spread;
+    d.impact_speed = std::sqrt(v0 * v0 + 2 * s.gravity * s.channel.length);
     // The Hertz time shrinks with speed as v^(-1/5): the largest expected speed gives the
     // shortest collision. Without any motion source fall back to the reduced unit sqrt(g d).
     const double v = d.impact_speed > 0 ? d.impact_speed : 1.0;
@@ -84,9 +86,12 @@ Config config_of(const scene::Scene& s) {
     c.laws.gamma_s = s.contact.gamma_s;
     c.laws.mu = s.contact.mu;
     c.laws.wall_k = s.wall.k_n;
+    c.laws.wall_mu = s.wall.mu;
     c.gravity = s.gravity;
     c.dt = s.dt;
-    c.friction = s.contact.mu > 0 && s.contact.gamma_s > 0;
+    // Friction (the tangential force and spin) is on when either cap is: wall.mu > 0 with
+    // contact.mu = 0 still needs the spin (as a general wall's own mu does, build_walls).
+    c.friction = (s.contact.mu > 0 || s.wall.mu > 0) && s.contact.gamma_s > 0;
     c.r_max = s.grains.diameter * (1 + s.grains.polydispersity) / 2;
     c.skin = s.neighbours.skin;
 

@@ -56,6 +56,7 @@ const char* to_string(ShapeKind k) {
 }
 
 const char* to_string(ClogRestart r) { return r == ClogRestart::off ? "off" : "remove_arch"; }
+const char* to_string(Arrivals a) { return a == Arrivals::poisson ? "poisson" : "regular"; }
 const char* to_string(Shape s) { return s == Shape::bead ? "bead" : "disk"; }
 const char* to_string(FillKind k) {
     switch (k) {
@@ -887,6 +888,7 @@ void read_wall_law(Reader& r, toml::table& root, Scene& s) {
     }
     s.wall.restitution_speed = r.number(s, "wall.restitution_speed", kSpeed, positive(), 1.0,
                                         "the paper's 1 m/s");
+    s.wall.mu = r.number(s, "wall.mu", kDimless, nonnegative(), s.contact.mu, "contact.mu");
     if (has_gamma && r.present("wall.restitution_speed"))
         r.fail("wall.restitution_speed", root.at_path("wall.restitution_speed").node(),
                "only meaningful with wall.restitution");
@@ -904,6 +906,11 @@ void read_frame(Reader& r, toml::table& root, Scene& s, double d_max) {
                                      {[&](double v) { return v >= 0 && v < s.channel.width; },
                                       "must be in [0, channel.width) = [0, " + fmt(s.channel.width) + ")"},
                                      std::nullopt);
+        s.geometry.floor_thickness = r.number(s, "channel.floor_thickness", kLength, nonnegative(), 0.0,
+                                              "0: a line");
+        if (s.geometry.floor_thickness > 0 && s.channel.opening == 0)
+            r.fail_value(s, "channel.floor_thickness", s.geometry.floor_thickness,
+                         "a floor slab needs an opening to make a slot: channel.opening is 0; use 0");
     } else {
         read_shape_keys(r, root, s, d_max);
     }
@@ -921,7 +928,14 @@ std::string grain_room(const Reader& r, const Scene& s, double d_max) {
 // [inflow]; `room` is grain_room.
 void read_inflow(Reader& r, Scene& s, double d_max, const std::string& room) {
     s.inflow.rate = r.number(s, "inflow.rate", kRate, nonnegative(), 0.0);
+    s.inflow.arrivals = r.choice<Arrivals>(
+        s, "inflow.arrivals", {{"poisson", Arrivals::poisson}, {"regular", Arrivals::regular}}, Arrivals::poisson);
     s.inflow.speed = r.number(s, "inflow.speed", kSpeed, nonnegative(), 0.0);
+    s.inflow.speed_spread = r.number(s, "inflow.speed_spread", kSpeed,
+                                     {[&](double v) { return v >= 0 && v <= s.inflow.speed; },
+                                      "must be in [0, inflow.speed] = [0, " + fmt(s.inflow.speed) +
+                                          "] m/s, so that no arrival starts upwards"},
+                                     0.0);
     const double L = s.channel.length;
     s.inflow.band = r.number(s, "inflow.band", kLength, within(0, L, false),
                              reduced_default(r, s, 4, kLength).value_or(4 * s.grains.diameter), "4 d");
@@ -1015,6 +1029,7 @@ void read_window(Reader& r, Scene& s) {
                                  gx0 + s.channel.width / 2, "the channel's centre");
     s.window.y_bottom = r.number(s, "window.y_bottom", kLength,
                                  within(gy0, gy0 + s.channel.length, false), gy0);
+    s.window.contact_gap = r.number(s, "window.contact_gap", kLength, nonnegative(), 0.0);
     // The window [x_center - width/2, x_center + width/2] x [y_bottom, y_bottom + height] must lie
     // in the channel [0, W] x [0, L] (when it is measured; a disabled window is neither measured
     // nor drawn). The size is named when it alone cannot fit, else the position when it was given.
@@ -1291,17 +1306,20 @@ toml::table to_table(const Scene& s) {
         {"wall", toml::table{{"k_n", s.wall.k_n}, {"gamma", s.wall.gamma},
                              {"damping_from_restitution", s.wall.damping_from_restitution},
                              {"restitution", s.wall.restitution},
-                             {"restitution_speed", s.wall.restitution_speed}}},
+                             {"restitution_speed", s.wall.restitution_speed}, {"mu", s.wall.mu}}},
         {"channel", toml::table{{"width", s.channel.width}, {"length", s.channel.length},
-                                {"opening", s.channel.opening}}},
-        {"inflow", toml::table{{"rate", s.inflow.rate}, {"speed", s.inflow.speed},
+                                {"opening", s.channel.opening},
+                                {"floor_thickness", s.geometry.floor_thickness}}},
+        {"inflow", toml::table{{"rate", s.inflow.rate}, {"arrivals", to_string(s.inflow.arrivals)},
+                               {"speed", s.inflow.speed}, {"speed_spread", s.inflow.speed_spread},
                                {"band", s.inflow.band}, {"max_attempts", s.inflow.max_attempts}}},
         {"fill", toml::table{{"kind", to_string(s.fill.kind)}, {"count", s.fill.count},
                              {"height", s.fill.height}, {"gap", s.fill.gap}, {"file", s.fill.file}}},
         {"sink", toml::table{{"depth", s.sink.depth}, {"enabled", s.sink.enabled}}},
         {"geometry", geometry_table(s.geometry)},
         {"window", toml::table{{"enabled", s.window.enabled}, {"width", s.window.width}, {"height", s.window.height},
-                               {"x_center", s.window.x_center}, {"y_bottom", s.window.y_bottom}}},
+                               {"x_center", s.window.x_center}, {"y_bottom", s.window.y_bottom},
+                               {"contact_gap", s.window.contact_gap}}},
         {"neighbours", toml::table{{"skin", s.neighbours.skin}}},
         {"checkpoint", toml::table{{"interval", s.checkpoint.interval}}},
         {"clog", toml::table{{"detection", s.clog_detection()}, {"time", s.clog.time},

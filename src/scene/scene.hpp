@@ -55,6 +55,7 @@ struct Wall {
     double gamma = 0;         // wall.gamma, kg/s (given, or solved from the restitution)
     double restitution = 0;   // wall.restitution (target, when given)
     double restitution_speed = 0;  // wall.restitution_speed, m/s: impact speed of the target
+    double mu = 0.4;          // wall.mu: Coulomb cap of the tangential force (default contact.mu)
 };
 
 // The channel: side walls x = 0 and x = width from y = 0 to y = length; a floor at y = 0 with a
@@ -101,6 +102,10 @@ struct Geometry {
     double angle = 0;     // geometry.angle, degrees to the horizontal (hopper)
     double vertical = 0;  // geometry.vertical, m: vertical walls above the hopper's inclines
     double gate = -1;     // geometry.gate, s: a gate over the opening, removed then; < 0: none
+    // channel.floor_thickness, m (the channel shape only): 0 the floor is a line at y = 0; > 0 a
+    // slab from y = 0 down to -floor_thickness, its opening a slot with vertical sides. Kept here
+    // since it makes the channel a general geometry (plain() is false).
+    double floor_thickness = 0;
     WallMaterial material;  // geometry.mu, .restitution (.restitution_speed) or .gamma: the shape's walls
     std::vector<WallSpec> walls;      // [[walls]]
     std::vector<WallSpec> obstacles;  // [[obstacles]]
@@ -109,13 +114,21 @@ struct Geometry {
     double x0 = 0, y0 = 0;
     // Only the paper's channel: the engine's original wall path, bits and checks.
     bool plain() const {
-        return shape == ShapeKind::channel && walls.empty() && obstacles.empty();
+        return shape == ShapeKind::channel && walls.empty() && obstacles.empty() && floor_thickness == 0;
     }
 };
 
+// How inflow arrivals are spaced in time (inflow.arrivals): a Poisson process (exponential gaps,
+// mean 1/rate), or a regular stream (every gap 1/rate). Either way positions are random in the band.
+enum class Arrivals { poisson, regular };
+const char* to_string(Arrivals);
+
 struct Inflow {
-    double rate = 0;       // inflow.rate, grains/s (0: no inflow); Poisson arrivals
+    double rate = 0;       // inflow.rate, grains/s (0: no inflow)
+    Arrivals arrivals = Arrivals::poisson;  // inflow.arrivals
     double speed = 0;      // inflow.speed, m/s downwards
+    double speed_spread = 0;  // inflow.speed_spread, m/s: each arrival's downward speed uniform in
+                              // [speed - spread, speed + spread]; at most speed (none starts upward)
     double band = 0;       // inflow.band, m: inserted at random y in [length - band, length]
     int max_attempts = 20; // inflow.max_attempts: positions tried before an arrival is dropped
 };
@@ -139,6 +152,7 @@ struct Window {
     double width = 0, height = 0;  // window.width, window.height, m
     double x_center = 0;           // window.x_center, m
     double y_bottom = 0;           // window.y_bottom, m
+    double contact_gap = 0;        // window.contact_gap, m: window contacts are pairs closer than r_i + r_j + gap
 };
 
 // Neighbour search: a Verlet list of pairs within r_i + r_j + skin, rebuilt when a grain has moved
