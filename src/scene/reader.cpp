@@ -688,8 +688,9 @@ std::vector<WallSpec> read_wall_list(Reader& r, toml::table& root, Scene& s, con
     if (!n) return out;
     r.record(s, section, n);
     const toml::array* a = n->as_array();
-    if (!a || !a->is_array_of_tables())
-        r.fail(section, n, std::string("expected a list of tables, [[") + section + "]]");
+    // An empty list is none (e.g. --set obstacles=[] takes a scene's obstacles away).
+    if (!a || (!a->empty() && !a->is_array_of_tables()))
+        r.fail(section, n, std::string("expected a list of tables, [[") + section + "]] (or [] for none)");
     const bool obstacle = std::string(section) == "obstacles";
     for (std::size_t k = 0; k < a->size(); ++k) {
         const toml::table& t = *a->get(k)->as_table();
