@@ -120,3 +120,8 @@ add_test(NAME python_phase_diagram_fit
 # /usr/bin/python3, as above).
 add_test(NAME python_discharge_fit
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/discharge_fit_test.py)
+
+# scripts/avalanches.py (issue 14's avalanche statistics) against sizes drawn from a geometric and
+# a uniform law.
+add_test(NAME python_avalanches_fit
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/avalanches_fit.py)
