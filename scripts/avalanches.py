@@ -8,10 +8,11 @@ avalanches.csv (measure/clogs.hpp: index,start,end,grains,clog,kind), keeps the 
 (between two clogs; the first one depends on the fill and the gate, the last is cut by the run's
 end), and per case (the values of the swept keys, seeds pooled) writes to OUT_DIR:
 
-  avalanches_cases.tsv  case, runs, avalanches, mean size, its standard error (s / sqrt(n)),
+  avalanches_cases.tsv  case, the first swept key's SI value, runs, avalanches, mean size, its standard error (s / sqrt(n)),
                         standard deviation / mean (1 for an exponential law), the exponential
                         tail's fit (below) and its Kolmogorov-Smirnov distance and p-value
-  avalanches_ccdf.tsv   per case, the complementary cumulative distribution P(S >= s)
+  avalanches_ccdf.tsv   per case a block (a title line, then s and P(S >= s), the complementary
+                        cumulative distribution), blocks two blank lines apart (gnuplot's index)
 
 The tail: for sizes s >= s0 (s0 the case's median), a geometric law P(S = s) = (1 - q) q^(s - s0)
 (the discrete exponential), q by maximum likelihood, q = m / (1 + m) with m the mean of s - s0
@@ -64,12 +65,14 @@ def read_cases(dirs):
         with open(os.path.join(d, "sweep.csv"), newline="") as f:
             reader = csv.DictReader(f)
             keys = reader.fieldnames[: reader.fieldnames.index("seed")]
+            si = [k for k in keys if k.endswith("_si")]
             keys = [k for k in keys if not k.endswith("_si")]
             for row in reader:
                 label = " ".join("%s=%s" % (k, row[k]) for k in keys)
                 with open(os.path.join(d, row["folder"], "avalanches.csv"), newline="") as a:
                     sizes = [int(r["grains"]) for r in csv.DictReader(a) if r["kind"] == "full"]
-                c = cases.setdefault(label, {"runs": 0, "sizes": []})
+                x = float(row[si[0]]) if si else math.nan  # the first swept key's SI value
+                c = cases.setdefault(label, {"runs": 0, "sizes": [], "x": x})
                 c["runs"] += 1
                 c["sizes"] += sizes
     return cases
@@ -83,19 +86,19 @@ def main(argv):
     cases = read_cases(dirs)
     with open(os.path.join(out, "avalanches_cases.tsv"), "w") as f, \
             open(os.path.join(out, "avalanches_ccdf.tsv"), "w") as g:
-        f.write("case\truns\tavalanches\tmean\tse_mean\tcv\ttail_from\ttail_q\ttail_decay\tks_distance\tks_p\n")
+        f.write("case\tx_si\truns\tavalanches\tmean\tse_mean\tcv\ttail_from\ttail_q\ttail_decay\tks_distance\tks_p\n")
         for label, c in cases.items():
             s = np.array(c["sizes"], dtype=float)
             n = len(s)
             if n < 2:
-                f.write("%s\t%d\t%d\tnan\tnan\tnan\tnan\tnan\tnan\tnan\tnan\n" % (label, c["runs"], n))
+                f.write("%s\t%g\t%d\t%d\tnan\tnan\tnan\tnan\tnan\tnan\tnan\tnan\n" % (label, c["x"], c["runs"], n))
                 continue
             mean, sd = s.mean(), s.std(ddof=1)
             s0, q, dist, p, _ = tail_fit(s)
             decay = -1 / math.log(q) if 0 < q < 1 else math.nan  # grains per e-fold of P(S >= s)
-            f.write("%s\t%d\t%d\t%.2f\t%.2f\t%.3f\t%g\t%.4f\t%.2f\t%.3f\t%.3f\n" %
-                    (label, c["runs"], n, mean, sd / math.sqrt(n), sd / mean, s0, q, decay, dist, p))
-            g.write("# %s\n" % label)
+            f.write("%s\t%g\t%d\t%d\t%.2f\t%.2f\t%.3f\t%g\t%.4f\t%.2f\t%.3f\t%.3f\n" %
+                    (label, c["x"], c["runs"], n, mean, sd / math.sqrt(n), sd / mean, s0, q, decay, dist, p))
+            g.write('"%s"\t"P(S>=s)"\n' % label.replace('"', "'"))  # the block's title line
             for x in np.unique(s):
                 g.write("%g\t%.6f\n" % (x, np.mean(s >= x)))
             g.write("\n\n")
