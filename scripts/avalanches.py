@@ -29,6 +29,7 @@ fails to reject it.
 import csv
 import math
 import os
+import re
 import sys
 
 import numpy as np
@@ -59,6 +60,12 @@ def tail_fit(sizes):
     return s0, q, dist, kolmogorov_q(lam), n
 
 
+def short(value):
+    """'{ reduced = 2.5 }' as '2.5 d'; other values as written."""
+    m = re.fullmatch(r"\{\s*reduced\s*=\s*([^ }]+)\s*\}", value.strip())
+    return m.group(1) + " d" if m else value
+
+
 def read_cases(dirs):
     cases = {}
     for d in dirs:
@@ -68,7 +75,7 @@ def read_cases(dirs):
             si = [k for k in keys if k.endswith("_si")]
             keys = [k for k in keys if not k.endswith("_si")]
             for row in reader:
-                label = " ".join("%s=%s" % (k, row[k]) for k in keys)
+                label = " ".join("%s = %s" % (k, short(row[k])) for k in keys)
                 with open(os.path.join(d, row["folder"], "avalanches.csv"), newline="") as a:
                     sizes = [int(r["grains"]) for r in csv.DictReader(a) if r["kind"] == "full"]
                 x = float(row[si[0]]) if si else math.nan  # the first swept key's SI value
@@ -87,6 +94,7 @@ def main(argv):
     with open(os.path.join(out, "avalanches_cases.tsv"), "w") as f, \
             open(os.path.join(out, "avalanches_ccdf.tsv"), "w") as g:
         f.write("case\tx_si\truns\tavalanches\tmean\tse_mean\tcv\ttail_from\ttail_q\ttail_decay\tks_distance\tks_p\n")
+        blocks = 0
         for label, c in cases.items():
             s = np.array(c["sizes"], dtype=float)
             n = len(s)
@@ -98,10 +106,12 @@ def main(argv):
             decay = -1 / math.log(q) if 0 < q < 1 else math.nan  # grains per e-fold of P(S >= s)
             f.write("%s\t%g\t%d\t%d\t%.2f\t%.2f\t%.3f\t%g\t%.4f\t%.2f\t%.3f\t%.3f\n" %
                     (label, c["x"], c["runs"], n, mean, sd / math.sqrt(n), sd / mean, s0, q, decay, dist, p))
+            if blocks:
+                g.write("\n\n")  # between blocks only: a trailing pair would make an empty block
+            blocks += 1
             g.write('"%s"\t"P(S>=s)"\n' % label.replace('"', "'"))  # the block's title line
             for x in np.unique(s):
                 g.write("%g\t%.6f\n" % (x, np.mean(s >= x)))
-            g.write("\n\n")
     sys.stdout.write(open(os.path.join(out, "avalanches_cases.tsv")).read())
 
 

@@ -30,6 +30,8 @@ set title "Mean avalanche size against the opening"
 set xlabel "opening D/d"
 set ylabel "mean avalanche size (grains)"
 set key top left
+set offsets 0.1, 0.1, 0, 0
+set yrange [0:*]
 set datafile columnheaders
 plot cases using ($2/d):5:6 with yerrorbars pt 7 ps 1.2 lc rgb "#b2182b" title "mean +- standard error (full avalanches, seeds pooled)"
 unset multiplot

@@ -60,7 +60,7 @@ with tempfile.TemporaryDirectory() as tmp:
     subprocess.run([sys.executable, script, os.path.join(tmp, "out"), os.path.join(tmp, "s")], check=True,
                    stdout=subprocess.DEVNULL)
     c = cases(os.path.join(tmp, "out"))
-    g, u = c["geometry.opening=g"], c["geometry.opening=u"]
+    g, u = c["geometry.opening = g"], c["geometry.opening = u"]
     n = int(g["avalanches"])
     check(n == 800 and g["runs"] == "2", "geometric case: %s runs, %d avalanches (first/cut left out?)" % (g["runs"], n))
     se_law = math.sqrt(q / (1 - q) ** 2 / n)
