@@ -55,6 +55,34 @@ def series(folder):
     return read_csv(os.path.join(folder, "timeseries.csv"))
 
 
+def fig4a_samples(folder):
+    """Fig. 4a's samples of a run: (N, T/m, t) after t = 0.5 s (past the filling) with both
+    defined and T > 0."""
+    pts = [(num(s["window_contacts"]), num(s["window_T_over_m"]), num(s["t"])) for s in series(folder)]
+    return [q for q in pts if math.isfinite(q[0]) and math.isfinite(q[1]) and q[1] > 0 and q[2] > 0.5]
+
+
+def dense_fit(pts, t_on):
+    """The fit of Fig. 4a on a dense run's samples pts [(N, T/m, t)] with onset t_on: its samples
+    from 0.5 s before the onset on (the way down from the dilute cluster, and the dense state)
+    with N > 0. T = a m exp(-b N) is linear in N after a logarithm, ln(T/m) = ln a - b N, so a and
+    b come from the ordinary least-squares line of y = ln(T/m) on x = N: slope Sxy/Sxx with
+    Sxx = sum (x - mean x)^2, Sxy = sum (x - mean x) (y - mean y), intercept mean y - slope mean x
+    (e.g. Press et al., Numerical Recipes, 3rd ed., section 15.2); b = -slope, a = exp(intercept).
+    Returns ((a, b, samples) or None, the fitted [(N, T)], the others [(N, T)])."""
+    br = [(n, t) for n, t, tt in pts if tt >= t_on - 0.5 and n > 0]
+    rest = [(n, t) for n, t, tt in pts if not (tt >= t_on - 0.5 and n > 0)]
+    if len(br) <= 3:
+        return None, br, rest
+    xs = [n for n, _ in br]
+    ys = [math.log(t) for _, t in br]
+    mx, my = sum(xs) / len(xs), sum(ys) / len(ys)
+    sxx = sum((x - mx) ** 2 for x in xs)
+    sxy = sum((x - mx) * (y - my) for x, y in zip(xs, ys))
+    b = -sxy / sxx
+    return (math.exp(my + b * mx), b, len(br)), br, rest
+
+
 def fmt(v):
     if isinstance(v, int):
         return str(v)
@@ -183,39 +211,18 @@ def main(out, figs):
     # filling) with both defined and T > 0, for the paper's two widths (23.5 d, 24 d) and the
     # dense run. The paper fits the dense branch with T = 0.38 m exp(-1.55 N)
     # (../shared/paper/hu2004-channel-width.md, section 3.2; MODEL.md, "Figures to reproduce").
-    def samples(folder):
-        pts = [(num(s["window_contacts"]), num(s["window_T_over_m"]), num(s["t"])) for s in series(folder)]
-        return [q for q in pts if math.isfinite(q[0]) and math.isfinite(q[1]) and q[1] > 0 and q[2] > 0.5]
-
     blocks = []
     for w in (23.5, 24.0):
         folder, row = by_width(w)
         if folder and folder != dense_dir:
-            blocks.append((f"{w:g} d", ["T_over_m_J_per_kg"], [(n, t) for n, t, _ in samples(folder)]))
+            blocks.append((f"{w:g} d", ["T_over_m_J_per_kg"], [(n, t) for n, t, _ in fig4a_samples(folder)]))
     write_table(p("fig4a_runs.tsv"), "Fig. 4a: window contact number N and window T/m (J/kg), samples after t = 0.5 s,\n"
                 "the paper_sweep runs at the paper's widths 23.5 d and 24 d. Columns: N, T/m.", blocks)
     fit = None
     blocks = []
     if dense_row:
-        # The fit's samples: the dense run's from 0.5 s before its onset on (the way down from the
-        # dilute cluster, and the dense state) with N > 0. T = a m exp(-b N) is linear in N after a
-        # logarithm, ln(T/m) = ln a - b N, so a and b come from the ordinary least-squares line of
-        # y = ln(T/m) on x = N: slope Sxy/Sxx with Sxx = sum (x - mean x)^2, Sxy = sum (x - mean x)
-        # (y - mean y), intercept mean y - slope mean x (e.g. Press et al., Numerical Recipes,
-        # 3rd ed., section 15.2); b = -slope, a = exp(intercept).
         t_on = num(dense_row["onset_time"])
-        pts = samples(dense_dir)
-        br = [(n, t) for n, t, tt in pts if tt >= t_on - 0.5 and n > 0]
-        rest = [(n, t) for n, t, tt in pts if not (tt >= t_on - 0.5 and n > 0)]
-        if len(br) > 3:
-            xs = [n for n, _ in br]
-            ys = [math.log(t) for _, t in br]
-            mx, my = sum(xs) / len(xs), sum(ys) / len(ys)
-            sxx = sum((x - mx) ** 2 for x in xs)
-            sxy = sum((x - mx) * (y - my) for x, y in zip(xs, ys))
-            b = -sxy / sxx
-            a = math.exp(my + b * mx)
-            fit = (a, b, len(br))
+        fit, br, rest = dense_fit(fig4a_samples(dense_dir), t_on)
         blocks = [(f"{dense_label}, not fitted", ["T_over_m_J_per_kg"], rest),
                   (f"{dense_label}, fitted (t >= {t_on - 0.5:.2f} s)", ["T_over_m_J_per_kg"], br)]
     write_table(p("fig4a_dense.tsv"), "Fig. 4a: N and T/m (J/kg) of the dense run, samples after t = 0.5 s: first block the\n"
