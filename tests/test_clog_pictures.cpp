@@ -1,4 +1,4 @@
-// The clog pictures of app/outputs.hpp (RunOutputs::clog, ClogPictureOptions, opening_region):
+// The clog pictures of app/outputs.hpp (RunOutputs::clog, scene::EventPictures, opening_region):
 // the region over the opening from the walls (gates left out, a closed container's whole box),
 // clog_<index>.png with the arch grains marked at their places (pixel reads at positions the test
 // projects itself, camera.hpp's rule), clog_movie.mp4's frames around the first clog, and nothing
@@ -83,10 +83,10 @@ TEST(ClogPictures, SnapshotMarksTheArchAndTheMovieSpansTheFirstClog) {
     const auto dir = fresh_dir("pile");
     const auto s = scene::parse_scene(kPile, "pile.toml");
     app::RunOutputs outputs(s, dir.string());
-    app::ClogPictureOptions co;
+    scene::EventPictures co;
     co.snapshot = co.movie = true;
     co.before = co.after = 0.02;
-    co.interval = 0.01;
+    co.movie_interval = 0.01;
     co.height = 720;  // grains of ~21 px radius: the ring is several pixels wide
     outputs.set_clog_pictures(co);
     measure::RunOptions opt;

@@ -221,20 +221,13 @@ RunOutputs::RunOutputs(const scene::Scene& s, std::string dir) : s_(s), dir_(std
     }
     // The region above the opening: the observation window grown by 6 d to the sides and above,
     // and down to 3 d below the floor (grains leaving through the opening).
-    onset_outputs_ = (s_.onset.snapshot || s_.onset.movie) && s_.inflow.rate > 0;
+    onset_outputs_ = (s_.onset.pictures.snapshot || s_.onset.pictures.movie) && s_.inflow.rate > 0;
     {
         const double d = s_.grains.diameter;
         const physics::Rect win = measure::window_rect(s_);
         onset_region_ = {win.x0 - 6 * d, -3 * d, win.x1 + 6 * d, win.y1 + 6 * d};
     }
-    if (s_.clog_detection()) {  // the clog pictures' renderer is made at the first clog
-        clog_opt_.snapshot = s_.clog.snapshot;
-        clog_opt_.movie = s_.clog.movie;
-        clog_opt_.before = s_.clog.before;
-        clog_opt_.after = s_.clog.after;
-        clog_opt_.interval = s_.clog.movie_interval;
-        clog_opt_.height = s_.clog.height;
-    }
+    if (s_.clog_detection()) clog_opt_ = s_.clog.pictures;  // their renderer: at the first clog
     if (!s_.renders()) return;  // no OSMesa context unless a picture is asked for
     ropt_ = render_options(s_);
     renderer_ = std::make_unique<render::Renderer>(ropt_.width, ropt_.height);
@@ -281,7 +274,7 @@ void RunOutputs::movie_frame(const physics::World& w, const measure::Sample& smp
 
 void RunOutputs::onset_frame(const physics::World& w, const measure::Sample& smp) {
     if (onset_done_) return;
-    const double keep = s_.onset.before + s_.onset.window + 2 * s_.onset.movie_interval;
+    const double keep = s_.onset.pictures.before + s_.onset.window + 2 * s_.onset.pictures.movie_interval;
     if (std::isnan(smp.onset_time)) {  // not yet: keep the recent past
         onset_buffer_.push_back(crop(frame(w, smp), onset_region_, s_.grains.diameter));
         while (!onset_buffer_.empty() && onset_buffer_.front().time < w.time - keep)
@@ -290,7 +283,7 @@ void RunOutputs::onset_frame(const physics::World& w, const measure::Sample& smp
     }
     if (!onset_renderer_) {  // the onset is known now (found one window after it happened)
         onset_time_ = smp.onset_time;
-        int wd = 0, ht = s_.onset.height;
+        int wd = 0, ht = s_.onset.pictures.height;
         fit_size(onset_region_, wd, ht);
         onset_renderer_ = std::make_unique<render::Renderer>(wd, ht);
         onset_buffer_.push_back(crop(frame(w, smp), onset_region_, s_.grains.diameter));
@@ -298,7 +291,7 @@ void RunOutputs::onset_frame(const physics::World& w, const measure::Sample& smp
         o.width = wd;
         o.height = ht;
         o.camera = onset_region_;
-        if (s_.onset.snapshot) {
+        if (s_.onset.pictures.snapshot) {
             // In contact mode, the state of the timeseries row at the onset time (the onset is a
             // row's time, and onset_row kept the rows of the last onset.window and more), so the
             // overlay shows that row's values. The onset capture's frames are on another schedule
@@ -322,7 +315,7 @@ void RunOutputs::onset_frame(const physics::World& w, const measure::Sample& smp
             onset_snapshot_written_ = true;
         }
         onset_rows_.clear();
-        if (s_.onset.movie) {
+        if (s_.onset.pictures.movie) {
             render::Mp4Options mo;
             mo.fps = s_.movie.fps;
             mo.crf = s_.movie.crf;
@@ -337,17 +330,17 @@ void RunOutputs::onset_frame(const physics::World& w, const measure::Sample& smp
             // interval (a frame and the onset row can be a step apart). The onset is found
             // one window after it, so with onset.after <= onset.window the buffer holds the whole
             // movie, and frames past its end.
-            const double half = 0.5 * s_.onset.movie_interval;
+            const double half = 0.5 * s_.onset.pictures.movie_interval;
             for (const auto& f : onset_buffer_)
-                if (f.time >= onset_time_ - s_.onset.before - half &&
-                    f.time <= onset_time_ + s_.onset.after + half)
+                if (f.time >= onset_time_ - s_.onset.pictures.before - half &&
+                    f.time <= onset_time_ + s_.onset.pictures.after + half)
                     onset_movie_->frame(onset_renderer_->render(f, o), f.time);
         }
         onset_buffer_.clear();
         if (!onset_movie_) onset_done_ = true;
         return;
     }
-    if (w.time > onset_time_ + s_.onset.after + 0.5 * s_.onset.movie_interval) {
+    if (w.time > onset_time_ + s_.onset.pictures.after + 0.5 * s_.onset.pictures.movie_interval) {
         close_onset_movie();
         return;
     }
@@ -366,7 +359,7 @@ void RunOutputs::onset_row(const physics::World& w, const measure::Sample& smp) 
     onset_rows_.push_back(crop(frame(w, smp), onset_region_, s_.grains.diameter));
     // The onset is found at the row that completes its window (onset.window after it, up to one
     // row later) and drawn at the next onset capture (up to onset.movie_interval later).
-    const double keep = s_.onset.window + 2 * s_.output.interval + s_.onset.movie_interval;
+    const double keep = s_.onset.window + 2 * s_.output.interval + s_.onset.pictures.movie_interval;
     while (onset_rows_.front().time < w.time - keep) onset_rows_.pop_front();
 }
 
@@ -420,7 +413,7 @@ void RunOutputs::clog(const physics::World& w, const measure::Sample& smp,
     clog_movie_ = std::make_unique<render::Mp4Sink>(dir_ + "/clog_movie.mp4", mo);
     clog_movie_->begin(wd, ht);
     clog_movie_begun_ = true;
-    const double half = 0.5 * clog_opt_.interval;
+    const double half = 0.5 * clog_opt_.movie_interval;
     for (render::Frame& f : clog_buffer_)
         if (f.time >= clog_time_ - clog_opt_.before - half) clog_movie_frame(std::move(f));
     clog_buffer_.clear();
@@ -439,12 +432,12 @@ void RunOutputs::clog_movie_frame(render::Frame f) {
     clog_last_frame_t_ = f.time;
 }
 
-// The clog capture (every ClogPictureOptions::interval): before the first clog, the recent
+// The clog capture (every EventPictures::movie_interval): before the first clog, the recent
 // frames of the opening region; after it, the movie's frames up to `after` past it.
 void RunOutputs::clog_frame(const physics::World& w, const measure::Sample& smp) {
     if (clog_movie_done_) return;
     if (!clog_region_) clog_region_ = opening_region(w, s_);
-    const double half = 0.5 * clog_opt_.interval;
+    const double half = 0.5 * clog_opt_.movie_interval;
     if (clog_movie_begun_ && w.time > clog_time_ + clog_opt_.after + half) {
         close_clog_movie();
         return;
@@ -476,15 +469,15 @@ void RunOutputs::attach(measure::RunOptions& opt) {
     }
     if (clog_opt_.movie)
         opt.captures.push_back(
-            {clog_opt_.interval,
+            {clog_opt_.movie_interval,
              {},
              [this](const physics::World& w, const measure::Sample& smp) { clog_frame(w, smp); }});
     if (onset_outputs_)
         opt.captures.push_back(
-            {s_.onset.movie_interval,
+            {s_.onset.pictures.movie_interval,
              {},
              [this](const physics::World& w, const measure::Sample& smp) { onset_frame(w, smp); }});
-    if (onset_outputs_ && s_.onset.snapshot) {  // after any on_sample already set
+    if (onset_outputs_ && s_.onset.pictures.snapshot) {  // after any on_sample already set
         auto before = std::move(opt.on_sample);
         opt.on_sample = [this, before](const physics::World& w, const measure::Sample& smp) {
             if (before) before(w, smp);
@@ -615,7 +608,7 @@ std::vector<std::string> RunOutputs::written() const {
         out.push_back("vtk/ (series.pvd, " + std::to_string(vtk_series_->steps()) +
                       " steps of grains and contacts .vtp)");
     if (onset_snapshot_written_) out.push_back("onset_snapshot.png");
-    if (onset_renderer_ && s_.onset.movie) out.push_back("onset_movie.mp4");
+    if (onset_renderer_ && s_.onset.pictures.movie) out.push_back("onset_movie.mp4");
     if (clog_snapshots_ > 0) out.push_back(std::to_string(clog_snapshots_) + " clog_*.png");
     if (clog_movie_begun_) out.push_back("clog_movie.mp4");
     return out;

@@ -46,18 +46,9 @@ render::RenderOptions render_options(const scene::Scene& s);
 // The container (Frame::domain) when the walls leave no gap (a closed container).
 render::Rect opening_region(const physics::World& w, const scene::Scene& s);
 
-// The pictures of a clog (measure's clog detector gives, at each clog, its arch grains' ids),
-// drawn over the region of opening_region with the arch grains marked (render::Frame::marked),
-// in the scene's [render] colour mode with the overlay. The constructor sets them from the scene's
-// [clog] keys (scene::Clog) when the scene detects clogs; nothing is drawn or kept when off.
-struct ClogPictureOptions {
-    bool snapshot = false;   // clog_<index>.png at each clog RunOutputs::clog is told of
-    bool movie = false;      // clog_movie.mp4 around the first clog
-    double before = 0.5;     // s of movie before the first clog's detection
-    double after = 0.5;      // s of movie after it
-    double interval = 0.01;  // s between movie frames (the step nearest each multiple)
-    int height = 720;        // pixels of the clog pictures (the width follows the region)
-};
+// The pictures of a clog (measure's clog detector gives, at each clog, its arch grains' ids) are
+// scene::EventPictures (the [clog] keys): drawn over the region of opening_region with the arch
+// grains marked (render::Frame::marked), in the scene's [render] colour mode with the overlay.
 
 class RunOutputs : public OutputSet {
   public:
@@ -83,10 +74,10 @@ class RunOutputs : public OutputSet {
     // Snapshot times that lie after the end of the run (never reached; the app says so).
     std::vector<double> unreachable_snapshots() const override;
     // The clog pictures to draw; call before attach() (the movie's frames come from a capture).
-    void set_clog_pictures(const ClogPictureOptions& o) { clog_opt_ = o; }
+    void set_clog_pictures(const scene::EventPictures& o) { clog_opt_ = o; }
     // At a clog found at this step (w, smp: the run's state and sample there), with its arch
     // grains by grain id (physics::Grains::id, as in state.csv; ids no longer in the world are
-    // skipped): writes clog_<clog_index>.png (with ClogPictureOptions::snapshot), the region grown
+    // skipped): writes clog_<clog_index>.png (with EventPictures::snapshot), the region grown
     // to hold every arch grain; at the first clog (with ::movie) begins clog_movie.mp4 with the
     // kept frames of the last `before` seconds, and the captures add frames until `after`
     // seconds past it. Every movie frame marks the same ids, so the arch is seen forming.
@@ -129,7 +120,7 @@ class RunOutputs : public OutputSet {
     void clog_movie_frame(render::Frame f);
     render::RenderOptions clog_render_options() const;
     void close_clog_movie();
-    ClogPictureOptions clog_opt_;
+    scene::EventPictures clog_opt_{false, false};  // off unless the scene detects clogs
     std::optional<render::Rect> clog_region_;  // opening_region, at the first clog capture
     std::deque<render::Frame> clog_buffer_;     // cropped frames before the first clog
     std::unique_ptr<render::Renderer> clog_renderer_;

@@ -1057,6 +1057,18 @@ void read_window(Reader& r, Scene& s) {
 }
 
 // [checkpoint], [onset] and [neighbours].
+// <section>.snapshot, .movie, .before, .after, .movie_interval, .height, with p's values as the
+// defaults.
+void read_event_pictures(Reader& r, Scene& s, const std::string& section, EventPictures& p) {
+    const std::string k = section + ".";
+    p.snapshot = r.boolean(s, k + "snapshot", p.snapshot);
+    p.movie = r.boolean(s, k + "movie", p.movie);
+    p.before = r.number(s, k + "before", kTime, nonnegative(), p.before);
+    p.after = r.number(s, k + "after", kTime, nonnegative(), p.after);
+    p.movie_interval = r.number(s, k + "movie_interval", kTime, positive(), p.movie_interval);
+    p.height = static_cast<int>(r.integer(s, k + "height", 16, 8192, p.height));
+}
+
 void read_run_settings(Reader& r, Scene& s) {
     s.checkpoint.interval = r.number(s, "checkpoint.interval", kTime, nonnegative(), 1.0);
     s.onset.window = r.number(s, "onset.window", kTime, positive(), 0.5);
@@ -1064,12 +1076,7 @@ void read_run_settings(Reader& r, Scene& s) {
     s.onset.outflow_fraction = r.number(s, "onset.outflow_fraction", kDimless, within(0, 1, false), 0.9);
     s.onset.contacts_level = r.number(s, "onset.contacts_level", kDimless, positive(), 1.2, "the paper's 1.2");
     s.onset.stop = r.boolean(s, "onset.stop", false);
-    s.onset.snapshot = r.boolean(s, "onset.snapshot", true);
-    s.onset.movie = r.boolean(s, "onset.movie", true);
-    s.onset.before = r.number(s, "onset.before", kTime, nonnegative(), 0.5);
-    s.onset.after = r.number(s, "onset.after", kTime, nonnegative(), 0.5);
-    s.onset.movie_interval = r.number(s, "onset.movie_interval", kTime, positive(), 0.01);
-    s.onset.height = static_cast<int>(r.integer(s, "onset.height", 16, 8192, 720));
+    read_event_pictures(r, s, "onset", s.onset.pictures);
     s.neighbours.skin = r.number(s, "neighbours.skin", kLength, positive(), 0.1 * s.grains.diameter, "0.1 d");
 }
 
@@ -1107,12 +1114,7 @@ void read_clog(Reader& r, toml::table& root, Scene& s) {
     s.clog.restart = r.choice(s, "clog.restart",
                               {{"off", ClogRestart::off}, {"remove_arch", ClogRestart::remove_arch}},
                               ClogRestart::off);
-    s.clog.snapshot = r.boolean(s, "clog.snapshot", true);
-    s.clog.movie = r.boolean(s, "clog.movie", false);
-    s.clog.before = r.number(s, "clog.before", kTime, nonnegative(), 0.5);
-    s.clog.after = r.number(s, "clog.after", kTime, nonnegative(), 0.5);
-    s.clog.movie_interval = r.number(s, "clog.movie_interval", kTime, positive(), 0.01);
-    s.clog.height = static_cast<int>(r.integer(s, "clog.height", 16, 8192, 720));
+    read_event_pictures(r, s, "clog", s.clog.pictures);
 }
 
 // The sections in the order their keys are read: a key's default or check may use the keys
@@ -1324,15 +1326,15 @@ toml::table to_table(const Scene& s) {
         {"neighbours", toml::table{{"skin", s.neighbours.skin}}},
         {"checkpoint", toml::table{{"interval", s.checkpoint.interval}}},
         {"clog", toml::table{{"detection", s.clog_detection()}, {"time", s.clog.time},
-                             {"restart", to_string(s.clog.restart)}, {"snapshot", s.clog.snapshot},
-                             {"movie", s.clog.movie}, {"before", s.clog.before}, {"after", s.clog.after},
-                             {"movie_interval", s.clog.movie_interval}, {"height", s.clog.height}}},
+                             {"restart", to_string(s.clog.restart)}, {"snapshot", s.clog.pictures.snapshot},
+                             {"movie", s.clog.pictures.movie}, {"before", s.clog.pictures.before}, {"after", s.clog.pictures.after},
+                             {"movie_interval", s.clog.pictures.movie_interval}, {"height", s.clog.pictures.height}}},
         {"onset", toml::table{{"window", s.onset.window}, {"rise_fraction", s.onset.rise_fraction},
                               {"outflow_fraction", s.onset.outflow_fraction},
                               {"contacts_level", s.onset.contacts_level}, {"stop", s.onset.stop},
-                              {"snapshot", s.onset.snapshot},
-                              {"movie", s.onset.movie}, {"before", s.onset.before}, {"after", s.onset.after},
-                              {"movie_interval", s.onset.movie_interval}, {"height", s.onset.height}}},
+                              {"snapshot", s.onset.pictures.snapshot},
+                              {"movie", s.onset.pictures.movie}, {"before", s.onset.pictures.before}, {"after", s.onset.pictures.after},
+                              {"movie_interval", s.onset.pictures.movie_interval}, {"height", s.onset.pictures.height}}},
         {"time", toml::table{{"dt", s.dt}, {"until", s.until}}},
         {"run", toml::table{{"seed", static_cast<std::int64_t>(s.seed)}}},
         {"output", toml::table{{"interval", s.output.interval},

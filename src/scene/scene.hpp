@@ -161,6 +161,19 @@ struct Neighbours {
     double skin = 0;  // neighbours.skin, m
 };
 
+// The pictures of an event the run finds as it goes (the dense-state onset, a clog), with the
+// renderer: a snapshot at it and a movie from `before` seconds before to `after` seconds after it.
+// Frames are kept from the run as it goes, since the event is known only some time after it
+// began (one onset.window, one clog.time). Read from the event's section ([onset], [clog]).
+struct EventPictures {
+    bool snapshot = true;          // <section>.snapshot
+    bool movie = true;             // <section>.movie
+    double before = 0.5;           // <section>.before, s
+    double after = 0.5;            // <section>.after, s
+    double movie_interval = 0.01;  // <section>.movie_interval, s between frames
+    int height = 720;              // <section>.height, pixels
+};
+
 // The dense-state onset criterion (measure/onset.hpp, docs/REPRODUCTION.md).
 struct Onset {
     double window = 0.5;            // onset.window, s
@@ -170,16 +183,9 @@ struct Onset {
     // End the run at the step its onset is found (one window after the onset time): an ensemble
     // that asks only whether and when runs turn dense need not simulate the dense state.
     bool stop = false;              // onset.stop
-    // At the onset, with the renderer: a Figure 5-style snapshot (contact mode) at the onset time
-    // and a movie (chain mode, contact lines) of the region above the opening from `before`
-    // seconds before to `after` seconds after it. Frames are kept from the run as it goes, so the
-    // movie can start before the onset, which is only known one window later.
-    bool snapshot = true;           // onset.snapshot -> onset_snapshot.png
-    bool movie = true;              // onset.movie -> onset_movie.mp4
-    double before = 0.5;            // onset.before, s
-    double after = 0.5;             // onset.after, s
-    double movie_interval = 0.01;   // onset.movie_interval, s between frames
-    int height = 720;               // onset.height, pixels of the onset pictures
+    // With the renderer: onset_snapshot.png, the Figure 5-style contact-mode picture of the
+    // region above the opening at the onset time, and onset_movie.mp4 (chain mode, contact lines).
+    EventPictures pictures;
 };
 
 // Clogs of the flow through the opening ([clog]; measure/clogs.hpp, docs/SCENE.md "Clogging").
@@ -190,17 +196,10 @@ const char* to_string(ClogRestart);
 struct Clog {
     double time = 0;  // clog.time, s: no exit for this long with grains above the opening is a clog
     ClogRestart restart = ClogRestart::off;  // clog.restart: how a detected clog's arch is broken
-    // With the renderer (app/outputs.hpp, ClogPictureOptions): clog_<index>.png at each clog, the
-    // region over the opening with the arch grains ringed; clog_movie.mp4 around the first clog,
-    // from `before` seconds before its detection to `after` seconds after. The movie keeps frames
-    // of the opening region as the run goes (a clog is known only clog.time after it begins), so
-    // it costs a picture every movie_interval for the whole run: off by default.
-    bool snapshot = true;          // clog.snapshot
-    bool movie = false;            // clog.movie
-    double before = 0.5;           // clog.before, s
-    double after = 0.5;            // clog.after, s
-    double movie_interval = 0.01;  // clog.movie_interval, s between frames
-    int height = 720;              // clog.height, pixels
+    // With the renderer (app/outputs.hpp): clog_<index>.png at each clog, the region over the
+    // opening with the arch grains ringed; clog_movie.mp4 around the first clog. The movie keeps a
+    // frame every movie_interval for the whole run, so it is off by default.
+    EventPictures pictures{true, false};
 };
 
 // Checkpoints of a run (DIR/checkpoint.bin), for `granflow run --resume`.
