@@ -44,6 +44,12 @@ def main(argv):
                 [("a_J_per_kg", ["b", "samples"], [fit])] if fit else [])
     gnuplot("fig4a.gp", data=os.path.join(out, "fig4a_gap_runs.tsv"), dense=os.path.join(out, "fig4a_gap_dense.tsv"),
             fitdata=os.path.join(out, "fig4a_gap_fit.tsv"), out=png)
+    # The paper's line may have been drawn through every point of its figure (the dilute widths'
+    # and the dense run's together): the same least squares over all plotted samples, for reference.
+    every = [(n, t, 1e9) for _, _, rows in blocks for n, t in rows if n > 0] + [(n, t, 1e9) for n, t in br + rest if n > 0]
+    fit_all, _, _ = dense_fit(every, 1e9)
+    if fit_all:
+        print("gap %g d, every plotted sample with N > 0: a = %.4g J/kg, b = %.4g (%d samples)" % ((gap,) + fit_all))
     if fit:
         print("gap %g d: a = %.4g J/kg, b = %.4g (%d samples); dense-state N mean (fitted samples, t >= onset) %.3f"
               % (gap, fit[0], fit[1], fit[2],
