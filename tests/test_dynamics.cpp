@@ -413,6 +413,33 @@ TEST(Dynamics, ThreadTeamReportsAGrainLeavingTheContainer) {
     }
 }
 
+// Below the floor a grain has left through the opening; nothing confines it sideways on its way
+// to the sink, so the guard checks only its height there (a run of the phase diagram at W = 18 d,
+// D = 11.5 d failed when a grain shot out of the opening at 0.87 m/s passed under the floor
+// beyond x = W + r before reaching the sink 2 d down). Above the floor the same x still fails:
+// the channel's side walls have no other escape check. One thread and two (the team's guard).
+TEST(Dynamics, BelowTheFloorOnlyTheHeightIsGuarded) {
+    for (int threads : {1, 2}) {
+        auto s = test::paper_scene({"fill.kind=lattice", "fill.count=1200"});
+        physics::Config c = physics::configure(s);
+        c.threads = threads;
+        const double W = s.channel.width, d = s.grains.diameter;
+        for (double y : {-0.5 * d, 3 * d}) {
+            physics::World w(c);
+            physics::Sources src(s, w);
+            const physics::GrainProps gp = physics::grain_props(s, d);
+            // beyond the right wall by 1.5 d, moving outwards and down
+            w.grains.add(999999, W + 1.5 * d, y, 0.8, -0.3, gp.r, gp.m, gp.I, 0);
+            w.compute_forces();
+            if (y < 0) {
+                EXPECT_NO_THROW(w.advance(20, {})) << threads << " threads";
+            } else {
+                EXPECT_THROW(w.advance(20, {}), physics::PhysicsError) << threads << " threads";
+            }
+        }
+    }
+}
+
 // Grains::permute_part splits a reordering by ranges of positions (a thread team's list build):
 // whatever the number of parts and the order they run in, the result is the reference
 // reordering written out element by element here (grain k of the result is grain order[k]).

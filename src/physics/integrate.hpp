@@ -76,8 +76,10 @@ struct KickOut {
 
 // Second half kick, with the step guard: every comparison with a NaN is false, so one range test
 // per coordinate and v * 0 == 0 per velocity catch NaN, infinities and escapes at no real cost.
+// Below open_below (Config::open_below: the grain has left through the opening) only y is
+// checked: nothing confines a falling grain sideways on its way to the sink.
 template <class Isa, bool Friction>
-KickOut kick(const StepArrays& a, int b, int e, double dt, double grav, const Rect& box) {
+KickOut kick(const StepArrays& a, int b, int e, double dt, double grav, const Rect& box, double open_below) {
     double* __restrict vx = a.vx;
     double* __restrict vy = a.vy;
     double* __restrict w = a.w;
@@ -102,7 +104,7 @@ KickOut kick(const StepArrays& a, int b, int e, double dt, double grav, const Re
         }
         // Bitwise & (no short-circuit branches), so the loop vectorises.
         const bool inside =
-            (x[i] >= box.x0) & (x[i] <= box.x1) & (y[i] >= box.y0) & (y[i] <= box.y1);
+            (((x[i] >= box.x0) & (x[i] <= box.x1)) | (y[i] < open_below)) & (y[i] >= box.y0) & (y[i] <= box.y1);
         bad |= static_cast<int>(!(inside & (ok == 0)));
         ymin = std::min(ymin, y[i]);
     }
@@ -114,8 +116,8 @@ KickOut kick(const StepArrays& a, int b, int e, double dt, double grav, const Re
     X(double drift<isa_avx512, true, false>(const StepArrays&, int, int, double, double))       \
     X(double drift<isa_avx512, false, true>(const StepArrays&, int, int, double, double))       \
     X(double drift<isa_avx512, false, false>(const StepArrays&, int, int, double, double))      \
-    X(KickOut kick<isa_avx512, true>(const StepArrays&, int, int, double, double, const Rect&)) \
-    X(KickOut kick<isa_avx512, false>(const StepArrays&, int, int, double, double, const Rect&))
+    X(KickOut kick<isa_avx512, true>(const StepArrays&, int, int, double, double, const Rect&, double)) \
+    X(KickOut kick<isa_avx512, false>(const StepArrays&, int, int, double, double, const Rect&, double))
 #if defined(GRANFLOW_HAVE_AVX512_KERNEL)
 #define GRANFLOW_INTEGRATE_EXTERN(...) extern template __VA_ARGS__;
 GRANFLOW_INTEGRATE_INSTANCES(GRANFLOW_INTEGRATE_EXTERN)
@@ -131,11 +133,11 @@ double drift_any(const StepArrays& a, int b, int e, double dt, double grav) {
 }
 
 template <bool Friction>
-KickOut kick_any(const StepArrays& a, int b, int e, double dt, double grav, const Rect& box) {
+KickOut kick_any(const StepArrays& a, int b, int e, double dt, double grav, const Rect& box, double open_below) {
 #if defined(GRANFLOW_HAVE_AVX512_KERNEL)
-    if (avx512_kernel()) return kick<isa_avx512, Friction>(a, b, e, dt, grav, box);
+    if (avx512_kernel()) return kick<isa_avx512, Friction>(a, b, e, dt, grav, box, open_below);
 #endif
-    return kick<isa_baseline, Friction>(a, b, e, dt, grav, box);
+    return kick<isa_baseline, Friction>(a, b, e, dt, grav, box, open_below);
 }
 
 }  // namespace granflow::physics

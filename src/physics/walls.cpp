@@ -172,6 +172,7 @@ void plain_channel(const scene::Scene& s, Config& c) {
     // the floor it is removed at the sink; above the top it may fly up to one channel length (a
     // grain thrown that high means the integration has failed).
     c.container = {-c.r_max, -s.sink.depth - margin, W + c.r_max, 2 * L};
+    c.open_below = 0;
     c.sink_y = -s.sink.depth;
 }
 
@@ -223,6 +224,7 @@ void build_walls(const scene::Scene& s, Config& c) {
     c.bounds = {x0, c.sink_y - margin, x1, y1 + margin};
     // As the channel's: a radius beyond the outermost wall, and one height above the top.
     c.container = {x0 - c.r_max, c.sink_y - margin, x1 + c.r_max, y1 + (y1 - low)};
+    c.open_below = low < kInf ? low : -kInf;
 }
 
 bool inside_container(const Config& c, double x, double y) {

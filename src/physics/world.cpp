@@ -529,7 +529,8 @@ void World::step_impl() {
     }
     ensure_neighbours(disp2);  // may reorder the grains
     const int coincident = forces_impl<Normal, Friction>();
-    const KickOut out = kick_any<Friction>(step_arrays(g, list_), 0, n, dt, grav, cfg_.container);
+    const KickOut out = kick_any<Friction>(step_arrays(g, list_), 0, n, dt, grav, cfg_.container,
+                                                 cfg_.open_below);
     if (coincident) throw_coincident();
     finish_step(out.ymin, out.bad | (crossed_ >= 0));
 }
@@ -761,7 +762,7 @@ std::uint64_t World::advance_impl(std::uint64_t n, const std::function<bool()>& 
                 sum_gather<Friction>(gb, ge, team_in_pair_.data());
                 part[t].crossed = walls_of<Friction>(gb, ge);
                 const KickOut out = kick_any<Friction>(step_arrays(grains, list_), gb, ge, dt, grav,
-                                                       cfg_.container);
+                                                       cfg_.container, cfg_.open_below);
                 part[t].ymin = out.ymin;
                 part[t].bad = out.bad;
                 part[t].busy += seconds_since(t0);
@@ -828,7 +829,8 @@ void World::report_bad_grain() const {
         const bool finite = std::isfinite(g.x[i]) && std::isfinite(g.y[i]) &&
                             std::isfinite(g.vx[i]) && std::isfinite(g.vy[i]) &&
                             std::isfinite(g.w[i]);
-        const bool inside = g.x[i] >= c.x0 && g.x[i] <= c.x1 && g.y[i] >= c.y0 && g.y[i] <= c.y1;
+        const bool inside = (g.y[i] < cfg_.open_below || (g.x[i] >= c.x0 && g.x[i] <= c.x1)) && g.y[i] >= c.y0 &&
+                            g.y[i] <= c.y1;
         if (finite && inside) continue;
         std::ostringstream m;
         m.precision(17);
@@ -837,8 +839,8 @@ void World::report_bad_grain() const {
           << " m, y = " << g.y[i] << " m, vx = " << g.vx[i] << " m/s, vy = " << g.vy[i]
           << " m/s, w = " << g.w[i] << " rad/s, r = " << g.r[i] << " m";
         if (!inside && finite)
-            m << " (container: x in [" << c.x0 << ", " << c.x1 << "], y in [" << c.y0 << ", "
-              << c.y1 << "])";
+            m << " (container: x in [" << c.x0 << ", " << c.x1 << "] above y = " << cfg_.open_below
+              << ", y in [" << c.y0 << ", " << c.y1 << "])";
         throw PhysicsError(m.str());
     }
     throw PhysicsError("step " + std::to_string(steps) +

@@ -63,6 +63,10 @@ struct Config {
     Rect bounds{};  // area the cell grid covers (grains outside are clamped into edge cells)
     // Where a grain may be: outside it (or with a non-finite state) a step throws PhysicsError.
     Rect container{-kInf, -kInf, kInf, kInf};
+    // Below this height (the floor; the lowest wall point) a grain has left through the opening:
+    // the guard checks its y only, since nothing confines it sideways on its way to the sink (a
+    // grain leaving a wide opening fast can pass under the floor beyond the side walls' x).
+    double open_below = -kInf;
     double r_max = 0;
 };
 
