@@ -33,5 +33,5 @@ set key top left
 set offsets 0.1, 0.1, 0, 0
 set yrange [0:*]
 set datafile columnheaders
-plot cases using ($2/d):5:6 with yerrorbars pt 7 ps 1.2 lc rgb "#b2182b" title "mean +- standard error (full avalanches, seeds pooled)"
+plot cases using ($2/d):5:6 with yerrorbars pt 7 ps 1.2 lc rgb "#b2182b" title "mean +- standard error"
 unset multiplot
