@@ -12,13 +12,14 @@ same runs, since a run is the same bits up to any time), and writes
   OUT_DIR/phase_wc.csv      D/d, W_c/d (half the runs dense), its standard error, how found
 
 The critical width W_c(D) is the width at which the fitted probability of turning dense is 1/2:
-a logistic model p(W) = 1 / (1 + exp(-(b0 + b1 W))) fitted by maximum likelihood to the 0/1
-outcomes of all runs at that opening (iteratively reweighted least squares, McCullagh & Nelder,
-Generalized Linear Models, 2nd ed., sec. 4.4), W_c = -b0 / b1, its standard error by the delta
-method from the inverse Fisher information (the "LD50" of Finney, Probit Analysis, 3rd ed., ch. 3).
-When the outcomes are separated (every run below some width dilute, every run above it dense)
-the maximum-likelihood slope is infinite and W_c is only bracketed: the script then reports the
-midpoint of the bracketing widths with half their spacing as the error, and says so.
+a logistic model p(W) = 1 / (1 + exp(-(b0 + b1 W))) fitted to the 0/1 outcomes of all runs at
+that opening (Newton steps on the score, McCullagh & Nelder, Generalized Linear Models, 2nd ed.,
+sec. 4.4, with Firth's bias-reducing penalty, which keeps the fit finite when the outcomes are
+separated: logistic_fit), W_c = -b0 / b1, its standard error by the delta method from the inverse
+Fisher information (the "LD50" of Finney, Probit Analysis, 3rd ed., ch. 3). When no fit is found
+(no dense run, or no dilute one, at that opening) W_c is reported as not bracketed; a fit whose
+W_c falls outside the widths swept falls back to the midpoint of the bracketing widths with half
+their spacing as the error, and says so.
 """
 import csv
 import math
@@ -47,26 +48,29 @@ def read_runs(dirs, by):
 
 
 def logistic_fit(w, y):
-    """Maximum-likelihood logistic fit of outcomes y (0/1) at widths w: (b, cov) or None when
-    the outcomes are separated (no finite maximum)."""
+    """Logistic fit of outcomes y (0/1) at widths w by Firth's penalised maximum likelihood
+    (Firth, Biometrika 80, 27 (1993); Heinze & Schemper, Stat. Med. 21, 2409 (2002)): the score
+    gets the term h_i (1/2 - p_i), h the diagonal of the hat matrix W^(1/2) X (X'WX)^-1 X' W^(1/2),
+    which removes the O(1/n) bias of the estimate and keeps it finite when the outcomes are
+    separated (all dilute below some width, all dense above: there the plain maximum-likelihood
+    slope is infinite, and with 4 d between widths and 12 seeds that is common). Returns (b, cov),
+    cov the inverse Fisher information at the estimate, or None when it does not converge."""
     x = np.column_stack([np.ones_like(w), w - w.mean()])  # centred: a well-conditioned slope
     b = np.zeros(2)
-    for _ in range(100):
+    for _ in range(200):
         p = 1 / (1 + np.exp(-(x @ b)))
         wt = p * (1 - p)
         fisher = x.T @ (x * wt[:, None])
         if np.linalg.cond(fisher) > 1e12:
             return None
-        step = np.linalg.solve(fisher, x.T @ (y - p))
-        b += step
-        if abs(b[1]) > 50:  # probability jumps from 0 to 1 within 0.02 d: separated
-            return None
+        inv = np.linalg.inv(fisher)
+        h = wt * np.einsum("ij,jk,ik->i", x, inv, x)
+        step = inv @ (x.T @ (y - p + h * (0.5 - p)))
+        b += np.clip(step, -5, 5)  # damped far from the optimum
         if np.max(np.abs(step)) < 1e-10:
-            cov = np.linalg.inv(fisher)
-            # back to the uncentred intercept: b0 = b0c - b1 mean(w)
-            m = w.mean()
+            m = w.mean()  # back to the uncentred intercept: b0 = b0c - b1 mean(w)
             jac = np.array([[1, -m], [0, 1]])
-            return jac @ b, jac @ cov @ jac.T
+            return jac @ b, jac @ inv @ jac.T
     return None
 
 
@@ -79,7 +83,7 @@ def critical_width(w, y):
             g = np.array([-1 / b1, b0 / b1 ** 2])  # gradient of -b0/b1
             se = math.sqrt(g @ cov @ g)
             if w.min() <= wc <= w.max():
-                return wc, se, "logistic fit"
+                return wc, se, "logistic fit (Firth)"
     widths = np.unique(w)
     frac = np.array([y[w == u].mean() for u in widths])
     if frac[0] >= 0.5 or frac[-1] < 0.5:

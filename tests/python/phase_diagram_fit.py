@@ -6,7 +6,7 @@
    of 27.3 (a 3-sigma band: a correct fit fails it in 0.3% of draws; the draws are seeded, so the
    test is repeatable), and the standard error must be near the Fisher-information value computed
    here independently (within 30%: the estimate's own scatter at 200 outcomes).
-2. Separated outcomes (all dilute up to 26, all dense from 30): W_c bracketed, 28 +- 2.
+2. Separated outcomes (all dilute up to 26, all dense from 30): Firth's fit stays finite, W_c in (26, 30).
 3. --by: an onset after the cut counts as dilute.
 """
 import csv
@@ -58,7 +58,7 @@ with tempfile.TemporaryDirectory() as tmp:
                    stdout=subprocess.DEVNULL)
     r = wc_rows(os.path.join(tmp, "outa"))[0]
     got, se = float(r["Wc_over_d"]), float(r["std_error"])
-    check(r["method"] == "logistic fit", "logistic case fitted: %s" % r["method"])
+    check(r["method"] == "logistic fit (Firth)", "logistic case fitted: %s" % r["method"])
     print("logistic: W_c %.3f +- %.3f (true %.1f)" % (got, se, wc)); check(abs(got - wc) < 3 * se, "W_c %.3f +- %.3f against %.1f" % (got, se, wc))
     # Independent standard error at the true parameters: Fisher information of the logistic model
     # I = sum n p (1 - p) [1, W; W, W^2] in (b0, b1) with b1 = 1/s, b0 = -Wc/s; var(Wc) by the
@@ -77,8 +77,9 @@ with tempfile.TemporaryDirectory() as tmp:
     subprocess.run([sys.executable, script, os.path.join(tmp, "outb"), os.path.join(tmp, "b")], check=True,
                    stdout=subprocess.DEVNULL)
     r = wc_rows(os.path.join(tmp, "outb"))[0]
-    check(r["method"].startswith("separated") and float(r["Wc_over_d"]) == 28 and float(r["std_error"]) == 2,
-          "separated case: %s" % r)
+    # Firth's penalty keeps the fit finite; separated outcomes only bracket W_c, in (26, 30).
+    check(r["method"] == "logistic fit (Firth)" and 26 < float(r["Wc_over_d"]) < 30
+          and 0 < float(r["std_error"]) < 4, "separated case: %s" % r)
 
     rows = [(w, 9.5, k, "6.0") for w in (30, 34) for k in range(4)]
     write_sweep(os.path.join(tmp, "c"), rows)
