@@ -78,7 +78,10 @@ def read_cases(dirs):
                 label = " ".join("%s = %s" % (k, short(row[k])) for k in keys)
                 with open(os.path.join(d, row["folder"], "avalanches.csv"), newline="") as a:
                     sizes = [int(r["grains"]) for r in csv.DictReader(a) if r["kind"] == "full"]
-                x = float(row[si[0]]) if si else math.nan  # the first swept key's SI value
+                try:  # the first swept key's SI value (none for a table such as obstacles)
+                    x = float(row[si[0]]) if si else math.nan
+                except ValueError:
+                    x = math.nan
                 c = cases.setdefault(label, {"runs": 0, "sizes": [], "x": x})
                 c["runs"] += 1
                 c["sizes"] += sizes
