@@ -11,13 +11,13 @@ if (!exists("points")) points = "docs/figures/data/phase_points.csv"
 if (!exists("wc")) wc = "docs/figures/data/phase_wc.csv"
 if (!exists("out")) out = "docs/figures/phase_diagram.png"
 if (!exists("dw")) dw = 2.0   # half the cell's width, d (the grid's W spacing / 2)
-if (!exists("dd")) dd = 0.5   # half the cell's height, d
+if (!exists("dd")) dd = 0.25  # half the cell's height, d (rows 0.5 d apart near the boundary)
 
 set datafile separator ","
 set datafile columnheaders
 set terminal pngcairo size 1000,700 font "DejaVu Sans,12"
 set output out
-set title "Fraction of runs that turn dense (12 seeds per cell), and the critical width W_c(D)"
+set title "Fraction of runs that turn dense within 7.5 s (dense/runs per cell), and the critical width W_c(D)"
 set xlabel "channel width W/d"
 set ylabel "opening D/d"
 set xrange [15.5:36.5]
