@@ -14,6 +14,7 @@ packages=(
   python3      # scripts/figures.py, tests/cli_interrupt.sh, bench scripts
   nlohmann-json3-dev  # summary.json read and written with a JSON library
   python3-ase python3-vtk9 python3-numpy  # tests read the dumps with ASE, the .vtp files with VTK
+  python3-pil  # scripts/discharge_fit.py: the hopper montage (python3-ase brings it in too)
   openmpi-bin libopenmpi-dev  # granflow sweep --mpi and its tests
   ccache       # scripts/build.sh uses it when present (rebuilds)
 )
