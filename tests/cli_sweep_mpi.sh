@@ -21,7 +21,7 @@ mpi() {  # mpi N ARGS...: granflow ARGS on N ranks
     "$mpiexec" --allow-run-as-root --oversubscribe --mca btl self,vader -n "$n" "$bin" "$@"
 }
 runs=(000_width-reduced20_seed1 001_width-reduced20_seed2 002_width-reduced30_seed1 003_width-reduced30_seed2)
-until=0.4
+until=1.0  # s: long enough (about 1.5 s of wall per run) that the SIGTERM mpirun forwards lands inside a run
 cp "$scene" "$tmp/scene.toml"
 cat >"$tmp/s.toml" <<EOF
 scene = "scene.toml"
