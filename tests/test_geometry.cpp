@@ -408,3 +408,19 @@ TEST(Geometry, WallMuIsTheChannelWallsCoulombCap) {
     EXPECT_NEAR(final_vx("0.4"), 0.1 * 5 / 7, 1e-4);
     EXPECT_NEAR(final_vx("0.1"), 0.1 * 5 / 7, 1e-4);
 }
+
+// An empty list of obstacles is none: `--set obstacles=[]` takes a scene's obstacles away (the
+// obstacle study's run without its disk); a list of anything but tables is still an error.
+TEST(Geometry, AnEmptyObstacleListIsNone) {
+    const std::string text = kSilo + "[[obstacles]]\nname = \"disk\"\ndisk = { x = 0.02, y = 0.0225, diameter = 0.004 }\n"
+                                     "[time]\ndt = { reduced = 1e-4 }\nuntil = 1.0\n";
+    EXPECT_EQ(scene::parse_scene(text, "o.toml").geometry.obstacles.size(), 1u);
+    EXPECT_TRUE(scene::parse_scene(text, "o.toml", {"obstacles=[]"}).geometry.obstacles.empty());
+    try {
+        scene::parse_scene(text, "o.toml", {"obstacles=[1]"});
+        FAIL() << "no error";
+    } catch (const scene::SceneError& e) {
+        EXPECT_NE(std::string(e.what()).find("expected a list of tables, [[obstacles]] (or [] for none)"), std::string::npos)
+            << e.what();
+    }
+}
