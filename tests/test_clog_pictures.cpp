@@ -53,10 +53,10 @@ const char* kPile =
 
 }  // namespace
 
-TEST(ClogPictures, OpeningRegionFromTheWalls) {
+TEST(ClogPictures, OpeningRegionAroundTheDetectorsOpening) {
     // The paper's channel: the gap between the floor's halves.
     const auto ch = scene::parse_scene(kPile, "c.toml");
-    expect_rect(app::opening_region(physics::World(physics::configure(ch)), ch),
+    expect_rect(app::opening_region(ch),
                 {9 * kD - 6 * kD, -3 * kD, 15 * kD + 6 * kD, 6 * kD + 8 * kD});
     // A hopper with a gate over its opening and a disk obstacle above it: neither closes the gap.
     const auto hop = scene::parse_scene(
@@ -67,7 +67,7 @@ TEST(ClogPictures, OpeningRegionFromTheWalls) {
         "h.toml");
     const physics::World hw(physics::configure(hop));
     ASSERT_EQ(hw.walls().size(), 6u);  // left, two inclines, right, the gate, the disk
-    expect_rect(app::opening_region(hw, hop),
+    expect_rect(app::opening_region(hop),
                 {12.5 * kD - 6 * kD, -3 * kD, 17.5 * kD + 6 * kD, 5 * kD + 8 * kD});
     // A closed floor: the container.
     const auto closed = scene::parse_scene(
@@ -75,7 +75,7 @@ TEST(ClogPictures, OpeningRegionFromTheWalls) {
         "[sink]\nenabled = false\n[window]\nenabled = false\n"
         "[time]\ndt = { reduced = 2e-4 }\nuntil = 0.01\n",
         "closed.toml");
-    expect_rect(app::opening_region(physics::World(physics::configure(closed)), closed),
+    expect_rect(app::opening_region(closed),
                 {0, 0, 10 * kD, 20 * kD});
 }
 

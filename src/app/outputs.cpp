@@ -4,7 +4,6 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <limits>
 
 #include "measure/logs.hpp"
 #include "measure/observables.hpp"
@@ -129,38 +128,14 @@ render::RenderOptions render_options(const scene::Scene& s) {
     return o;
 }
 
-render::Rect opening_region(const physics::World& w, const scene::Scene& s) {
-    const double d = s.grains.diameter, inf = std::numeric_limits<double>::infinity();
-    const auto& walls = w.walls();
-    const auto& props = w.wall_props();
-    // As physics' check of the opening: the x-ranges the container's walls cover, seen from above.
-    std::vector<std::pair<double, double>> cover;
-    double x_lo = inf, x_hi = -inf, y_lo = inf;
-    for (std::size_t k = 0; k < walls.size(); ++k) {
-        const physics::Segment& g = walls[k];
-        const bool has_props = !props.empty();
-        if (has_props && props[k].obstacle) continue;
-        const double rad = has_props ? props[k].radius : 0.0;
-        x_lo = std::min({x_lo, g.x0, g.x1});
-        x_hi = std::max({x_hi, g.x0, g.x1});
-        y_lo = std::min({y_lo, g.y0 - rad, g.y1 - rad});
-        if (has_props && props[k].remove_at < inf) continue;  // a gate: it opens
-        cover.emplace_back(std::min(g.x0, g.x1) - rad, std::max(g.x0, g.x1) + rad);
-    }
-    std::sort(cover.begin(), cover.end());
-    double reach = x_lo, widest = 0, a = 0, b = 0;
-    auto gap = [&](double to) {
-        if (to - reach > widest) widest = to - reach, a = reach, b = to;
-    };
-    for (const auto& [c0, c1] : cover) {
-        gap(c0);
-        reach = std::max(reach, c1);
-    }
-    gap(x_hi);
-    if (widest <= 0)
-        return {s.geometry.x0, s.geometry.y0, s.geometry.x0 + s.channel.width,
-                s.geometry.y0 + s.channel.length};
-    return {a - 6 * d, y_lo - 3 * d, b + 6 * d, y_lo + (b - a) + 8 * d};
+render::Rect opening_region(const scene::Scene& s) {
+    // The clog detector's opening (measure::opening_of), so that the pictures frame the gap the
+    // detector watches.
+    const std::optional<measure::Opening> o = measure::opening_of(s);
+    if (!o)
+        return {s.geometry.x0, s.geometry.y0, s.geometry.x0 + s.channel.width, s.geometry.y0 + s.channel.length};
+    const double d = s.grains.diameter, w = o->x_hi - o->x_lo;
+    return {o->x_lo - 6 * d, o->y - 3 * d, o->x_hi + 6 * d, o->y + w + 8 * d};
 }
 
 namespace {
@@ -379,7 +354,7 @@ void RunOutputs::clog(const physics::World& w, const measure::Sample& smp,
                       const std::vector<std::uint64_t>& arch_ids, int clog_index) {
     if (!clog_opt_.snapshot && !clog_opt_.movie) return;
     const double d = s_.grains.diameter;
-    if (!clog_region_) clog_region_ = opening_region(w, s_);
+    if (!clog_region_) clog_region_ = opening_region(s_);
     if (clog_opt_.snapshot) {
         render::Frame f = frame(w, smp);
         render::mark_ids(f, arch_ids);
@@ -436,7 +411,7 @@ void RunOutputs::clog_movie_frame(render::Frame f) {
 // frames of the opening region; after it, the movie's frames up to `after` past it.
 void RunOutputs::clog_frame(const physics::World& w, const measure::Sample& smp) {
     if (clog_movie_done_) return;
-    if (!clog_region_) clog_region_ = opening_region(w, s_);
+    if (!clog_region_) clog_region_ = opening_region(s_);
     const double half = 0.5 * clog_opt_.movie_interval;
     if (clog_movie_begun_ && w.time > clog_time_ + clog_opt_.after + half) {
         close_clog_movie();

@@ -39,12 +39,11 @@ render::Rect view_region(const render::Rect& domain, const std::optional<render:
 // The scene's [render] section as renderer options, with the size resolved.
 render::RenderOptions render_options(const scene::Scene& s);
 
-// The opening the grains leave through, seen from above: the widest x-gap between the container's
-// walls (disk and listed obstacles and gates left out: a gate opens), at the height of their
-// lowest point; for the paper's channel (no wall props) every wall counts. Grown by 6 d to the
-// sides, 3 d below (grains leaving) and the gap's width plus 8 d above (where an arch forms).
-// The container (Frame::domain) when the walls leave no gap (a closed container).
-render::Rect opening_region(const physics::World& w, const scene::Scene& s);
+// The region the clog pictures show: the opening the clog detector watches (measure::opening_of,
+// the floor gap of the scene's shape), grown by 6 d to the sides, 3 d below (grains leaving) and
+// the gap's width plus 8 d above (where an arch forms). The shape's frame when the scene has no
+// opening (a closed container).
+render::Rect opening_region(const scene::Scene& s);
 
 // The pictures of a clog (measure's clog detector gives, at each clog, its arch grains' ids) are
 // scene::EventPictures (the [clog] keys): drawn over the region of opening_region with the arch
