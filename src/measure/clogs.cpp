@@ -4,6 +4,7 @@
 #include <cmath>
 #include <functional>
 #include <queue>
+#include <tuple>
 #include <sstream>
 #include <utility>
 
@@ -49,23 +50,18 @@ std::vector<std::uint64_t> find_arch(const physics::World& w, const Opening& o) 
     auto h = [&](std::size_t i) { return std::max(g.y[i] - o.y + d_max, 0.1 * d_max); };
     std::vector<double> cost(n, physics::kInf);
     std::vector<int> prev(n, -1);
-    using Item = std::pair<double, std::uint64_t>;  // (cost, id)
+    // (cost, id, index): ordered by cost, then id; the index only finds the grain.
+    using Item = std::tuple<double, std::uint64_t, int>;
     std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
-    std::vector<int> index_of_id;  // ids are small and dense enough: the sources count them up
-    std::uint64_t max_id = 0;
-    for (std::size_t i = 0; i < n; ++i) max_id = std::max(max_id, g.id[i]);
-    index_of_id.assign(max_id + 1, -1);
-    for (std::size_t i = 0; i < n; ++i) index_of_id[g.id[i]] = static_cast<int>(i);
     for (std::size_t i = 0; i < n; ++i)
         if (left[i]) {
             cost[i] = h(i);
-            queue.push({cost[i], g.id[i]});
+            queue.push({cost[i], g.id[i], static_cast<int>(i)});
         }
     int end = -1;
     while (!queue.empty()) {
-        const auto [c, id] = queue.top();
+        const auto [c, id, i] = queue.top();
         queue.pop();
-        const int i = index_of_id[id];
         if (c > cost[i]) continue;
         if (right[i]) {
             end = i;
@@ -77,7 +73,7 @@ std::vector<std::uint64_t> find_arch(const physics::World& w, const Opening& o) 
                 const bool better = cj < cost[j];
                 cost[j] = cj;
                 prev[j] = i;
-                if (better) queue.push({cj, g.id[j]});
+                if (better) queue.push({cj, g.id[j], j});
             }
         }
     }
