@@ -74,10 +74,17 @@ struct KickOut {
     int bad;      // a non-finite value or a grain outside the container
 };
 
+// Where the step guard lets a centre be: inside the container box, except that below open_below
+// (Config::open_below: the grain has left through the opening) only y is checked, since nothing
+// confines a falling grain sideways on its way to the sink. Bitwise & and | (no short-circuit
+// branches), so the kick's loop vectorises; false for a NaN coordinate.
+inline bool guard_inside(double x, double y, const Rect& box, double open_below) {
+    return (((x >= box.x0) & (x <= box.x1)) | (y < open_below)) & (y >= box.y0) & (y <= box.y1);
+}
+
 // Second half kick, with the step guard: every comparison with a NaN is false, so one range test
-// per coordinate and v * 0 == 0 per velocity catch NaN, infinities and escapes at no real cost.
-// Below open_below (Config::open_below: the grain has left through the opening) only y is
-// checked: nothing confines a falling grain sideways on its way to the sink.
+// per coordinate (guard_inside) and v * 0 == 0 per velocity catch NaN, infinities and escapes at
+// no real cost.
 template <class Isa, bool Friction>
 KickOut kick(const StepArrays& a, int b, int e, double dt, double grav, const Rect& box, double open_below) {
     double* __restrict vx = a.vx;
@@ -102,10 +109,7 @@ KickOut kick(const StepArrays& a, int b, int e, double dt, double grav, const Re
             w[i] += h * tq[i] * inv_I[i];
             ok += w[i] * 0;
         }
-        // Bitwise & (no short-circuit branches), so the loop vectorises.
-        const bool inside =
-            (((x[i] >= box.x0) & (x[i] <= box.x1)) | (y[i] < open_below)) & (y[i] >= box.y0) & (y[i] <= box.y1);
-        bad |= static_cast<int>(!(inside & (ok == 0)));
+        bad |= static_cast<int>(!(guard_inside(x[i], y[i], box, open_below) & (ok == 0)));
         ymin = std::min(ymin, y[i]);
     }
     return {ymin, bad};

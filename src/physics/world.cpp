@@ -829,8 +829,7 @@ void World::report_bad_grain() const {
         const bool finite = std::isfinite(g.x[i]) && std::isfinite(g.y[i]) &&
                             std::isfinite(g.vx[i]) && std::isfinite(g.vy[i]) &&
                             std::isfinite(g.w[i]);
-        const bool inside = (g.y[i] < cfg_.open_below || (g.x[i] >= c.x0 && g.x[i] <= c.x1)) && g.y[i] >= c.y0 &&
-                            g.y[i] <= c.y1;
+        const bool inside = guard_inside(g.x[i], g.y[i], c, cfg_.open_below);
         if (finite && inside) continue;
         std::ostringstream m;
         m.precision(17);
