@@ -1101,13 +1101,13 @@ void read_time(Reader& r, toml::table& root, Scene& s) {
 // elsewhere any [clog] key is an error saying why. The default clog.time is 10 tau = 10 sqrt(d/g):
 // several times the longest pause of a flowing discharge and the fall time through a small opening.
 void read_clog(Reader& r, toml::table& root, Scene& s) {
-    if (!s.clog_detection()) {
-        for (const char* key : {"clog.time", "clog.restart", "clog.snapshot", "clog.movie", "clog.before",
-                                "clog.after", "clog.movie_interval", "clog.height"})
-            if (r.present(key))
-                r.fail(key, root.at_path(key).node(),
-                       "clogs are detected only with an opening of geometry.shape \"channel\", \"silo\" or "
-                       "\"hopper\" (opening > 0), sink.enabled = true and gravity.g > 0; this scene has none");
+    if (!s.clog_detection()) {  // any key of the section, whatever keys it will have
+        if (const toml::table* t = root["clog"].as_table(); t && !t->empty()) {
+            const auto first = t->begin();  // kept: the iterator holds the pair it yields
+            r.fail("clog." + std::string(first->first.str()), &first->second,
+                   "clogs are detected only with an opening of geometry.shape \"channel\", \"silo\" or "
+                   "\"hopper\" (opening > 0), sink.enabled = true and gravity.g > 0; this scene has none");
+        }
         return;
     }
     s.clog.time = r.number(s, "clog.time", kTime, positive(), reduced_default(r, s, 10, kTime), "10 sqrt(d/g)");
