@@ -9,9 +9,9 @@
 #include <sstream>
 
 #include "measure/observers.hpp"
-#include "physics/restitution.hpp"
 #include "measure/run_folder.hpp"
 #include "physics/checkpoint.hpp"
+#include "physics/restitution.hpp"
 
 namespace granflow::measure {
 
