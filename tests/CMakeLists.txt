@@ -61,6 +61,12 @@ if(MPI_CXX_FOUND AND MPIEXEC_EXECUTABLE)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_sweep_mpi.sh $<TARGET_FILE:granflow>
                    ${CMAKE_SOURCE_DIR}/examples/paper_24d.toml ${MPIEXEC_EXECUTABLE})
   set_tests_properties(cli_sweep_mpi PROPERTIES TIMEOUT 300)
+  # The batch script of docs/CLUSTER.md (scripts/sweep.sbatch, srun --mpi=pmix) on a private
+  # one-node Slurm that the test starts itself; skipped (77) without root or Debian's slurm-wlm.
+  add_test(NAME cli_sweep_slurm
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_sweep_slurm.sh $<TARGET_FILE:granflow>
+                   ${CMAKE_SOURCE_DIR}/examples/paper_24d.toml ${CMAKE_SOURCE_DIR}/scripts/sweep.sbatch)
+  set_tests_properties(cli_sweep_slurm PROPERTIES TIMEOUT 400 SKIP_RETURN_CODE 77)
 endif()
 
 if(GRANFLOW_RENDER)

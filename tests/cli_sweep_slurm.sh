@@ -1,0 +1,200 @@
+#!/usr/bin/env bash
+# `granflow sweep --mpi` under Slurm: scripts/sweep.sbatch (the batch script of docs/CLUSTER.md,
+# `srun --mpi=pmix` inside the job) on a private one-node Slurm cluster that this test starts and
+# stops itself (its own munged, slurmctld and slurmd, configuration, ports and spool folders under
+# a temporary folder; nothing of the machine's own Slurm, if any, is touched). Checked:
+#   1. the batch job on 3 ranks gives the same sweep.csv and run folders as the local sweep;
+#   2. `scancel --signal=TERM` (what a job's time limit with --signal sends) stops the job's runs
+#      with checkpoints; the same job submitted again ends with the local sweep's bits;
+#   3. a rank killed (SIGKILL) ends the job (srun --kill-on-bad-exit), and the same job submitted
+#      again ends with the local sweep's bits.
+# Needs root (slurmd runs jobs as their user) and Debian's slurm-wlm and munge (scripts/setup.sh
+# installs them); without them it is skipped (exit 77, CTest's SKIP_RETURN_CODE).
+# Usage: cli_sweep_slurm.sh GRANFLOW SCENE SBATCH_SCRIPT
+set -u
+bin=$(realpath "$1") scene=$(realpath "$2") job=$(realpath "$3")
+for tool in munged slurmctld slurmd sbatch scancel squeue; do
+    command -v "$tool" >/dev/null 2>&1 || PATH=$PATH:/usr/sbin
+    command -v "$tool" >/dev/null 2>&1 || { echo "SKIP: $tool not found (Debian's slurm-wlm, munge)"; exit 77; }
+done
+[ "$(id -u)" -eq 0 ] || { echo "SKIP: a private slurmd needs root"; exit 77; }
+
+tmp=$(mktemp -d)
+pids=()
+cleanup() {
+    for p in "${pids[@]}"; do kill "$p" 2>/dev/null; done
+    sleep 0.5
+    for p in "${pids[@]}"; do kill -9 "$p" 2>/dev/null; done
+    [ -n "${KEEP:-}" ] && echo "kept $tmp" || rm -rf "$tmp"
+}
+trap cleanup EXIT
+fail=0
+err() { echo "FAIL $*"; fail=1; }
+
+# --- The private cluster: one node (this machine), ports away from Slurm's 6817/6818.
+node=$(hostname -s)
+port=$((20000 + $$ % 20000))
+mkdir -p "$tmp/munge" "$tmp/state" "$tmp/spool" "$tmp/log"
+head -c 1024 /dev/urandom >"$tmp/munge/key"
+chmod 700 "$tmp/munge"
+chmod 400 "$tmp/munge/key"
+sock=$tmp/munge/socket
+munged --force --socket="$sock" --key-file="$tmp/munge/key" --pid-file="$tmp/munge/pid" \
+    --seed-file="$tmp/munge/seed" --log-file="$tmp/log/munged.log" || { echo "SKIP: munged did not start"; cat "$tmp/log/munged.log"; exit 77; }
+pids+=("$(cat "$tmp/munge/pid")")
+export SLURM_CONF=$tmp/slurm.conf
+cat >"$SLURM_CONF" <<EOF
+ClusterName=granflowtest
+SlurmctldHost=$node
+SlurmctldPort=$port
+SlurmdPort=$((port + 1))
+AuthType=auth/munge
+AuthInfo=socket=$sock
+CredType=cred/munge
+ProctrackType=proctrack/linuxproc
+TaskPlugin=task/none
+SelectType=select/cons_tres
+SelectTypeParameters=CR_Core
+SlurmUser=root
+SlurmdUser=root
+StateSaveLocation=$tmp/state
+SlurmdSpoolDir=$tmp/spool
+SlurmctldPidFile=$tmp/slurmctld.pid
+SlurmdPidFile=$tmp/slurmd.pid
+SlurmctldLogFile=$tmp/log/slurmctld.log
+SlurmdLogFile=$tmp/log/slurmd.log
+ReturnToService=2
+MpiDefault=none
+JobAcctGatherType=jobacct_gather/none
+KillWait=5
+NodeName=$node CPUs=$(nproc) RealMemory=1000 State=UNKNOWN
+PartitionName=test Nodes=ALL Default=YES MaxTime=INFINITE State=UP OverSubscribe=YES
+EOF
+slurmctld -D -i >"$tmp/log/slurmctld.out" 2>&1 &
+pids+=($!)
+slurmd -D -N "$node" >"$tmp/log/slurmd.out" 2>&1 &
+pids+=($!)
+up=0
+for _ in $(seq 1 60); do
+    if sinfo -h -o %t 2>/dev/null | grep -q idle; then up=1; break; fi
+    sleep 0.5
+done
+if [ $up -ne 1 ]; then
+    err "the private Slurm did not come up"
+    sinfo 2>&1
+    tail -20 "$tmp/log/slurmctld.log" "$tmp/log/slurmd.log" "$tmp/log/"*.out 2>/dev/null
+    exit 1
+fi
+echo "private Slurm up: $(sinfo -h -o '%P %D %t %N')"
+
+# --- The sweep: 4 runs of 1 s (about 1.5 s of wall each), as tests/cli_sweep_mpi.sh.
+runs=(000_width-reduced20_seed1 001_width-reduced20_seed2 002_width-reduced30_seed1 003_width-reduced30_seed2)
+cp "$scene" "$tmp/scene.toml"
+cat >"$tmp/s.toml" <<EOF
+scene = "scene.toml"
+seeds = [1, 2]
+until = 1.0
+stats_from = 0.3
+set = ["movie.enabled=false", "snapshots.times=[]", "dump.enabled=false", "checkpoint.interval=0.1"]
+[[vary]]
+key = "channel.width"
+values = [{ reduced = 20 }, { reduced = 30 }]
+EOF
+same_runs() {  # same_runs WHAT DIR_A DIR_B: the same bits but for the summaries' timings
+    cmp -s "$2/sweep.csv" "$3/sweep.csv" || { err "$1: sweep.csv differs from the local sweep's"; diff "$2/sweep.csv" "$3/sweep.csv"; }
+    for r in "${runs[@]}"; do
+        for f in timeseries.csv state.csv exits.csv; do
+            cmp -s "$2/$r/$f" "$3/$r/$f" || err "$1: $r/$f differs from the local sweep's"
+        done
+        python3 - "$2/$r/summary.json" "$3/$r/summary.json" <<'PY' || err "$1: $r/summary.json differs from the local sweep's"
+import json, sys
+a, b = (json.load(open(p)) for p in sys.argv[1:])
+for s in (a, b):
+    for k in ("wall_seconds", "capture_seconds", "grain_steps_per_second"):
+        s.pop(k)
+sys.exit(0 if a == b else 1)
+PY
+    done
+}
+submit() {  # submit OUT LOG: the job id (the job runs in $tmp, writes the sweep into OUT, its output into LOG)
+    (cd "$tmp" && GRANFLOW=$bin sbatch --parsable --ntasks=3 --overcommit --time=10 --output="$2" "$job" "$tmp/s.toml" "$1")
+}
+state_of() {  # the job's state in the controller (empty once it has left the queue)
+    squeue -h -j "$1" -o %T 2>/dev/null
+}
+wait_done() {  # wait_done JOB SECONDS: until the job has left the queue
+    for _ in $(seq 1 $(($2 * 2))); do
+        [ -z "$(state_of "$1")" ] && return 0
+        sleep 0.5
+    done
+    err "job $1 still $(state_of "$1") after $2 s"
+    scancel "$1"
+    return 1
+}
+
+"$bin" sweep "$tmp/s.toml" --out "$tmp/local" --jobs 2 >"$tmp/local.log" 2>&1 || { err "local sweep failed"; cat "$tmp/local.log"; }
+
+# 1. The batch job on 3 ranks: the local sweep's bits.
+id=$(submit slurm slurm.log) || err "sbatch refused the job"
+wait_done "$id" 120
+grep -q "all complete" "$tmp/slurm.log" 2>/dev/null || { err "the batch sweep did not complete all its runs"; cat "$tmp/slurm.log"; }
+grep -q "MPI" "$tmp/slurm.log" || { err "the batch sweep did not run on MPI ranks"; cat "$tmp/slurm.log"; }
+[ -f "$tmp/slurm/sweep.csv" ] && same_runs "slurm" "$tmp/local" "$tmp/slurm"
+
+# 2. SIGTERM from the scheduler, then the same job again.
+id=$(submit term term1.log) || err "sbatch refused the second job"
+started=0
+for _ in $(seq 1 120); do  # until a run has written a checkpoint (it is then inside a run)
+    if compgen -G "$tmp/term/*/checkpoint.bin" >/dev/null; then started=1; break; fi
+    sleep 0.25
+done
+[ $started -eq 1 ] || err "no run of the second job started"
+scancel --signal=TERM "$id"
+wait_done "$id" 120
+grep -q "interrupted by signal 15" "$tmp/term1.log" || { err "the signalled sweep did not say it was interrupted"; cat "$tmp/term1.log"; }
+[ -f "$tmp/term/sweep.csv" ] && err "the signalled sweep wrote sweep.csv"
+python3 - "$tmp/term" "${runs[@]}" <<'PY' || err "no interrupted run left a checkpoint to continue from"
+import json, os, sys
+d, runs = sys.argv[1], sys.argv[2:]
+ok = 0
+for r in runs:
+    p = os.path.join(d, r)
+    try:
+        s = json.load(open(os.path.join(p, "summary.json")))
+    except (OSError, ValueError):
+        continue
+    ok += s["interrupted"] and os.path.exists(os.path.join(p, "checkpoint.bin"))
+sys.exit(0 if ok else 1)
+PY
+id=$(submit term term2.log) || err "sbatch refused the third job"
+wait_done "$id" 120
+grep -q "to continue from their checkpoint" "$tmp/term2.log" || { err "the job given again did not plan the sweep"; cat "$tmp/term2.log"; }
+grep -q "all complete" "$tmp/term2.log" || { err "the job given again did not complete the sweep"; cat "$tmp/term2.log"; }
+[ -f "$tmp/term/sweep.csv" ] && same_runs "slurm, interrupted and continued" "$tmp/local" "$tmp/term"
+
+# 3. A rank that dies (SIGKILL to rank 2's process): srun --kill-on-bad-exit ends the job instead
+# of leaving rank 0 waiting; the same job given again completes the sweep with the local bits.
+id=$(submit dies dies1.log) || err "sbatch refused the fourth job"
+victim=""
+for _ in $(seq 1 120); do  # rank 2, once a run of the sweep has a checkpoint
+    if compgen -G "$tmp/dies/*/checkpoint.bin" >/dev/null; then
+        for p in $(pgrep -f "sweep $tmp/s.toml --out dies --mpi"); do
+            tr '\0' '\n' <"/proc/$p/environ" 2>/dev/null | grep -qx "SLURM_PROCID=2" && victim=$p
+        done
+        [ -n "$victim" ] && break
+    fi
+    sleep 0.25
+done
+if [ -z "$victim" ]; then
+    err "rank 2 of the fourth job not found"
+    scancel "$id"
+else
+    kill -9 "$victim"
+    wait_done "$id" 60 || err "the job did not end within 60 s of its rank's death"
+fi
+id=$(submit dies dies2.log) || err "sbatch refused the fifth job"
+wait_done "$id" 120
+grep -q "all complete" "$tmp/dies2.log" || { err "the job given again after a dead rank did not complete"; cat "$tmp/dies1.log" "$tmp/dies2.log"; }
+[ -f "$tmp/dies/sweep.csv" ] && same_runs "slurm, a rank killed and continued" "$tmp/local" "$tmp/dies"
+[ $fail -eq 0 ] && echo "PASS: the batch job's sweep, the signalled one and the one with a dead rank, continued, equal the local sweep"
+exit $fail
