@@ -156,17 +156,22 @@ def main(out, figs):
                 "(onset_time != none in sweep.csv); no block when none did.\n" + columns, blocks)
     gnuplot("fig2.gp", data=p("fig2_sweep.tsv"), ensemble=p("fig2_ensemble.tsv"), out=os.path.join(figs, "fig2.png"))
 
-    # Fig. 3: outflow, window density, window T/m against width: the means over stats_from..until
+    # Fig. 3: outflow, window packing (area) fraction, window T/m against width: the means over stats_from..until
     # that granflow sweep writes into sweep.csv (README.md, "sweep"), for the one-seed sweep and
     # for every run of the five-seed ensembles, whose widths straddle our transition. Column dense:
     # 1 for a run with a detected onset (onset_time in sweep.csv), else 0. The ensemble's runs are
     # drawn at W + (seed - middle seed) x SEED_SHIFT_D, so that the seeds of one width sit side by
     # side (W_plot); W_d is the width itself.
     SEED_SHIFT_D = 0.12
-    means = ["outflow_per_s", "window_density_per_d2", "window_T_over_m_J_per_kg", "stats_from_s", "stats_to_s"]
+    # The window's packing fraction (sweep.csv window_packing: the grains' disk areas over the
+    # window's area) is drawn against the paper's dense "density of about 0.8" (issue 16: the
+    # paper's number reads as an area fraction, since our dense 1.02 grains per d^2 times pi/4
+    # is 0.80); the density in grains per d^2 stays in the tables beside it.
+    means = ["outflow_per_s", "window_density_per_d2", "window_packing", "window_T_over_m_J_per_kg", "stats_from_s",
+             "stats_to_s"]
 
     def fig3_means(r):
-        return (num(r["mean_outflow"]), num(r["window_density"]), num(r["window_T_over_m"]),
+        return (num(r["mean_outflow"]), num(r["window_density"]), num(r["window_packing"]), num(r["window_T_over_m"]),
                 num(r["stats_from"]), num(r["stats_to"]))
 
     def is_dense(r):
@@ -274,6 +279,7 @@ def main(out, figs):
     lines.append(f"| dilute outflow (grains/s) | 2000 | {mean([num(r['mean_outflow']) for r in dilute]):.0f} (mean over the dilute widths) | paper_sweep |")
     if dense_row:
         lines.append(f"| dense window density (1/d^2) | about 0.8 | {num(dense_row['window_density']):.2f} ({width_d(dense_row):g} d) | {dense_from} |")
+        lines.append(f"| dense window packing (area) fraction | about 0.8, if the paper's density is one | {num(dense_row['window_packing']):.3f} ({width_d(dense_row):g} d) | {dense_from} |")
         lines.append(f"| dense window T/m (J/kg) | about 0.01 | {num(dense_row['window_T_over_m']):.3g} ({width_d(dense_row):g} d) | {dense_from} |")
         lines.append(f"| dense window contact number | settles near 3 | {num(dense_row['window_contacts']):.2f} ({width_d(dense_row):g} d) | {dense_from} |")
         lines.append(f"| dense window sin^2 | below 0.5 | {num(dense_row['window_sin2']):.3f} ({width_d(dense_row):g} d) | {dense_from} |")

@@ -1,5 +1,6 @@
-# Figure 3 of Hu et al. 2004: against the channel width, the outflow rate, the density in the
-# observation window (9.5 d x 8 d above the opening) and the window's granular temperature T/m,
+# Figure 3 of Hu et al. 2004: against the channel width, the outflow rate, the packing (area)
+# fraction of the observation window (9.5 d x 8 d above the opening: the grains' disk areas over
+# the window's area) and the window's granular temperature T/m,
 # each the mean over the sweep's statistics interval, in three panels. Line and filled circles:
 # the one-seed sweep over the paper's widths (paper_sweep). Small markers: every run of the
 # five-seed ensembles at 28, 29 and 30 d (paper_ensemble), where our transition lies (in the runs
@@ -9,7 +10,8 @@
 # side by side, at the width moved by a fixed step per seed (column W_plot).
 # Inputs, written by scripts/figures.py (tab-separated, one header line each):
 #   data      from paper_sweep/sweep.csv: columns W_d (width / d), outflow_per_s (grains/s),
-#             window_density_per_d2 (1/d^2), window_T_over_m_J_per_kg (J/kg), stats_from_s,
+#             window_density_per_d2 (1/d^2, not drawn), window_packing (area fraction),
+#             window_T_over_m_J_per_kg (J/kg), stats_from_s,
 #             stats_to_s (the interval of the means, s), dense (1: onset detected, 0: none)
 #   ensemble  from paper_ensemble/sweep.csv: columns W_d, W_plot (where the run is drawn), seed,
 #             the same means and interval, dense, onset_time_s (a header alone draws no marker)
@@ -75,14 +77,18 @@ plot data using "W_d":"outflow_per_s" with linespoints pt 7 ps 1 lw 2 lc rgb swe
      ensemble using "W_plot":(only("outflow_per_s", 1)) with points pt 9 ps 1.7 lc rgb dense_colour title "turned dense (onset detected)", \
      2000 with lines dt 2 lw 2 lc rgb "#1b9e77" title "inflow 2000/s"
 
-set ylabel "window density (1/d^2)"
-set yrange [0:1.3]
+# The paper's dense "density of about 0.8" in two readings (issue 16): as an area fraction (0.8),
+# and as 0.8 grains per d^2, which for equal disks of diameter d is an area fraction of
+# 0.8 pi / 4 = 0.628.
+set ylabel "window packing (area) fraction"
+set yrange [0:1]
 set key bottom right
-plot data using "W_d":"window_density_per_d2" with linespoints pt 7 ps 1 lw 2 lc rgb sweep_colour title "paper\\_sweep (one seed)", \
-     data using "W_d":(only("window_density_per_d2", 1)) with points pt 9 ps 1.7 lc rgb dense_colour notitle, \
-     ensemble using "W_plot":(only("window_density_per_d2", 0)) with points pt 6 ps 1.3 lw 2 lc rgb dilute_colour title dilute_title, \
-     ensemble using "W_plot":(only("window_density_per_d2", 1)) with points pt 9 ps 1.7 lc rgb dense_colour title "turned dense (onset detected)", \
-     0.8 with lines dt 2 lw 2 lc rgb "#1b9e77" title "paper, dense: 0.8"
+plot data using "W_d":"window_packing" with linespoints pt 7 ps 1 lw 2 lc rgb sweep_colour title "paper\\_sweep (one seed)", \
+     data using "W_d":(only("window_packing", 1)) with points pt 9 ps 1.7 lc rgb dense_colour notitle, \
+     ensemble using "W_plot":(only("window_packing", 0)) with points pt 6 ps 1.3 lw 2 lc rgb dilute_colour title dilute_title, \
+     ensemble using "W_plot":(only("window_packing", 1)) with points pt 9 ps 1.7 lc rgb dense_colour title "turned dense (onset detected)", \
+     0.8 with lines dt 2 lw 2 lc rgb "#1b9e77" title "paper, dense: 0.8 as area fraction", \
+     0.8 * pi / 4 with lines dt 4 lw 2 lc rgb "#313695" title "paper, dense: 0.8/d^2 (0.628)"
 
 set ylabel "window T/m (J/kg)"
 set logscale y
