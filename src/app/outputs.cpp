@@ -205,7 +205,7 @@ RunOutputs::RunOutputs(const scene::Scene& s, std::string dir) : s_(s), dir_(std
     if (s_.clog_detection()) clog_opt_ = s_.clog.pictures;  // their renderer: at the first clog
     if (!s_.renders()) return;  // no OSMesa context unless a picture is asked for
     ropt_ = render_options(s_);
-    renderer_ = std::make_unique<render::Renderer>(ropt_.width, ropt_.height);
+    pictures_ = std::make_unique<render::PictureQueue>(ropt_.width, ropt_.height);
     if (s_.movie.enabled) {
         render::Mp4Options mo;
         mo.fps = s_.movie.fps;
@@ -223,28 +223,34 @@ RunOutputs::~RunOutputs() {
 
 const render::Frame& RunOutputs::frame(const physics::World& w, const measure::Sample& smp) {
     if (frame_step_ != w.steps) {
-        frame_ = make_frame(w, s_, smp);
+        frame_ = std::make_shared<const render::Frame>(make_frame(w, s_, smp));
         frame_step_ = w.steps;
     }
-    return frame_;
+    return *frame_;
 }
 
-const render::Image& RunOutputs::picture(const physics::World& w, const measure::Sample& smp) {
-    if (picture_step_ != w.steps) {
-        picture_ = renderer_->render(frame(w, smp), ropt_);
-        picture_step_ = w.steps;
-    }
-    return picture_;
+void RunOutputs::queue_picture(const physics::World& w, const measure::Sample& smp,
+                               render::PictureQueue::Output out) {
+    frame(w, smp);
+    pictures_->submit(frame_, ropt_, w.steps, {std::move(out)});
 }
 
-void RunOutputs::movie_frame(const physics::World& w, const measure::Sample& smp) {
-    const render::Image& img = picture(w, smp);
+void RunOutputs::movie_frame(const render::Image& img, double t) {
     if (!movie_begun_) {
         movie_->begin(img.width, img.height);
         movie_begun_ = true;
     }
-    movie_->frame(img, w.time);
-    movie_last_t_ = w.time;
+    movie_->frame(img, t);
+    movie_last_t_ = t;
+}
+
+void RunOutputs::stop_pictures() noexcept {
+    if (!pictures_) return;
+    try {
+        pictures_->stop();
+    } catch (const std::exception&) {
+        // abandon(): the run has failed already; the movie is closed below as far as it got.
+    }
 }
 
 void RunOutputs::onset_frame(const physics::World& w, const measure::Sample& smp) {
@@ -462,26 +468,31 @@ void RunOutputs::attach(measure::RunOptions& opt) {
     if (movie_)
         opt.captures.push_back(
             {s_.movie.interval, {}, [this](const physics::World& w, const measure::Sample& smp) {
-                 movie_frame(w, smp);
+                 const double t = w.time;
+                 queue_picture(w, smp, [this, t](const render::Image& img) { movie_frame(img, t); });
              }});
     if (frames_)
         opt.captures.push_back(
             {s_.frames.interval, {}, [this](const physics::World& w, const measure::Sample& smp) {
-                 const render::Image& img = picture(w, smp);
-                 if (!frames_begun_) {
-                     frames_->begin(img.width, img.height);
-                     frames_begun_ = true;
-                 }
                  // Due at the step nearest k interval (interval >= dt), so this is k.
-                 frames_->frame_numbered(img, std::lround(w.time / s_.frames.interval));
+                 const long k = std::lround(w.time / s_.frames.interval);
+                 queue_picture(w, smp, [this, k](const render::Image& img) {
+                     if (!frames_begun_) {
+                         frames_->begin(img.width, img.height);
+                         frames_begun_ = true;
+                     }
+                     frames_->frame_numbered(img, k);
+                 });
              }});
     // One capture per snapshot time, so that each knows the name it writes.
     for (double t : s_.snapshots.times) {
         const std::string path = dir_ + "/snapshot_t" + measure::format_double(t) + ".png";
         opt.captures.push_back(
             {0.0, {t}, [this, path](const physics::World& w, const measure::Sample& smp) {
-                 render::write_png(path, picture(w, smp));
-                 ++snapshots_;
+                 queue_picture(w, smp, [this, path](const render::Image& img) {
+                     render::write_png(path, img);
+                     ++snapshots_;
+                 });
              }});
     }
     if (s_.dump.enabled)
@@ -528,6 +539,7 @@ void RunOutputs::vtk_capture(const physics::World& w, const measure::Sample& smp
 }
 
 void RunOutputs::finish() {
+    if (pictures_) pictures_->stop();  // every queued picture written; a failure throws here
     if (movie_ && movie_begun_) movie_->end();
     movie_.reset();
     close_onset_movie();  // an onset too near the end gets a shorter movie
@@ -535,6 +547,7 @@ void RunOutputs::finish() {
 }
 
 std::string RunOutputs::abandon() {
+    stop_pictures();  // the pictures queued before the failure are drawn and written first
     try {
         close_onset_movie();
     } catch (const std::exception&) {

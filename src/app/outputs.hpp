@@ -15,6 +15,7 @@
 #include "measure/run.hpp"
 #include "render/export.hpp"
 #include "render/frame.hpp"
+#include "render/picture_queue.hpp"
 #include "render/renderer.hpp"
 #include "render/sink.hpp"
 #include "scene/scene.hpp"
@@ -51,8 +52,16 @@ render::Rect opening_region(const scene::Scene& s);
 
 class RunOutputs : public OutputSet {
   public:
-    // Makes the output folders and, only when the scene asks for pictures, the Renderer (an
-    // OSMesa context) and the movie sink. Throws std::runtime_error if the renderer cannot start.
+    // Makes the output folders and, only when the scene asks for pictures, the picture worker
+    // (render::PictureQueue: a thread with its Renderer, an OSMesa context) and the movie sink.
+    // Throws std::runtime_error if the renderer cannot start.
+    //
+    // The movie's frames, the PNG frames and the snapshots are drawn, encoded and written on that
+    // worker, in order, while the simulation goes on: a capture only builds the Frame (make_frame,
+    // the state copied) and queues it (waiting only when the queue is full). The onset and clog
+    // pictures are drawn on the simulation thread as before (their own Renderers; rare). A
+    // picture that cannot be written fails the run at the next capture or at the end, with the
+    // file named; finish() and abandon() first wait for every queued picture.
     RunOutputs(const scene::Scene& s, std::string dir);
     ~RunOutputs() override;
 
@@ -69,7 +78,7 @@ class RunOutputs : public OutputSet {
     // The files and folders written, relative to the output folder (for the final message).
     std::vector<std::string> written() const override;
     // Whether a Renderer (an OSMesa context) was made: only when a picture is asked for.
-    bool has_renderer() const { return renderer_ != nullptr; }
+    bool has_renderer() const { return pictures_ != nullptr; }
     // Snapshot times that lie after the end of the run (never reached; the app says so).
     std::vector<double> unreachable_snapshots() const override;
     // The clog pictures to draw; call before attach() (the movie's frames come from a capture).
@@ -91,9 +100,12 @@ class RunOutputs : public OutputSet {
     }
 
   private:
-    const render::Image& picture(const physics::World& w, const measure::Sample& smp);
     const render::Frame& frame(const physics::World& w, const measure::Sample& smp);
-    void movie_frame(const physics::World& w, const measure::Sample& smp);
+    // Queues this step's Frame (drawn once for all the outputs of the step) for `out`.
+    void queue_picture(const physics::World& w, const measure::Sample& smp,
+                       render::PictureQueue::Output out);
+    void movie_frame(const render::Image& img, double t);  // on the worker
+    void stop_pictures() noexcept;  // waits for the queued pictures, ignoring a failure
 
     // The onset pictures (scene [onset]): frames of the region above the opening kept while the
     // onset is not yet known, then the snapshot and the movie. The movie's frames come from the
@@ -132,19 +144,21 @@ class RunOutputs : public OutputSet {
     const scene::Scene& s_;
     std::string dir_;
     render::RenderOptions ropt_;
-    std::unique_ptr<render::Renderer> renderer_;
+    std::unique_ptr<render::PictureQueue> pictures_;
     std::unique_ptr<render::Mp4Sink> movie_;
     std::unique_ptr<render::PngSequenceSink> frames_;
+    // movie_, frames_, movie_begun_, frames_begun_, movie_last_t_ and snapshots_ are used by the
+    // picture worker's outputs, and by this thread only once the worker has stopped.
     bool movie_begun_ = false, frames_begun_ = false;
     double movie_last_t_ = 0;
     int snapshots_ = 0, dumps_ = 0, contact_files_ = 0;
     std::unique_ptr<render::PvdSeries> vtk_series_;  // vtk/series.pvd, with vtk.enabled
     void vtk_capture(const physics::World& w, const measure::Sample& smp);
-    // The frame and picture of the last step asked for: a step where movie, frames and a
-    // snapshot are all due is built and drawn once.
-    std::uint64_t frame_step_ = ~std::uint64_t{0}, picture_step_ = ~std::uint64_t{0};
-    render::Frame frame_;
-    render::Image picture_;
+    // The frame of the last step asked for, shared with the picture worker (never changed once
+    // made: a new step makes a new one). A step where movie, frames and a snapshot are all due is
+    // built once and drawn once (the worker reuses a picture for jobs of the same step).
+    std::uint64_t frame_step_ = ~std::uint64_t{0};
+    std::shared_ptr<const render::Frame> frame_;
 };
 
 }  // namespace granflow::app

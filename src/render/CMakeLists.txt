@@ -36,6 +36,7 @@ add_library(granflow_render STATIC
   font.cpp
   gl_context.cpp
   image.cpp
+  picture_queue.cpp
   renderer.cpp
   shader.cpp
   sink.cpp
@@ -43,7 +44,7 @@ add_library(granflow_render STATIC
 )
 granflow_part(granflow_render render)
 target_link_libraries(granflow_render
-  PRIVATE PkgConfig::OSMESA PkgConfig::LIBAV PNG::PNG Freetype::Freetype)
+  PRIVATE PkgConfig::OSMESA PkgConfig::LIBAV PNG::PNG Freetype::Freetype Threads::Threads)
 
 # Not a test: renders ~3000 grains at 1280x720 and reports ms per frame (drawing, MP4 encoding).
 add_executable(render_bench render_bench.cpp)

@@ -1,14 +1,22 @@
-// render_bench: times the renderer and the MP4 encoder separately on a synthetic frame of ~3000
-// grains (a loose hexagonal packing in a tall channel with walls) at 1280x720.
+// render_bench: times the renderer, the PNG writer and the MP4 encoder separately on a synthetic
+// frame of ~3000 grains (a loose hexagonal packing in a tall channel with walls) at 1280x720, or on
+// a state file (state.csv's columns id,x,y,vx,vy,w,r,m, SI, e.g. bench/states/A.csv) in the
+// paper's 24 d channel (W = 0.048 m, L = 0.3 m, a 9.5 d opening in the middle of the floor).
 // Usage: render_bench [frames=30] [mode=chain] [x264 preset=medium] [out.mp4=/tmp/render_bench.mp4]
-// Prints ms per frame for render() (draw + readback) and for Mp4Sink::frame() (+ end()), and
-// writes the first frame as a PNG next to the movie (out.png) for a look.
+//                     [--state FILE.csv] [--size WxH] [--grains N] [--no-contacts] [--no-overlay]
+// Prints ms per frame for render() (draw + readback), for write_png() (zlib, the file written),
+// and for Mp4Sink::frame() (+ end(); swscale and x264), the medians over the frames, and writes
+// the first frame as a PNG next to the movie (out.png) for a look.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
+#include <fstream>
 #include <random>
+#include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -58,55 +66,156 @@ Frame synthetic_frame(int target) {
     f.n_channel = target;
     return f;
 }
+// A state.csv (id,x,y,vx,vy,w,r,m) in the paper's channel at 24 d (examples/paper_24d.toml: d =
+// 2 mm, W = 24 d, L = 150 d, opening 9.5 d centred in the floor), contacts by overlap.
+Frame state_frame(const std::string& path) {
+    std::ifstream in(path);
+    if (!in) throw std::runtime_error("cannot read " + path);
+    std::string line;
+    std::getline(in, line);
+    if (line.rfind("id,x,y,vx,vy,w,r", 0) != 0)
+        throw std::runtime_error(path + ": header is not id,x,y,vx,vy,w,r,...");
+    Frame f;
+    while (std::getline(in, line)) {
+        if (line.empty()) continue;
+        std::stringstream ss(line);
+        std::string c;
+        std::vector<double> v;
+        while (std::getline(ss, c, ',')) v.push_back(std::stod(c));
+        if (v.size() < 7) throw std::runtime_error(path + ": short line: " + line);
+        f.id.push_back(static_cast<std::uint64_t>(v[0]));
+        f.x.push_back(v[1]);
+        f.y.push_back(v[2]);
+        f.vx.push_back(v[3]);
+        f.vy.push_back(v[4]);
+        f.omega.push_back(v[5]);
+        f.radius.push_back(v[6]);
+    }
+    const double d = 0.002, width = 24 * d, height = 150 * d, gap = 9.5 * d;
+    const double lo = 0.5 * (width - gap), hi = 0.5 * (width + gap);
+    f.domain = {0.0, 0.0, width, height};
+    f.walls = {{0.0, 0.0, 0.0, height}, {width, 0.0, width, height}, {0.0, 0.0, lo, 0.0},
+               {hi, 0.0, width, 0.0}};
+    f.has_window = true;
+    f.window = {lo, 0.0, hi, 8 * d};
+    f.contact_pairs = find_contact_pairs(f.x, f.y, f.radius);
+    f.contacts.assign(f.x.size(), 0);
+    f.mean_sin2.assign(f.x.size(), 0.0);
+    for (const auto& p : f.contact_pairs) {
+        const double dx = f.x[p[1]] - f.x[p[0]], dy = f.y[p[1]] - f.y[p[0]];
+        const double s2 = dy * dy / (dx * dx + dy * dy);
+        for (int e : p) {
+            ++f.contacts[e];
+            f.mean_sin2[e] += s2;
+        }
+    }
+    for (std::size_t i = 0; i < f.x.size(); ++i)
+        if (f.contacts[i]) f.mean_sin2[i] /= f.contacts[i];
+    f.grain_diameter = d;
+    f.channel_width = width;
+    f.n_channel = static_cast<int>(f.x.size());
+    return f;
+}
+
+double median(std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    const std::size_t n = v.size();
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
 }  // namespace
 
 int main(int argc, char** argv) {
     try {
-        const int frames = argc > 1 ? std::atoi(argv[1]) : 30;
-        const ColourMode mode = parse_colour_mode(argc > 2 ? argv[2] : "chain");
-        const std::string preset = argc > 3 ? argv[3] : "medium";
-        const std::string out = argc > 4 ? argv[4] : "/tmp/render_bench.mp4";
+        std::vector<std::string> pos;
+        std::string state;
+        int W = 1280, H = 720, grains = 3000;
+        bool contacts = true, overlay = true;
+        for (int i = 1; i < argc; ++i) {
+            const std::string a = argv[i];
+            auto value = [&]() -> std::string {
+                if (i + 1 >= argc) throw std::invalid_argument(a + " needs a value");
+                return argv[++i];
+            };
+            if (a == "--state") {
+                state = value();
+            } else if (a == "--size") {
+                const std::string v = value();
+                if (std::sscanf(v.c_str(), "%dx%d", &W, &H) != 2 || W <= 0 || H <= 0)
+                    throw std::invalid_argument("--size wants WxH, got " + v);
+            } else if (a == "--grains") {
+                grains = std::stoi(value());
+            } else if (a == "--no-contacts") {
+                contacts = false;
+            } else if (a == "--no-overlay") {
+                overlay = false;
+            } else {
+                pos.push_back(a);
+            }
+        }
+        const int frames = pos.size() > 0 ? std::atoi(pos[0].c_str()) : 30;
+        if (frames <= 0) throw std::invalid_argument("frames must be positive");
+        const ColourMode mode = parse_colour_mode(pos.size() > 1 ? pos[1] : "chain");
+        const std::string preset = pos.size() > 2 ? pos[2] : "medium";
+        const std::string out = pos.size() > 3 ? pos[3] : "/tmp/render_bench.mp4";
         using clock = std::chrono::steady_clock;
-        const int W = 1280, H = 720;
+        auto ms = [](clock::time_point a, clock::time_point b) {
+            return std::chrono::duration<double, std::milli>(b - a).count();
+        };
 
-        Frame f = synthetic_frame(3000);
+        Frame f = state.empty() ? synthetic_frame(grains) : state_frame(state);
         Renderer renderer(W, H);
         RenderOptions opt;
         opt.mode = mode;
-        opt.show_contacts = true;
-        opt.show_overlay = true;
+        opt.show_contacts = contacts;
+        opt.show_overlay = overlay;
         std::vector<Image> images;
         images.push_back(renderer.render(f, opt));  // warm-up: shader JIT, font atlas
         images.clear();
-        const auto t0 = clock::now();
+        std::vector<double> t_render, t_png, t_mp4;
         for (int k = 0; k < frames; ++k) {
             f.time = k * 0.01;
             for (double& y : f.y) y -= 1e-5;  // something changes each frame
+            const auto a = clock::now();
             images.push_back(renderer.render(f, opt));
+            t_render.push_back(ms(a, clock::now()));
         }
-        const auto t1 = clock::now();
         const std::string png = out.substr(0, out.rfind('.')) + ".png";
+        for (int k = 0; k < frames; ++k) {
+            const auto a = clock::now();
+            write_png(png, images[static_cast<std::size_t>(k)]);
+            t_png.push_back(ms(a, clock::now()));
+        }
         write_png(png, images.front());
-        const auto t_enc = clock::now();
         Mp4Options mopt;
         mopt.preset = preset;
+        const auto t_enc = clock::now();
         {
             Mp4Sink sink(out, mopt);
             sink.begin(W, H);
-            for (int k = 0; k < frames; ++k)
+            for (int k = 0; k < frames; ++k) {
+                const auto a = clock::now();
                 sink.frame(images[static_cast<std::size_t>(k)], k * 0.01);
+                t_mp4.push_back(ms(a, clock::now()));
+            }
             sink.end();
         }
         const auto t2 = clock::now();
-        const double draw_ms = std::chrono::duration<double, std::milli>(t1 - t0).count() / frames;
-        const double enc_ms =
-            std::chrono::duration<double, std::milli>(t2 - t_enc).count() / frames;
-        std::printf("grains %zu, contacts %zu, %dx%d, mode %s, %d frames\n", f.x.size(),
-                    f.contact_pairs.size(), W, H, to_string(mode).c_str(), frames);
+        auto mean = [](const std::vector<double>& v) {
+            double sum = 0.0;
+            for (double x : v) sum += x;
+            return sum / static_cast<double>(v.size());
+        };
+        std::printf("grains %zu, contacts %zu, %dx%d, mode %s, %d frames%s\n", f.x.size(),
+                    f.contact_pairs.size(), W, H, to_string(mode).c_str(), frames,
+                    state.empty() ? " (synthetic)" : (" (state " + state + ")").c_str());
         std::printf("GL: %s\n", renderer.gl_version().c_str());
-        std::printf("render (draw + readback): %.2f ms/frame\n", draw_ms);
-        std::printf("mp4 encode (x264 preset %s, crf %d): %.2f ms/frame -> %s\n", preset.c_str(),
-                    mopt.crf, enc_ms, out.c_str());
+        std::printf("render (draw + readback): %.2f ms/frame (median %.2f)\n", mean(t_render),
+                    median(t_render));
+        std::printf("png write (libpng, zlib): %.2f ms/frame (median %.2f) -> %s\n", mean(t_png),
+                    median(t_png), png.c_str());
+        std::printf("mp4 encode (x264 preset %s, crf %d): %.2f ms/frame (frame() median %.2f) -> %s\n",
+                    preset.c_str(), mopt.crf, ms(t_enc, t2) / frames, median(t_mp4), out.c_str());
+        std::printf("median render + png: %.2f ms\n", median(t_render) + median(t_png));
         return 0;
     } catch (const std::exception& e) {
         std::fprintf(stderr, "render_bench: %s\n", e.what());

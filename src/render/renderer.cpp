@@ -551,21 +551,21 @@ struct Renderer::Impl {
         glUniform2f(p.uniform("u_viewport"), static_cast<float>(fb_w), static_cast<float>(fb_h));
     }
 
-    Image render(const Frame& frame, const RenderOptions& opt);
+    void render(const Frame& frame, const RenderOptions& opt, Image& out);
     // The legend and the overlay as the options ask for them (vmax, fmax: the speed and force
     // ranges).
     Ui build_ui(const Frame& frame, const RenderOptions& opt, double ui, double vmax, double fmax);
     void draw(const RenderOptions& opt, double ui, const std::vector<GrainInst>& grain_insts,
               const std::vector<LineInst>& line_insts, const std::vector<GrainInst>& mark_insts,
               const std::vector<LineInst>& wall_insts, const Ui& ui_items);
-    Image read_back();
+    void read_back(Image& out);
     // vmax: the top of the speed bar (m/s) or of the force bar (in the bar's unit, force_label).
     void build_legend(const RenderOptions& opt, double vmax, const std::string& force_label,
                       const FontAtlas& font, double ui, Ui& out) const;
     void build_overlay(const Frame& frame, const FontAtlas& font, double ui, Ui& out) const;
 };
 
-Image Renderer::Impl::render(const Frame& frame, const RenderOptions& opt) {
+void Renderer::Impl::render(const Frame& frame, const RenderOptions& opt, Image& out) {
     validate(frame);
     if (opt.mode == ColourMode::force && !frame.has_forces)
         throw std::invalid_argument(
@@ -590,7 +590,7 @@ Image Renderer::Impl::render(const Frame& frame, const RenderOptions& opt) {
     const std::vector<LineInst> wall_insts = wall_lines(frame, opt, cam, ui);
     const Ui ui_items = build_ui(frame, opt, ui, vmax, fmax);
     draw(opt, ui, grain_insts, line_insts, mark_insts, wall_insts, ui_items);
-    return read_back();
+    read_back(out);
 }
 
 Ui Renderer::Impl::build_ui(const Frame& frame, const RenderOptions& opt, double ui, double vmax,
@@ -666,10 +666,13 @@ void Renderer::Impl::draw(const RenderOptions& opt, double ui,
 }
 
 // Reads back as RGBA (Mesa's fast path; GL_RGB goes through a slow generic conversion),
-// bottom row first in GL, into RGB rows top first.
-Image Renderer::Impl::read_back() {
+// bottom row first in GL, into RGB rows top first. `out` keeps its buffer when the size is the
+// same, so a reused Image costs no allocation or zero fill.
+void Renderer::Impl::read_back(Image& out) {
     const int W = fb_w, H = fb_h;
-    Image img(W, H);
+    out.width = W;
+    out.height = H;
+    out.pixels.resize(static_cast<std::size_t>(W) * static_cast<std::size_t>(H) * 3);
     readback.resize(static_cast<std::size_t>(W) * static_cast<std::size_t>(H) * 4);
     glPixelStorei(GL_PACK_ALIGNMENT, 1);
     glReadBuffer(GL_COLOR_ATTACHMENT0);
@@ -677,14 +680,13 @@ Image Renderer::Impl::read_back() {
     check_gl("glReadPixels");
     for (int y = 0; y < H; ++y) {
         const std::uint8_t* src = readback.data() + static_cast<std::size_t>(H - 1 - y) * W * 4;
-        std::uint8_t* dst = img.pixels.data() + static_cast<std::size_t>(y) * W * 3;
+        std::uint8_t* dst = out.pixels.data() + static_cast<std::size_t>(y) * W * 3;
         for (int x = 0; x < W; ++x, src += 4, dst += 3) {
             dst[0] = src[0];
             dst[1] = src[1];
             dst[2] = src[2];
         }
     }
-    return img;
 }
 
 namespace {
@@ -840,7 +842,13 @@ Renderer::Renderer(int width, int height, std::string font_path)
 Renderer::~Renderer() = default;
 
 Image Renderer::render(const Frame& frame, const RenderOptions& options) {
-    return impl_->render(frame, options);
+    Image img;
+    impl_->render(frame, options, img);
+    return img;
+}
+
+void Renderer::render_into(const Frame& frame, const RenderOptions& options, Image& out) {
+    impl_->render(frame, options, out);
 }
 
 std::string Renderer::gl_version() const {

@@ -64,6 +64,9 @@ class Renderer {
     // Throws std::invalid_argument for an inconsistent Frame (per-grain arrays of different
     // lengths, contact pairs out of range); GL failures throw std::runtime_error.
     Image render(const Frame& frame, const RenderOptions& options);
+    // The same picture drawn into `out`, whose pixel buffer is reused when its size is already
+    // the picture's (no allocation, no zero fill: a run's worker draws every frame into one Image).
+    void render_into(const Frame& frame, const RenderOptions& options, Image& out);
 
     std::string gl_version() const;  // "GL_VERSION / GL_RENDERER"
 
