@@ -26,6 +26,17 @@ for sig in INT TERM; do
     grep -q '"interrupted" *: *true' "$o/summary.json" || { echo "FAIL $sig: summary does not say interrupted"; fail=1; }
     frames=$(ffprobe -v error -select_streams v:0 -count_frames -show_entries stream=nb_read_frames -of csv=p=0 "$o/movie.mp4")
     [[ $frames =~ ^[0-9]+$ && $frames -gt 0 ]] || { echo "FAIL $sig: movie unreadable ($frames)"; fail=1; }
+    # Nothing lost: the frames are drawn and encoded on a worker thread (render::PictureQueue),
+    # and the movie closed at the signal holds every frame captured, one at the step nearest each
+    # multiple k of movie.interval (Run::step_of: llround(k 0.02 / dt)) up to the last step run.
+    want_frames=$(python3 -c '
+import json, sys
+s = json.load(open(sys.argv[1]))
+dt, steps = s["scene"]["time"]["dt"], s["steps"]
+k = 0
+while round(k * 0.02 / dt) <= steps: k += 1
+print(k)' "$o/summary.json" 2>&1)
+    [[ $frames == "$want_frames" ]] || { echo "FAIL $sig: movie has $frames frames, the run captured $want_frames"; fail=1; }
     grep -q -- "--resume $o/checkpoint.bin" "$tmp/err" || { echo "FAIL $sig: no resume hint"; cat "$tmp/err"; fail=1; }
 done
 t=$(python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['simulated_seconds'])" "$tmp/INT/summary.json")

@@ -173,6 +173,32 @@ TEST(RenderRun, AFailedRunClosesTheMovieUpToItsLastFrame) {
     EXPECT_EQ(kv["nb_read_frames"], "3");
 }
 
+// The movie is encoded and written on the picture worker (render::PictureQueue): when its file
+// cannot be opened there (its .part name is taken by a folder, made after the output set, as
+// --force would clear it), the run fails with the movie's file named, at a later capture or at
+// the end, and abandon() leaves no movie.mp4 that looks complete.
+TEST(RenderRun, AMovieThatCannotBeWrittenFailsTheRunNamingTheFile) {
+    const auto dir = fresh_dir("movie_fail");
+    const auto s = scene::parse_scene(short_scene("[render]\nheight = 128\n[movie]\nenabled = true\n"
+                                                  "interval = 0.01\n"),
+                                      "m.toml", {});
+    measure::RunOptions opt;
+    app::RunOutputs outputs(s, dir.string());
+    outputs.attach(opt);
+    fs::create_directories(dir / "movie.mp4.part");
+    std::string what;
+    try {
+        measure::run_scene(s, opt);
+        outputs.finish();
+    } catch (const std::runtime_error& e) {
+        what = e.what();
+    }
+    EXPECT_NE(what.find("Mp4Sink " + (dir / "movie.mp4").string()), std::string::npos) << what;
+    EXPECT_NE(what.find("movie.mp4.part for writing"), std::string::npos) << what;
+    outputs.abandon();
+    EXPECT_FALSE(fs::exists(dir / "movie.mp4"));
+}
+
 TEST(RenderRun, ContactModePixelsFromAKnownState) {
     // Three grains on the floor of a closed 12 d x 12 d box: a touching pair (centres 0.98 d
     // apart) and a free grain. At t = 0 the pair's centres are black and the free one's white.
