@@ -4,8 +4,13 @@
 # without any (movie, snapshots, onset and clog pictures off), dumps on in both, alternating in
 # each round, for one or more binaries (a base build and this one). Not pinned: the run may use
 # both CPUs (the renderer's rasteriser threads, x264's, the picture worker), as the default run
-# does. Prints each run's wall time (s) and, per binary, the median wall time with and without
-# pictures and the share 1 - without / with (from the medians, and the per-round range).
+# does. Prints each run's wall time (s), its CPU time (user + system, all threads) and the
+# seconds the simulation thread spent in the captures (summary.json's capture_seconds: drawing
+# and encoding there before issue 18, building and queueing the Frame after, and the dumps), and,
+# per binary, the median wall time with and without pictures, the share 1 - without / with (from
+# the medians, and the per-round range), and the pictures' CPU seconds (median with - without).
+# On a machine whose cores are all busy the worker cannot overlap anything and the wall share
+# approaches the CPU share; the CPU seconds say what the pictures cost either way.
 #
 # Usage: bench/pictures_share.sh ROUNDS BINARY [BINARY ...]   (e.g. 3 /work/main/build/granflow build/granflow)
 set -euo pipefail
@@ -25,12 +30,16 @@ for ((r = 1; r <= rounds; r++)); do
         for mode in pictures none; do
             args=()
             [ "$mode" = none ] && args=("${off[@]}")
-            s=$(date +%s.%N)
-            "${bins[$b]}" run examples/paper_24d.toml --out "$tmp/out_$b" --force "${args[@]}" >"$tmp/log" 2>&1 \
+            /usr/bin/time -f "%e %U %S" -o "$tmp/time_${b}_${mode}_$r" \
+                "${bins[$b]}" run examples/paper_24d.toml --out "$tmp/out_$b" --force "${args[@]}" >"$tmp/log" 2>&1 \
                 || { echo "run failed: ${bins[$b]} $mode"; cat "$tmp/log"; exit 1; }
-            e=$(date +%s.%N)
-            python3 -c "print(f'{$e - $s:.3f}')" >"$tmp/wall_${b}_${mode}_$r"
-            echo "round $r ${bins[$b]} $mode: $(cat "$tmp/wall_${b}_${mode}_$r") s"
+            python3 - "$tmp/time_${b}_${mode}_$r" "$tmp/out_$b/summary.json" >"$tmp/wall_${b}_${mode}_$r" <<'PY'
+import json, sys
+e, u, s = (float(x) for x in open(sys.argv[1]).read().split()[-3:])
+print(f"{e:.3f} {u + s:.3f} {json.load(open(sys.argv[2]))['capture_seconds']:.3f}")
+PY
+            read -r wall cpu cap <"$tmp/wall_${b}_${mode}_$r"
+            echo "round $r ${bins[$b]} $mode: wall $wall s, cpu $cpu s, captures $cap s"
         done
     done
 done
@@ -39,13 +48,19 @@ for ((b = 0; b < ${#bins[@]}; b++)); do
     python3 - "$tmp" "$b" "$rounds" "${bins[$b]}" <<'PY'
 import statistics, sys
 tmp, b, rounds, name = sys.argv[1], sys.argv[2], int(sys.argv[3]), sys.argv[4]
-w = lambda m, r: float(open(f"{tmp}/wall_{b}_{m}_{r}").read())
+w = lambda m, r, k=0: float(open(f"{tmp}/wall_{b}_{m}_{r}").read().split()[k])
 pics = [w("pictures", r) for r in range(1, rounds + 1)]
 none = [w("none", r) for r in range(1, rounds + 1)]
+cpu_p = [w("pictures", r, 1) for r in range(1, rounds + 1)]
+cpu_n = [w("none", r, 1) for r in range(1, rounds + 1)]
+cap_p = [w("pictures", r, 2) for r in range(1, rounds + 1)]
 share = 1 - statistics.median(none) / statistics.median(pics)
 per = [1 - n / p for n, p in zip(none, pics)]
 print(f"{name}: wall s with pictures {' '.join(f'{x:.2f}' for x in pics)} (median {statistics.median(pics):.2f}); "
       f"without {' '.join(f'{x:.2f}' for x in none)} (median {statistics.median(none):.2f}); "
-      f"share {100 * share:.1f}% (per round {min(per) * 100:.1f}..{max(per) * 100:.1f}%)")
+      f"share {100 * share:.1f}% (per round {min(per) * 100:.1f}..{max(per) * 100:.1f}%); "
+      f"CPU s with {' '.join(f'{x:.2f}' for x in cpu_p)}, without {' '.join(f'{x:.2f}' for x in cpu_n)}: "
+      f"pictures {statistics.median(cpu_p) - statistics.median(cpu_n):.2f} CPU s; "
+      f"simulation thread in captures {' '.join(f'{x:.2f}' for x in cap_p)} s")
 PY
 done

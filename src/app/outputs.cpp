@@ -15,6 +15,17 @@ namespace granflow::app {
 
 namespace fs = std::filesystem;
 
+namespace {
+// The picture worker (render::PictureQueue): at most this many pictures waiting (a Frame of a
+// few thousand grains is under a megabyte), and its priority left as the simulation thread's.
+// With 10 nice levels lower (so that on two cores the simulation would keep its core), the
+// default run on this shared machine, all cores busy, starved the worker and its simulation
+// waited 49 s of an 88 s run on a full queue (bench/RESULTS.md, issue 18): the pictures take more
+// CPU than the simulation, so the worker is the slower side and must not be slowed further.
+constexpr std::size_t k_picture_queue = 3;
+constexpr int k_picture_nice = 0;
+}  // namespace
+
 render::Frame make_frame(const physics::World& w, const scene::Scene& s,
                          const measure::Sample& smp) {
     const auto& g = w.grains;
@@ -205,7 +216,8 @@ RunOutputs::RunOutputs(const scene::Scene& s, std::string dir) : s_(s), dir_(std
     if (s_.clog_detection()) clog_opt_ = s_.clog.pictures;  // their renderer: at the first clog
     if (!s_.renders()) return;  // no OSMesa context unless a picture is asked for
     ropt_ = render_options(s_);
-    pictures_ = std::make_unique<render::PictureQueue>(ropt_.width, ropt_.height);
+    pictures_ = std::make_unique<render::PictureQueue>(ropt_.width, ropt_.height, k_picture_queue,
+                                                       k_picture_nice);
     if (s_.movie.enabled) {
         render::Mp4Options mo;
         mo.fps = s_.movie.fps;

@@ -4,14 +4,35 @@
 
 #include <pthread.h>
 #include <signal.h>
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
 
 #include <stdexcept>
 
 namespace granflow::render {
 
-PictureQueue::PictureQueue(int width, int height, std::size_t capacity, std::string font_path)
+namespace {
+constexpr int k_keep_nice = -1000;  // not a nice value: leave the worker's priority as inherited
+}
+
+PictureQueue::PictureQueue(int width, int height, std::size_t capacity, int nice_increment,
+                           std::string font_path)
     : capacity_(capacity) {
     if (capacity_ < 1) throw std::invalid_argument("PictureQueue: capacity must be at least 1");
+    if (nice_increment < 0)
+        throw std::invalid_argument("PictureQueue: nice_increment must be >= 0 (lower priority only)");
+    // The worker's nice value: this thread's (Linux: PRIO_PROCESS with who = 0 is the calling
+    // thread; -1 is a valid value, so errno tells a failure) plus the increment; k_keep_nice when
+    // there is nothing to change or this thread's value cannot be read.
+    int nice = k_keep_nice;
+    if (nice_increment > 0) {
+        errno = 0;
+        const int own = getpriority(PRIO_PROCESS, 0);
+        if (errno == 0) nice = std::min(19, own + nice_increment);
+    }
     // The signal mask is inherited by the thread (and by the threads it starts), so block the stop
     // signals around its creation and put this thread's mask back at once.
     sigset_t stop_signals, old;
@@ -20,8 +41,8 @@ PictureQueue::PictureQueue(int width, int height, std::size_t capacity, std::str
     sigaddset(&stop_signals, SIGTERM);
     pthread_sigmask(SIG_BLOCK, &stop_signals, &old);
     try {
-        worker_ = std::thread([this, width, height, font = std::move(font_path)]() mutable {
-            run(width, height, std::move(font));
+        worker_ = std::thread([this, width, height, nice, font = std::move(font_path)]() mutable {
+            run(width, height, nice, std::move(font));
         });
     } catch (...) {
         pthread_sigmask(SIG_SETMASK, &old, nullptr);
@@ -46,7 +67,10 @@ PictureQueue::~PictureQueue() {
     }
 }
 
-void PictureQueue::run(int width, int height, std::string font_path) {
+void PictureQueue::run(int width, int height, int nice, std::string font_path) {
+    // Before the Renderer and the sinks start their threads, which inherit this one's nice value.
+    // A failure leaves the default priority: slower pictures at worst, never other pictures.
+    if (nice != k_keep_nice) setpriority(PRIO_PROCESS, static_cast<id_t>(gettid()), nice);
     std::unique_ptr<Renderer> renderer;
     try {
         renderer = std::make_unique<Renderer>(width, height, std::move(font_path));

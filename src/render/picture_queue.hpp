@@ -20,6 +20,10 @@
 //   producer again (closing a movie).
 // - The worker blocks SIGINT and SIGTERM (and so do the threads it starts: llvmpipe's, x264's), so
 //   a stop signal reaches the simulation thread's handler and never interrupts a file write.
+// - The worker runs `nice_increment` nice levels below the thread that made the queue (capped at
+//   19; Linux nice is per thread, and the threads it starts inherit it), for a producer that must
+//   keep its core when the pictures are the cheaper side (a run uses 0: app/outputs.cpp says
+//   why). The pictures are the same bits at any priority.
 #pragma once
 #include <condition_variable>
 #include <cstdint>
@@ -45,7 +49,7 @@ class PictureQueue {
     // Starts the worker, which makes its Renderer(width, height, font); throws here (after the
     // thread has ended) what that throws, so a renderer that cannot start fails before a run.
     // capacity >= 1: the most jobs waiting (not counting the one being drawn).
-    PictureQueue(int width, int height, std::size_t capacity = 3,
+    PictureQueue(int width, int height, std::size_t capacity = 3, int nice_increment = 0,
                  std::string font_path = k_default_font);
     ~PictureQueue();
     PictureQueue(const PictureQueue&) = delete;
@@ -72,7 +76,7 @@ class PictureQueue {
         std::uint64_t key;
         std::vector<Output> outputs;
     };
-    void run(int width, int height, std::string font_path);
+    void run(int width, int height, int nice, std::string font_path);
     void rethrow_locked(std::unique_lock<std::mutex>& lock);
 
     mutable std::mutex m_;

@@ -4,6 +4,9 @@
 // paper's 24 d channel (W = 0.048 m, L = 0.3 m, a 9.5 d opening in the middle of the floor).
 // Usage: render_bench [frames=30] [mode=chain] [x264 preset=medium] [out.mp4=/tmp/render_bench.mp4]
 //                     [--state FILE.csv] [--size WxH] [--grains N] [--no-contacts] [--no-overlay]
+//                     [--render-only] [--save-state FILE.csv]
+// --save-state writes the frame's grains as a state.csv (m = 1e-6 kg), so that another program
+// (bench/render_vs_lammps.sh: LAMMPS's dump image) can draw the same grains.
 // Prints ms per frame for render() (draw + readback), for write_png() (zlib, the file written),
 // and for Mp4Sink::frame() (+ end(); swscale and x264), the medians over the frames, and writes
 // the first frame as a PNG next to the movie (out.png) for a look.
@@ -129,7 +132,8 @@ int main(int argc, char** argv) {
         std::vector<std::string> pos;
         std::string state;
         int W = 1280, H = 720, grains = 3000;
-        bool contacts = true, overlay = true;
+        bool contacts = true, overlay = true, render_only = false;
+        std::string save_state;
         for (int i = 1; i < argc; ++i) {
             const std::string a = argv[i];
             auto value = [&]() -> std::string {
@@ -148,6 +152,10 @@ int main(int argc, char** argv) {
                 contacts = false;
             } else if (a == "--no-overlay") {
                 overlay = false;
+            } else if (a == "--save-state") {
+                save_state = value();
+            } else if (a == "--render-only") {
+                render_only = true;
             } else {
                 pos.push_back(a);
             }
@@ -163,6 +171,15 @@ int main(int argc, char** argv) {
         };
 
         Frame f = state.empty() ? synthetic_frame(grains) : state_frame(state);
+        if (!save_state.empty()) {
+            std::FILE* out_state = std::fopen(save_state.c_str(), "w");
+            if (!out_state) throw std::runtime_error("cannot write " + save_state);
+            std::fprintf(out_state, "id,x,y,vx,vy,w,r,m\n");
+            for (std::size_t i = 0; i < f.x.size(); ++i)
+                std::fprintf(out_state, "%zu,%.17g,%.17g,%.17g,%.17g,0,%.17g,1e-06\n", i, f.x[i], f.y[i],
+                             f.vx[i], f.vy[i], f.radius[i]);
+            if (std::fclose(out_state) != 0) throw std::runtime_error("cannot write " + save_state);
+        }
         Renderer renderer(W, H);
         RenderOptions opt;
         opt.mode = mode;
@@ -172,12 +189,24 @@ int main(int argc, char** argv) {
         images.push_back(renderer.render(f, opt));  // warm-up: shader JIT, font atlas
         images.clear();
         std::vector<double> t_render, t_png, t_mp4;
+        Image drawn;  // reused, as the run's picture worker does (Renderer::render_into)
         for (int k = 0; k < frames; ++k) {
             f.time = k * 0.01;
             for (double& y : f.y) y -= 1e-5;  // something changes each frame
             const auto a = clock::now();
-            images.push_back(renderer.render(f, opt));
+            renderer.render_into(f, opt, drawn);
             t_render.push_back(ms(a, clock::now()));
+            if (!render_only) images.push_back(drawn);  // kept for the encoders, untimed
+        }
+        if (render_only) {
+            std::printf("render (draw + readback): %.2f ms/frame (median %.2f), %zu grains, %dx%d\n",
+                        [&] {
+                            double sum = 0.0;
+                            for (double x : t_render) sum += x;
+                            return sum / frames;
+                        }(),
+                        median(t_render), f.x.size(), W, H);
+            return 0;
         }
         const std::string png = out.substr(0, out.rfind('.')) + ".png";
         for (int k = 0; k < frames; ++k) {

@@ -2,13 +2,17 @@
 // equals the one the Renderer draws on the calling thread (the reference is drawn here, by a
 // Renderer on this thread, not by the queue); a step's Frame is drawn once for all its outputs; the
 // queue holds at most `capacity` jobs; a failing output is reported once, names what failed, and
-// the jobs after it are not run; a Renderer that cannot start fails the constructor.
+// the jobs after it are not run; a Renderer that cannot start fails the constructor; the worker
+// runs at the nice value asked for. Also the
+// readback's row conversion (rgba_row_to_rgb), against the plain byte-by-byte copy.
 #include <gtest/gtest.h>
+#include <sys/resource.h>
 
 #include <atomic>
 #include <chrono>
 #include <cstdlib>
 #include <future>
+#include <random>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -16,6 +20,7 @@
 
 #include "render/picture_queue.hpp"
 #include "render/renderer.hpp"
+#include "render/util.hpp"
 #include "test_util.hpp"
 
 namespace granflow::render {
@@ -155,6 +160,34 @@ TEST(PictureQueue, ARendererThatCannotStartFailsTheConstructor) {
             std::exit(0);
         },
         ::testing::ExitedWithCode(3), "could not create an OpenGL 3.3 core-profile context");
+}
+
+TEST(PictureQueue, TheWorkerRunsNiceIncrementLevelsLower) {
+    const int own = getpriority(PRIO_PROCESS, 0);  // this thread's (Linux: per thread)
+    for (int inc : {0, 7, 40}) {
+        int seen = -100;
+        PictureQueue q(16, 16, 1, inc);
+        q.submit(frame_at(0), options(), 0, {[&seen](const Image&) { seen = getpriority(PRIO_PROCESS, 0); }});
+        q.stop();
+        EXPECT_EQ(seen, std::min(19, own + inc)) << "increment " << inc;
+    }
+    EXPECT_EQ(getpriority(PRIO_PROCESS, 0), own);  // this thread's own priority unchanged
+    EXPECT_THROW(PictureQueue(16, 16, 1, -1), std::invalid_argument);
+}
+
+TEST(Readback, RowConversionKeepsEveryByteOfTheByteLoop) {
+    std::mt19937 rng(18);
+    std::uniform_int_distribution<int> byte(0, 255);
+    for (int n : {0, 1, 2, 3, 4, 5, 7, 8, 13, 454, 1280}) {
+        std::vector<std::uint8_t> src(static_cast<std::size_t>(n) * 4);
+        for (auto& b : src) b = static_cast<std::uint8_t>(byte(rng));
+        std::vector<std::uint8_t> want(static_cast<std::size_t>(n) * 3 + 4, 0xa5), got = want;
+        for (int x = 0; x < n; ++x)
+            for (int c = 0; c < 3; ++c)
+                want[static_cast<std::size_t>(3 * x + c)] = src[static_cast<std::size_t>(4 * x + c)];
+        rgba_row_to_rgb(src.data(), got.data(), n);
+        EXPECT_EQ(got, want) << n << " pixels";  // the 4 guard bytes past the row untouched too
+    }
 }
 
 }  // namespace
