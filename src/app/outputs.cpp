@@ -260,7 +260,7 @@ void RunOutputs::stop_pictures() noexcept {
     if (!pictures_) return;
     try {
         pictures_->stop();
-    } catch (const std::exception&) {
+    } catch (...) {
         // abandon(): the run has failed already; the movie is closed below as far as it got.
     }
 }
