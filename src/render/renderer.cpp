@@ -18,7 +18,6 @@
 #include "render/gl_context.hpp"
 #include "render/shader.hpp"
 #include "render/shader_sources.hpp"
-#include "render/util.hpp"
 
 namespace granflow::render {
 
@@ -679,9 +678,15 @@ void Renderer::Impl::read_back(Image& out) {
     glReadBuffer(GL_COLOR_ATTACHMENT0);
     glReadPixels(0, 0, W, H, GL_RGBA, GL_UNSIGNED_BYTE, readback.data());
     check_gl("glReadPixels");
-    for (int y = 0; y < H; ++y)
-        rgba_row_to_rgb(readback.data() + static_cast<std::size_t>(H - 1 - y) * W * 4,
-                        out.pixels.data() + static_cast<std::size_t>(y) * W * 3, W);
+    for (int y = 0; y < H; ++y) {
+        const std::uint8_t* src = readback.data() + static_cast<std::size_t>(H - 1 - y) * W * 4;
+        std::uint8_t* dst = out.pixels.data() + static_cast<std::size_t>(y) * W * 3;
+        for (int x = 0; x < W; ++x, src += 4, dst += 3) {
+            dst[0] = src[0];
+            dst[1] = src[1];
+            dst[2] = src[2];
+        }
+    }
 }
 
 namespace {

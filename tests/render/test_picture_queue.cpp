@@ -3,8 +3,7 @@
 // Renderer on this thread, not by the queue); a step's Frame is drawn once for all its outputs; the
 // queue holds at most `capacity` jobs; a failing output is reported once, names what failed, and
 // the jobs after it are not run; a Renderer that cannot start fails the constructor; the worker
-// runs at the nice value asked for. Also the
-// readback's row conversion (rgba_row_to_rgb), against the plain byte-by-byte copy.
+// runs at the nice value asked for.
 #include <gtest/gtest.h>
 #include <sys/resource.h>
 
@@ -12,7 +11,6 @@
 #include <chrono>
 #include <cstdlib>
 #include <future>
-#include <random>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -20,7 +18,6 @@
 
 #include "render/picture_queue.hpp"
 #include "render/renderer.hpp"
-#include "render/util.hpp"
 #include "test_util.hpp"
 
 namespace granflow::render {
@@ -173,21 +170,6 @@ TEST(PictureQueue, TheWorkerRunsNiceIncrementLevelsLower) {
     }
     EXPECT_EQ(getpriority(PRIO_PROCESS, 0), own);  // this thread's own priority unchanged
     EXPECT_THROW(PictureQueue(16, 16, 1, -1), std::invalid_argument);
-}
-
-TEST(Readback, RowConversionKeepsEveryByteOfTheByteLoop) {
-    std::mt19937 rng(18);
-    std::uniform_int_distribution<int> byte(0, 255);
-    for (int n : {0, 1, 2, 3, 4, 5, 7, 8, 13, 454, 1280}) {
-        std::vector<std::uint8_t> src(static_cast<std::size_t>(n) * 4);
-        for (auto& b : src) b = static_cast<std::uint8_t>(byte(rng));
-        std::vector<std::uint8_t> want(static_cast<std::size_t>(n) * 3 + 4, 0xa5), got = want;
-        for (int x = 0; x < n; ++x)
-            for (int c = 0; c < 3; ++c)
-                want[static_cast<std::size_t>(3 * x + c)] = src[static_cast<std::size_t>(4 * x + c)];
-        rgba_row_to_rgb(src.data(), got.data(), n);
-        EXPECT_EQ(got, want) << n << " pixels";  // the 4 guard bytes past the row untouched too
-    }
 }
 
 }  // namespace
