@@ -9,7 +9,6 @@
 
 #include <algorithm>
 #include <cerrno>
-
 #include <stdexcept>
 
 namespace granflow::render {
