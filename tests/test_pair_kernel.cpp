@@ -6,6 +6,8 @@
 // test_collision) check against analytic results.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <random>
 #include <vector>
@@ -60,7 +62,43 @@ PairArrays<Normal> arrays_of(const Case& c, const Normal& law, std::vector<doubl
                                   f.data() + 2 * np, f.data() + 3 * np, law, 0.7, 0.5, rec);
 }
 
-template <class Normal, bool Friction>
+// The same for the mixed-precision kernels: float outputs in q (four blocks of the pair count).
+template <class Normal>
+PairArrays<Normal> mixed_arrays_of(const Case& c, const Normal& law, std::vector<float>& q,
+                                   const double* rec) {
+    const std::size_t np = c.first.size();
+    PairArrays<Normal> pa = PairArrays<Normal>::of(c.g, c.first.data(), c.nbr.data(), nullptr,
+                                                   nullptr, nullptr, nullptr, law, 0.7, 0.5, rec);
+    pa.qfx = q.data();
+    pa.qfy = q.data() + np;
+    pa.qti = q.data() + 2 * np;
+    pa.qtj = q.data() + 3 * np;
+    return pa;
+}
+
+// The mixed-precision kernels (numerics.precision = "mixed", with and without fma): sixteen
+// lanes against the portable float loop, bit for bit.
+template <class Normal, bool Friction, bool Fma>
+void expect_same_bits_mixed(const Case& c, const Normal& law, int k0, int k1, bool records) {
+    const int np = static_cast<int>(c.first.size());
+    GrainRecords rec;
+    rec.resize(c.g.size());
+    rec.pack(c.g, 0, static_cast<int>(c.g.size()));
+    std::vector<float> a(4 * static_cast<std::size_t>(np), -1.0f), b = a;
+    const double* r = records ? rec.data() : nullptr;
+    const int ca =
+        pair_kernel_avx512<Normal, Friction, true, Fma>(mixed_arrays_of(c, law, a, r), k0, k1);
+    const int cb =
+        pair_kernel_portable_mixed<Normal, Friction, Fma>(mixed_arrays_of(c, law, b, r), k0, k1);
+    EXPECT_EQ(ca, cb);
+    for (int k = 0; k < 4 * np; ++k)
+        ASSERT_EQ(std::memcmp(&a[k], &b[k], sizeof(float)), 0)
+            << "mixed" << (Fma ? "+fma" : "") << ", array " << k / np << ", pair " << k % np
+            << " (range " << k0 << ", " << k1 << (records ? ", records" : ", gathers")
+            << "): " << a[k] << " against " << b[k];
+}
+
+template <class Normal, bool Friction, bool Fma = false>
 void expect_same_bits(const Case& c, const Normal& law, int k0, int k1, bool records) {
     const int np = static_cast<int>(c.first.size());
     GrainRecords rec;
@@ -68,8 +106,8 @@ void expect_same_bits(const Case& c, const Normal& law, int k0, int k1, bool rec
     rec.pack(c.g, 0, static_cast<int>(c.g.size()));
     std::vector<double> a(4 * static_cast<std::size_t>(np), -1.0), b = a;
     const double* r = records ? rec.data() : nullptr;
-    const int ca = pair_kernel_avx512<Normal, Friction>(arrays_of(c, law, a, r), k0, k1);
-    const int cb = pair_kernel_portable<Normal, Friction>(arrays_of(c, law, b, r), k0, k1);
+    const int ca = pair_kernel_avx512<Normal, Friction, false, Fma>(arrays_of(c, law, a, r), k0, k1);
+    const int cb = pair_kernel_portable<Normal, Friction, Fma>(arrays_of(c, law, b, r), k0, k1);
     EXPECT_EQ(ca, cb);
     // Bit for bit (memcmp: also tells -0.0 from 0.0), untouched slots included.
     for (int k = 0; k < 4 * np; ++k)
@@ -85,10 +123,17 @@ void check_law(const Normal& law) {
         const int np = static_cast<int>(c.first.size());
         ASSERT_GT(np, 50);
         for (auto [k0, k1] : {std::pair{0, np}, std::pair{3, np - 5}, std::pair{13, 14},
-                              std::pair{8, 16}, std::pair{5, 12}}) {
+                              std::pair{8, 16}, std::pair{5, 12}, std::pair{16, 33},
+                              std::pair{9, 40}}) {
             for (bool records : {true, false}) {
                 expect_same_bits<Normal, true>(c, law, k0, k1, records);
                 expect_same_bits<Normal, false>(c, law, k0, k1, records);
+                expect_same_bits<Normal, true, true>(c, law, k0, k1, records);
+                expect_same_bits<Normal, false, true>(c, law, k0, k1, records);
+                expect_same_bits_mixed<Normal, true, false>(c, law, k0, k1, records);
+                expect_same_bits_mixed<Normal, false, false>(c, law, k0, k1, records);
+                expect_same_bits_mixed<Normal, true, true>(c, law, k0, k1, records);
+                expect_same_bits_mixed<Normal, false, true>(c, law, k0, k1, records);
             }
         }
     }
@@ -122,4 +167,47 @@ TEST(PairKernel, FlagsCoincidentCentresLikeThePortableKernel) {
     EXPECT_EQ((pair_kernel_avx512<HertzB, true>(pa, k, k + 1)), 1);
     EXPECT_EQ((pair_kernel_avx512<HertzB, true>(pa, k + 1, np)), 0);
     EXPECT_EQ((pair_kernel_portable<HertzB, true>(pa, 0, k)), 0);
+}
+
+// What the choices change, against the double formula as written (portable kernels, all pairs of
+// a case with overlaps up to 0.3 d, grains of diameter ~1 at coordinates up to 14):
+// - fma: each fused product skips one rounding, so a pair's force moves by a few units in the
+//   last place of the terms it sums. Bound: 1e-13 of the largest force of the case (about 500
+//   ulps of double: the law's k delta - gamma v_n cancels, which magnifies the difference near
+//   the force's zero, but never beyond the size of the terms). At least one pair must differ, or
+//   the fused path is not in use.
+// - mixed: single precision rounds each operation to 2^-24 = 6e-8; the formula's ~30 operations,
+//   with the cancellation of delta = r_i + r_j - |d| (delta down to 1e-3 d here, so its relative
+//   error up to 6e-8 / 1e-3 = 6e-5) bound the error. Tolerance 1e-4 of the largest force of the
+//   case, and at least one pair different from double (the float path in use).
+template <class Normal, bool Friction>
+void check_choice_errors(const Normal& law) {
+    const Case c = make_case(400, 14.0, 3u, 1);
+    const int np = static_cast<int>(c.first.size());
+    std::vector<double> d(4 * static_cast<std::size_t>(np)), f = d;
+    std::vector<float> q(4 * static_cast<std::size_t>(np));
+    pair_kernel_portable<Normal, Friction>(arrays_of(c, law, d, nullptr), 0, np);
+    pair_kernel_portable<Normal, Friction, true>(arrays_of(c, law, f, nullptr), 0, np);
+    pair_kernel_portable_mixed<Normal, Friction, false>(mixed_arrays_of(c, law, q, nullptr), 0, np);
+    const int arrays = Friction ? 4 : 2;
+    double scale = 0;
+    for (int k = 0; k < arrays * np; ++k) scale = std::max(scale, std::abs(d[k]));
+    ASSERT_GT(scale, 0);
+    int fma_diff = 0, mixed_diff = 0;
+    for (int k = 0; k < arrays * np; ++k) {
+        EXPECT_NEAR(f[k], d[k], 1e-13 * scale) << "fma, array " << k / np << ", pair " << k % np;
+        EXPECT_NEAR(static_cast<double>(q[k]), d[k], 1e-4 * scale)
+            << "mixed, array " << k / np << ", pair " << k % np;
+        fma_diff += f[k] != d[k];
+        mixed_diff += static_cast<double>(q[k]) != d[k];
+    }
+    EXPECT_GT(fma_diff, 0);
+    EXPECT_GT(mixed_diff, 0);
+}
+
+TEST(PairKernel, ChoicesStayNearTheDoubleFormula) {
+    check_choice_errors<HertzB, true>(HertzB{2.0e5, 3.0});
+    check_choice_errors<HertzB, false>(HertzB{2.0e5, 3.0});
+    check_choice_errors<HertzA, true>(HertzA{2.0e5, 3.0});
+    check_choice_errors<Linear, true>(Linear{1.0e4, 2.0});
 }

@@ -15,15 +15,25 @@
 
 namespace granflow::physics {
 
-template <class Normal, bool Friction>
+template <class Normal, bool Friction, bool Mixed, bool Fma>
 int pair_kernel_avx512(const PairArrays<Normal>& a, int k0, int k1) {
-    return a.rec ? pair_kernel_avx512_impl<Normal, Friction, true>(a, k0, k1)
-                 : pair_kernel_avx512_impl<Normal, Friction, false>(a, k0, k1);
+    if constexpr (Mixed)
+        return a.rec ? pair_kernel_avx512_mixed_impl<Normal, Friction, true, Fma>(a, k0, k1)
+                     : pair_kernel_avx512_mixed_impl<Normal, Friction, false, Fma>(a, k0, k1);
+    else
+        return a.rec ? pair_kernel_avx512_impl<Normal, Friction, true, Fma>(a, k0, k1)
+                     : pair_kernel_avx512_impl<Normal, Friction, false, Fma>(a, k0, k1);
 }
-#define GRANFLOW_PAIR_KERNEL_INSTANCE(N, F) \
-    template int pair_kernel_avx512<N, F>(const PairArrays<N>&, int, int);
+#define GRANFLOW_PAIR_KERNEL_INSTANCE_C(N, F, M, A) \
+    template int pair_kernel_avx512<N, F, M, A>(const PairArrays<N>&, int, int);
+#define GRANFLOW_PAIR_KERNEL_INSTANCE(N, F)            \
+    GRANFLOW_PAIR_KERNEL_INSTANCE_C(N, F, false, false) \
+    GRANFLOW_PAIR_KERNEL_INSTANCE_C(N, F, false, true)  \
+    GRANFLOW_PAIR_KERNEL_INSTANCE_C(N, F, true, false)  \
+    GRANFLOW_PAIR_KERNEL_INSTANCE_C(N, F, true, true)
 GRANFLOW_PAIR_KERNEL_LAWS(GRANFLOW_PAIR_KERNEL_INSTANCE)
 #undef GRANFLOW_PAIR_KERNEL_INSTANCE
+#undef GRANFLOW_PAIR_KERNEL_INSTANCE_C
 
 #define GRANFLOW_INTEGRATE_INSTANCE(...) template __VA_ARGS__;
 GRANFLOW_INTEGRATE_INSTANCES(GRANFLOW_INTEGRATE_INSTANCE)

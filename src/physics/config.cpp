@@ -94,6 +94,8 @@ Config config_of(const scene::Scene& s) {
     c.friction = (s.contact.mu > 0 || s.wall.mu > 0) && s.contact.gamma_s > 0;
     c.r_max = s.grains.diameter * (1 + s.grains.polydispersity) / 2;
     c.skin = s.neighbours.skin;
+    c.mixed = s.numerics.precision == scene::Precision::mixed;
+    c.fma = s.numerics.fma;
 
     if (s.wall.damping_from_restitution) {
         try {

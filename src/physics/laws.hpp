@@ -27,16 +27,59 @@ inline double positive(double x) {
 inline double clamp_sym(double v, double cap) {
     return v < -cap ? -cap : (cap < v ? cap : v);
 }
+// The same in single precision, for the mixed-precision kernel's scalar (portable) path.
+inline float positive(float x) {
+    return 0.0f < x ? x : 0.0f;
+}
+inline float clamp_sym(float v, float cap) {
+    return v < -cap ? -cap : (cap < v ? cap : v);
+}
+
+// a * b + c. With Fma (numerics.fma = true) one fused multiply-add, rounded once (IEEE 754
+// fusedMultiplyAdd: std::fma in scalar code, simd::fma in lanes, which round alike, so both
+// kernels still give the same bits); without, a product and a sum each rounded, as written.
+template <bool Fma, class T>
+inline T mul_add(T a, T b, T c) {
+    if constexpr (Fma) {
+        using std::fma;
+        return fma(a, b, c);
+    } else {
+        return a * b + c;
+    }
+}
+// c + a * b: with Fma fma(a, b, c); without, as written (the sum's operands in this order).
+template <bool Fma, class T>
+inline T add_mul(T c, T a, T b) {
+    if constexpr (Fma) {
+        using std::fma;
+        return fma(a, b, c);
+    } else {
+        return c + a * b;
+    }
+}
+// k delta - gamma v_n, the laws' spring minus dashpot: with Fma the spring's product is fused
+// with the subtraction (fma(k, delta, -(gamma v_n))); without, as written.
+template <bool Fma, class T>
+inline T spring_minus_dashpot(T k, T delta, T gamma, T vn) {
+    if constexpr (Fma)
+        return mul_add<true>(k, delta, -(gamma * vn));
+    else
+        return k * delta - gamma * vn;
+}
 
 // Reading B of MODEL.md (default, "hertz"): Hertz spring with Kuwabara-Kono-type damping,
 // F = k delta^(3/2) - gamma v_n delta^(1/2) = sqrt(delta) (k delta - gamma v_n).
 struct HertzB {
     double k, gamma;
     static constexpr double p = 1.5, q = 0.5;
+    template <bool Fma, class T>
+    T force(T delta, T vn) const {
+        using std::sqrt;
+        return positive(sqrt(delta) * spring_minus_dashpot<Fma>(T(k), delta, T(gamma), vn));
+    }
     template <class T>
     T operator()(T delta, T vn) const {
-        using std::sqrt;
-        return positive(sqrt(delta) * (T(k) * delta - T(gamma) * vn));
+        return force<false>(delta, vn);
     }
 };
 
@@ -44,9 +87,13 @@ struct HertzB {
 struct HertzA {
     double k, gamma;
     static constexpr double p = 2.0, q = 1.0;
+    template <bool Fma, class T>
+    T force(T delta, T vn) const {
+        return positive(delta * spring_minus_dashpot<Fma>(T(k), delta, T(gamma), vn));
+    }
     template <class T>
     T operator()(T delta, T vn) const {
-        return positive(delta * (T(k) * delta - T(gamma) * vn));
+        return force<false>(delta, vn);
     }
 };
 
@@ -55,9 +102,13 @@ struct HertzA {
 struct Linear {
     double k, gamma;
     static constexpr double p = 1.0, q = 0.0;
+    template <bool Fma, class T>
+    T force(T delta, T vn) const {
+        return positive(spring_minus_dashpot<Fma>(T(k), delta, T(gamma), vn));
+    }
     template <class T>
     T operator()(T delta, T vn) const {
-        return positive(T(k) * delta - T(gamma) * vn);
+        return force<false>(delta, vn);
     }
 };
 

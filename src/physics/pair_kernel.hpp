@@ -15,6 +15,7 @@
 #include <cmath>
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "physics/grains.hpp"
@@ -98,6 +99,9 @@ struct PairArrays {
     Normal law;
     double gs, mu;
     const double* rec;  // GrainRecords of the same grains for the AVX-512 kernel, or nullptr
+    // The outputs of the mixed-precision kernels (numerics.precision = "mixed"), per pair in
+    // single precision, instead of pfx .. ptj; set by the caller after of().
+    float *qfx = nullptr, *qfy = nullptr, *qti = nullptr, *qtj = nullptr;
 
     // The arrays of grains g, pairs (first[k], nbr[k]), outputs per pair.
     static PairArrays of(const Grains& g, const int* first, const int* nbr, double* fx, double* fy,
@@ -120,6 +124,16 @@ inline bool is_zero(double a) {
     return a == 0;
 }
 inline double select(bool m, double a, double b) {
+    return m ? a : b;
+}
+// The same in single precision (the mixed-precision portable kernel).
+inline bool less(float a, float b) {
+    return a < b;
+}
+inline bool is_zero(float a) {
+    return a == 0;
+}
+inline float select(bool m, float a, float b) {
     return m ? a : b;
 }
 
@@ -148,27 +162,35 @@ struct PairDetail {
     }
 };
 
-// One pair, first grain i, second j (MODEL.md "Contact forces", laws.hpp for the conventions):
+// One pair, first grain i, second j (MODEL.md "Contact forces", laws.hpp for the conventions),
+// from the pair's relative position (dx, dy) = x_i - x_j and velocity (dvx, dvy) = v_i - v_j:
 // n from j to i, overlap delta = r_i + r_j - |x_i - x_j|, normal force law(delta, v_n) along n,
 // tangential force (viscous, capped by Coulomb) along t = (-n_y, n_x). Pairs apart (not
 // touching) give exact zeros; coincident centres (d2 == 0 while touching) are flagged in `bad`.
-template <bool Friction, class T, class Normal, class Mask, class Detail = NoPairDetail>
-inline PairForce<T> pair_math(T xi, T yi, T ri, T pxi, T pyi, T pwi, T xj, T yj, T rj, T pxj, T pyj,
-                              T pwj, const Normal& law, double gs, double mu, Mask& bad,
-                              Detail&& detail = Detail{}) {
+// T is double or simd::V8 (numerics.precision = "double"), float or simd::V16 ("mixed": the
+// differences are taken in double by the caller and rounded to float, so the overlap keeps its
+// precision relative to the diameter however large the coordinates are; docs/ACCURACY.md).
+// With Fma (numerics.fma = true) these products are fused with the sum that follows them, each
+// one fma: d2 = fma(dx, dx, dy dy); v_n = fma(dvx, n_x, dvy n_y); the law's k delta - gamma v_n
+// = fma(k, delta, -(gamma v_n)) (laws.hpp); v_s's fma(dvx, t_x, dvy t_y) - fma(a_i, w_i, a_j w_j);
+// f_x = fma(f_t, t_x, f_n n_x), f_y = fma(f_t, t_y, f_n n_y). Without, each operation is rounded
+// as written.
+template <bool Friction, bool Fma, class T, class Normal, class Mask, class Detail = NoPairDetail>
+inline PairForce<T> pair_math_rel(T dx, T dy, T ri, T rj, T dvx, T dvy, T pwi, T pwj,
+                                  const Normal& law, double gs, double mu, Mask& bad,
+                                  Detail&& detail = Detail{}) {
     PairForce<T> o;
-    const T dx = xi - xj, dy = yi - yj;
     const T rs = ri + rj;
-    const T d2 = dx * dx + dy * dy;
+    const T d2 = mul_add<Fma>(dx, dx, dy * dy);
     const auto touch = less(d2, rs * rs);
     bad = static_cast<Mask>(touch & is_zero(d2));
     using std::sqrt;
     const T dist = sqrt(d2);
-    const T inv = T(1.0) / select(less(0.0, dist), dist, T(1.0));
+    const T inv = T(1.0) / select(less(T(0.0), dist), dist, T(1.0));
     const T nx = dx * inv, ny = dy * inv;
-    const T dvx = pxi - pxj, dvy = pyi - pyj;
     const T delta = select(touch, rs - dist, T(0.0));
-    const T fn = select(touch, law(delta, dvx * nx + dvy * ny), T(0.0));
+    const T fn =
+        select(touch, law.template force<Fma>(delta, mul_add<Fma>(dvx, nx, dvy * ny)), T(0.0));
     o.fx = fn * nx;
     o.fy = fn * ny;
     if constexpr (Friction) {
@@ -177,10 +199,10 @@ inline PairForce<T> pair_math(T xi, T yi, T ri, T pxi, T pyi, T pwi, T xj, T yj,
         // cancel its orbital torque and angular momentum is conserved exactly.
         const T ai = ri - T(0.5) * delta, aj = rj - T(0.5) * delta;
         const T tx = -ny, ty = nx;
-        const T vs = dvx * tx + dvy * ty - (ai * pwi + aj * pwj);
+        const T vs = mul_add<Fma>(dvx, tx, dvy * ty) - mul_add<Fma>(ai, pwi, aj * pwj);
         const T ft = tangential(vs, gs, mu, fn);  // 0 when fn = 0 (cap mu fn)
-        o.fx = o.fx + ft * tx;
-        o.fy = o.fy + ft * ty;
+        o.fx = add_mul<Fma>(o.fx, ft, tx);
+        o.fy = add_mul<Fma>(o.fy, ft, ty);
         // Torque of f t applied at -a_i n on i and of -f t at +a_j n on j: -a f on both.
         o.ti = -ai * ft;
         o.tj = -aj * ft;
@@ -191,9 +213,33 @@ inline PairForce<T> pair_math(T xi, T yi, T ri, T pxi, T pyi, T pwi, T xj, T yj,
     return o;
 }
 
+// The same from the two grains' positions and velocities, all in T (the double choice).
+template <bool Friction, bool Fma = false, class T, class Normal, class Mask,
+          class Detail = NoPairDetail>
+inline PairForce<T> pair_math(T xi, T yi, T ri, T pxi, T pyi, T pwi, T xj, T yj, T rj, T pxj, T pyj,
+                              T pwj, const Normal& law, double gs, double mu, Mask& bad,
+                              Detail&& detail = Detail{}) {
+    return pair_math_rel<Friction, Fma>(xi - xj, yi - yj, ri, rj, pxi - pxj, pyi - pyj, pwi, pwj,
+                                        law, gs, mu, bad, std::forward<Detail>(detail));
+}
+
+// The mixed-precision pair of grains i and j: differences in double, rounded to float, and the
+// rest of the formula in float (pair_math_rel). The portable kernel's arithmetic, and the test's
+// reference for the sixteen-lane kernel.
+template <bool Friction, bool Fma, class Normal>
+inline PairForce<float> pair_math_mixed(double xi, double yi, double ri, double pxi, double pyi,
+                                        double pwi, double xj, double yj, double rj, double pxj,
+                                        double pyj, double pwj, const Normal& law, double gs,
+                                        double mu, bool& bad) {
+    return pair_math_rel<Friction, Fma>(
+        static_cast<float>(xi - xj), static_cast<float>(yi - yj), static_cast<float>(ri),
+        static_cast<float>(rj), static_cast<float>(pxi - pxj), static_cast<float>(pyi - pyj),
+        static_cast<float>(pwi), static_cast<float>(pwj), law, gs, mu, bad);
+}
+
 // Forces of pairs [k0, k1) of the list, portable: returns 1 if two touching grains share a
 // centre.
-template <class Normal, bool Friction>
+template <class Normal, bool Friction, bool Fma = false>
 int pair_kernel_portable(const PairArrays<Normal>& a, int k0, int k1) {
     const double* __restrict x = a.x;
     const double* __restrict y = a.y;
@@ -217,8 +263,8 @@ int pair_kernel_portable(const PairArrays<Normal>& a, int k0, int k1) {
         const double pwi = Friction ? pw[i] : 0.0, pwj = Friction ? pw[j] : 0.0;
         bool bad = false;
         const PairForce<double> o =
-            pair_math<Friction>(x[i], y[i], r[i], px[i], py[i], pwi, x[j], y[j], r[j], px[j], py[j],
-                                pwj, law, gs, mu, bad);
+            pair_math<Friction, Fma>(x[i], y[i], r[i], px[i], py[i], pwi, x[j], y[j], r[j], px[j],
+                                     py[j], pwj, law, gs, mu, bad);
         coincident |= bad ? 1 : 0;
         if constexpr (Friction) {
             pti[k] = o.ti;
@@ -226,6 +272,44 @@ int pair_kernel_portable(const PairArrays<Normal>& a, int k0, int k1) {
         }
         pfx[k] = o.fx;
         pfy[k] = o.fy;
+    }
+    return coincident;
+}
+
+// The mixed-precision forces of pairs [k0, k1), portable (pair_math_mixed per pair; the outputs in
+// float, a.qfx .. a.qtj): the scalar reference of the sixteen-lane kernel, the same bits.
+template <class Normal, bool Friction, bool Fma>
+int pair_kernel_portable_mixed(const PairArrays<Normal>& a, int k0, int k1) {
+    const double* __restrict x = a.x;
+    const double* __restrict y = a.y;
+    const double* __restrict px = a.px;
+    const double* __restrict py = a.py;
+    const double* __restrict pw = a.pw;
+    const double* __restrict r = a.r;
+    const int* __restrict first = a.first;
+    const int* __restrict nbr = a.nbr;
+    float* __restrict qfx = a.qfx;
+    float* __restrict qfy = a.qfy;
+    float* __restrict qti = a.qti;
+    float* __restrict qtj = a.qtj;
+    const Normal law = a.law;
+    const double gs = a.gs, mu = a.mu;
+    int coincident = 0;
+#pragma omp simd reduction(| : coincident)
+    for (int k = k0; k < k1; ++k) {
+        const int i = first[k], j = nbr[k];
+        const double pwi = Friction ? pw[i] : 0.0, pwj = Friction ? pw[j] : 0.0;
+        bool bad = false;
+        const PairForce<float> o =
+            pair_math_mixed<Friction, Fma>(x[i], y[i], r[i], px[i], py[i], pwi, x[j], y[j], r[j],
+                                           px[j], py[j], pwj, law, gs, mu, bad);
+        coincident |= bad ? 1 : 0;
+        if constexpr (Friction) {
+            qti[k] = o.ti;
+            qtj[k] = o.tj;
+        }
+        qfx[k] = o.fx;
+        qfy[k] = o.fy;
     }
     return coincident;
 }
@@ -242,7 +326,7 @@ int pair_kernel_portable(const PairArrays<Normal>& a, int k0, int k1) {
 // and never stored). On state A's pairs from pair 3 on, as a team thread's, this took the kernel
 // from 16.3 to 15.9 us (bench_micro BM_PairKernelAvx512/3, medians of five alternations); each
 // pair's arithmetic is the same in any lane.
-template <class Normal, bool Friction, bool Records>
+template <class Normal, bool Friction, bool Records, bool Fma = false>
 int pair_kernel_avx512_impl(const PairArrays<Normal>& a, int k0, int k1) {
     using simd::V8;
     const int n = a.n;
@@ -277,8 +361,9 @@ int pair_kernel_avx512_impl(const PairArrays<Normal>& a, int k0, int k1) {
                                     : fields([&](const double* p) { return simd::gather(p, vj); });
         __mmask8 bad = 0;
         const PairForce<V8> o =
-            pair_math<Friction>(i.f[0], i.f[1], i.f[5], i.f[2], i.f[3], i.f[4], j.f[0], j.f[1],
-                                j.f[5], j.f[2], j.f[3], j.f[4], a.law, a.gs, a.mu, bad);
+            pair_math<Friction, Fma>(i.f[0], i.f[1], i.f[5], i.f[2], i.f[3], i.f[4], j.f[0],
+                                     j.f[1], j.f[5], j.f[2], j.f[3], j.f[4], a.law, a.gs, a.mu,
+                                     bad);
         coincident |= bad & m;
         _mm512_mask_storeu_pd(a.pfx + b, m, o.fx.v);
         _mm512_mask_storeu_pd(a.pfy + b, m, o.fy.v);
@@ -289,13 +374,88 @@ int pair_kernel_avx512_impl(const PairArrays<Normal>& a, int k0, int k1) {
     }
     return coincident != 0;
 }
+
+// Fields 0-5 of the first and second grains of pairs [b, b + 8) restricted to [k0, k1) (the
+// active lanes, returned; none when the block misses the range), loaded as the eight-lane kernel
+// above loads them: a window or gathers for the first grains, records or gathers for the second.
+// Inactive lanes repeat an active pair's grains (or pair k0's), computed and never stored.
+template <bool Friction, bool Records, class Normal>
+inline __mmask8 load_pairs8_avx512(const PairArrays<Normal>& a, int b, int k0, int k1, simd::Fields6& i,
+                            simd::Fields6& j) {
+    using simd::V8;
+    const int lo_k = b < k0 ? k0 : b, hi_k = b + 8 < k1 ? b + 8 : k1;
+    const bool any = lo_k < hi_k;
+    const int k = any ? lo_k : k0, last = any ? hi_k - 1 : k0;
+    const auto m = static_cast<__mmask8>(
+        any ? ((1u << (last - b + 1)) - 1) & ~((1u << (k - b)) - 1) : 0u);
+    const __m256i vi = _mm256_mask_loadu_epi32(_mm256_set1_epi32(a.first[k]), m, a.first + b);
+    const __m256i vj = _mm256_mask_loadu_epi32(_mm256_set1_epi32(a.nbr[k]), m, a.nbr + b);
+    const double* arrays[6] = {a.x, a.y, a.px, a.py, a.pw, a.r};
+    auto fields = [&](auto&& load) {
+        simd::Fields6 o;
+        for (int f = 0; f < 6; ++f) o.f[f] = (f == 4 && !Friction) ? V8(0.0) : load(arrays[f]);
+        return o;
+    };
+    const int n = a.n;
+    const int lo = a.first[k] < n - 16 ? a.first[k] : n - 16;  // window [lo, lo + 16)
+    if (lo >= 0 && a.first[last] - lo < 16) {
+        const __m512i idx = simd::widen(_mm256_sub_epi32(vi, _mm256_set1_epi32(lo)));
+        i = fields([&](const double* p) {
+            return V8(_mm512_permutex2var_pd(_mm512_loadu_pd(p + lo), idx,
+                                             _mm512_loadu_pd(p + lo + 8)));
+        });
+    } else {
+        i = fields([&](const double* p) { return simd::gather(p, vi); });
+    }
+    j = Records ? simd::transpose_records(a.rec, vj)
+                : fields([&](const double* p) { return simd::gather(p, vj); });
+    return m;
+}
+
+// The mixed-precision forces (numerics.precision = "mixed"), sixteen pairs at a time: each half
+// of a block loaded as the double kernel loads eight pairs (load_pairs8_avx512), the relative position
+// and velocity taken in double and rounded to float with the radii and spins, then pair_math_rel
+// on simd::V16, and sixteen floats stored per output (one cache line: blocks start at multiples
+// of 16 pairs). Each lane computes pair_math_mixed's bits.
+template <class Normal, bool Friction, bool Records, bool Fma>
+int pair_kernel_avx512_mixed_impl(const PairArrays<Normal>& a, int k0, int k1) {
+    using simd::to_float;
+    using simd::V16;
+    __mmask16 coincident = 0;
+    if (k0 >= k1) return 0;
+    for (int b = k0 / 16 * 16; b < k1; b += 16) {
+        simd::Fields6 i0, j0, i1, j1;
+        const __mmask8 m0 = load_pairs8_avx512<Friction, Records>(a, b, k0, k1, i0, j0);
+        const __mmask8 m1 = load_pairs8_avx512<Friction, Records>(a, b + 8, k0, k1, i1, j1);
+        const auto m = static_cast<__mmask16>(m0 | (static_cast<unsigned>(m1) << 8));
+        // Fields: 0 x, 1 y, 2 px, 3 py, 4 pw, 5 r.
+        const V16 dx = to_float(i0.f[0] - j0.f[0], i1.f[0] - j1.f[0]);
+        const V16 dy = to_float(i0.f[1] - j0.f[1], i1.f[1] - j1.f[1]);
+        const V16 dvx = to_float(i0.f[2] - j0.f[2], i1.f[2] - j1.f[2]);
+        const V16 dvy = to_float(i0.f[3] - j0.f[3], i1.f[3] - j1.f[3]);
+        const V16 ri = to_float(i0.f[5], i1.f[5]), rj = to_float(j0.f[5], j1.f[5]);
+        const V16 pwi = Friction ? to_float(i0.f[4], i1.f[4]) : V16(0.0);
+        const V16 pwj = Friction ? to_float(j0.f[4], j1.f[4]) : V16(0.0);
+        __mmask16 bad = 0;
+        const PairForce<V16> o = pair_math_rel<Friction, Fma>(dx, dy, ri, rj, dvx, dvy, pwi, pwj,
+                                                              a.law, a.gs, a.mu, bad);
+        coincident |= bad & m;
+        _mm512_mask_storeu_ps(a.qfx + b, m, o.fx.v);
+        _mm512_mask_storeu_ps(a.qfy + b, m, o.fy.v);
+        if constexpr (Friction) {
+            _mm512_mask_storeu_ps(a.qti + b, m, o.ti.v);
+            _mm512_mask_storeu_ps(a.qtj + b, m, o.tj.v);
+        }
+    }
+    return coincident != 0;
+}
 #endif
 
 // With records (a.rec set) the second grains come from them; without, from gathers: records pay
 // for themselves only when there are more pairs than grains (packing them costs a pass over the
 // grains; bench/RESULTS.md has the measurement). Defined, for the laws below, in avx512.cpp; call
 // only when avx512_kernel_supported().
-template <class Normal, bool Friction>
+template <class Normal, bool Friction, bool Mixed = false, bool Fma = false>
 int pair_kernel_avx512(const PairArrays<Normal>& a, int k0, int k1);
 #define GRANFLOW_PAIR_KERNEL_LAWS(X) \
     X(HertzB, true)                  \
@@ -304,22 +464,32 @@ int pair_kernel_avx512(const PairArrays<Normal>& a, int k0, int k1);
     X(HertzA, false)                 \
     X(Linear, true)                  \
     X(Linear, false)
-#define GRANFLOW_PAIR_KERNEL_EXTERN(N, F) \
-    extern template int pair_kernel_avx512<N, F>(const PairArrays<N>&, int, int);
+#define GRANFLOW_PAIR_KERNEL_EXTERN_C(N, F, M, A) \
+    extern template int pair_kernel_avx512<N, F, M, A>(const PairArrays<N>&, int, int);
+#define GRANFLOW_PAIR_KERNEL_EXTERN(N, F)            \
+    GRANFLOW_PAIR_KERNEL_EXTERN_C(N, F, false, false) \
+    GRANFLOW_PAIR_KERNEL_EXTERN_C(N, F, false, true)  \
+    GRANFLOW_PAIR_KERNEL_EXTERN_C(N, F, true, false)  \
+    GRANFLOW_PAIR_KERNEL_EXTERN_C(N, F, true, true)
 GRANFLOW_PAIR_KERNEL_LAWS(GRANFLOW_PAIR_KERNEL_EXTERN)
 #undef GRANFLOW_PAIR_KERNEL_EXTERN
+#undef GRANFLOW_PAIR_KERNEL_EXTERN_C
 
 // The kernel in use (avx512_kernel()), and whether it reads GrainRecords (then worth packing when
 // a list has more pairs than grains: World::records_pay).
 inline bool pair_kernel_reads_records() {
     return avx512_kernel();
 }
-template <class Normal, bool Friction>
+// Mixed: numerics.precision = "mixed" (outputs in a.qfx .. a.qtj); Fma: numerics.fma = true.
+template <class Normal, bool Friction, bool Mixed = false, bool Fma = false>
 int pair_kernel(const PairArrays<Normal>& a, int k0, int k1) {
 #if defined(GRANFLOW_HAVE_AVX512_KERNEL)
-    if (avx512_kernel()) return pair_kernel_avx512<Normal, Friction>(a, k0, k1);
+    if (avx512_kernel()) return pair_kernel_avx512<Normal, Friction, Mixed, Fma>(a, k0, k1);
 #endif
-    return pair_kernel_portable<Normal, Friction>(a, k0, k1);
+    if constexpr (Mixed)
+        return pair_kernel_portable_mixed<Normal, Friction, Fma>(a, k0, k1);
+    else
+        return pair_kernel_portable<Normal, Friction, Fma>(a, k0, k1);
 }
 
 }  // namespace granflow::physics

@@ -57,6 +57,70 @@ inline V8 select(__mmask8 m, V8 a, V8 b) {
     return V8(_mm512_mask_blend_pd(m, b.v, a.v));
 }
 
+// A fused multiply-add a * b + c rounded once (IEEE 754 fusedMultiplyAdd, as std::fma), for the
+// formula's FMA choice (pair_kernel.hpp, mul_add).
+inline V8 fma(V8 a, V8 b, V8 c) {
+    return V8(_mm512_fmadd_pd(a.v, b.v, c.v));
+}
+
+// Sixteen floats in one AVX-512 register: the mixed-precision kernel's pair arithmetic
+// (numerics.precision = "mixed"). The same operations as V8 lane by lane, each the IEEE single
+// operation of the scalar float code (correctly rounded add, subtract, multiply, divide, square
+// root and fused multiply-add), so a lane computes the bits of the portable float loop.
+struct V16 {
+    __m512 v;
+    V16() = default;
+    // Broadcast; a double constant is first rounded to float, as float(d) does in scalar code.
+    V16(double d) : v(_mm512_set1_ps(static_cast<float>(d))) {}  // NOLINT: as a scalar constant
+    explicit V16(__m512 x) : v(x) {}
+};
+inline V16 operator+(V16 a, V16 b) {
+    return V16(_mm512_add_ps(a.v, b.v));
+}
+inline V16 operator-(V16 a, V16 b) {
+    return V16(_mm512_sub_ps(a.v, b.v));
+}
+inline V16 operator*(V16 a, V16 b) {
+    return V16(_mm512_mul_ps(a.v, b.v));
+}
+inline V16 operator/(V16 a, V16 b) {
+    return V16(_mm512_div_ps(a.v, b.v));
+}
+inline V16 operator-(V16 a) {
+    return V16(_mm512_castsi512_ps(
+        _mm512_xor_si512(_mm512_castps_si512(a.v), _mm512_set1_epi32(INT32_MIN))));
+}
+inline V16 sqrt(V16 a) {
+    return V16(_mm512_maskz_sqrt_ps(0xFFFF, a.v));
+}
+inline V16 fma(V16 a, V16 b, V16 c) {
+    return V16(_mm512_fmadd_ps(a.v, b.v, c.v));
+}
+inline __mmask16 less(V16 a, V16 b) {
+    return _mm512_cmp_ps_mask(a.v, b.v, _CMP_LT_OQ);
+}
+inline __mmask16 is_zero(V16 a) {
+    return _mm512_cmp_ps_mask(a.v, _mm512_setzero_ps(), _CMP_EQ_OQ);
+}
+inline V16 select(__mmask16 m, V16 a, V16 b) {
+    return V16(_mm512_mask_blend_ps(m, b.v, a.v));
+}
+// Sixteen floats from two vectors of eight doubles (lanes 0-7 from lo, 8-15 from hi), each rounded
+// to nearest as static_cast<float> rounds a double.
+inline V16 to_float(V8 lo, V8 hi) {
+    // (the masked forms with every lane on, as above: lanes 8-15 of the cast are replaced)
+    return V16(_mm512_maskz_insertf32x8(0xFFFF,
+                                        _mm512_castps256_ps512(_mm512_maskz_cvtpd_ps(0xFF, lo.v)),
+                                        _mm512_maskz_cvtpd_ps(0xFF, hi.v), 1));
+}
+inline V16 positive(V16 x) {
+    return select(less(V16(0.0), x), x, V16(0.0));
+}
+inline V16 clamp_sym(V16 v, V16 cap) {
+    const V16 lo = -cap;
+    return select(less(v, lo), lo, select(less(cap, v), cap, v));
+}
+
 // Fields 0-5 of the eight 64-byte records rec + 8 idx[l] (GrainRecords), lane l of f[k] being
 // field k of record idx[l]: eight loads and a transpose in registers (14 two-source permutes
 // after 8 unpacks).

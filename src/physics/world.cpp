@@ -76,19 +76,41 @@ template <class Normal, bool Friction>
 int World::pair_forces(int k0, int k1, bool cross) {
     Grains& g = grains;
     const std::size_t out = cross ? list_.nbr_.size() : 0;
-    const auto pa = PairArrays<Normal>::of(
+    const std::size_t tout = cfg_.friction ? out : 0;
+    const bool mixed = cfg_.mixed;
+    // The outputs of the configured precision (the other set is empty).
+    auto pa = PairArrays<Normal>::of(
         g, cross ? cross_first_.data() : list_.first_.data(),
-        cross ? cross_nbr_.data() : list_.nbr_.data(), pfx_.data() + out, pfy_.data() + out,
-        pti_.data() + (cfg_.friction ? out : 0), ptj_.data() + (cfg_.friction ? out : 0),
-        Normal{cfg_.laws.k_n, cfg_.laws.gamma_n}, cfg_.laws.gamma_s, cfg_.laws.mu,
-        use_records_ ? rec_.data() : nullptr);
-    return pair_kernel<Normal, Friction>(pa, k0, k1);
+        cross ? cross_nbr_.data() : list_.nbr_.data(), mixed ? nullptr : pfx_.data() + out,
+        mixed ? nullptr : pfy_.data() + out, mixed ? nullptr : pti_.data() + tout,
+        mixed ? nullptr : ptj_.data() + tout, Normal{cfg_.laws.k_n, cfg_.laws.gamma_n},
+        cfg_.laws.gamma_s, cfg_.laws.mu, use_records_ ? rec_.data() : nullptr);
+    if (mixed) {
+        pa.qfx = qfx_.data() + out;
+        pa.qfy = qfy_.data() + out;
+        pa.qti = qti_.data() + tout;
+        pa.qtj = qtj_.data() + tout;
+        return cfg_.fma ? pair_kernel<Normal, Friction, true, true>(pa, k0, k1)
+                        : pair_kernel<Normal, Friction, true, false>(pa, k0, k1);
+    }
+    return cfg_.fma ? pair_kernel<Normal, Friction, false, true>(pa, k0, k1)
+                    : pair_kernel<Normal, Friction>(pa, k0, k1);
 }
 
 // Room for the list's pairs and `extra` more (a team's cross pairs); never shrinks, so a team's
 // slots outlive the steps a thread takes alone in between.
 void World::size_pair_arrays(std::size_t extra) {
     const std::size_t np = list_.nbr_.size() + extra;
+    if (cfg_.mixed) {
+        if (qfx_.size() >= np) return;
+        qfx_.resize(np);
+        qfy_.resize(np);
+        if (cfg_.friction) {
+            qti_.resize(np);
+            qtj_.resize(np);
+        }
+        return;
+    }
     if (pfx_.size() >= np) return;
     pfx_.resize(np);
     pfy_.resize(np);
@@ -117,13 +139,13 @@ void World::throw_coincident() const {
 // rows are empty there, and a loop per grain would mispredict on each. Both add each grain's pairs
 // in ascending pair order, starting from zero: the same bits (the two layouts' timings on states A
 // and B are in bench/RESULTS.md).
-template <bool Friction>
+template <bool Friction, class P>
 void World::sum_serial() {
     Grains& g = grains;
     const int n = static_cast<int>(g.size());
     const int np = static_cast<int>(list_.nbr_.size());
     if (np >= n) {
-        sum_gather<Friction>(0, n, list_.in_pair_.data());
+        sum_gather<Friction, P>(0, n, list_.in_pair_.data());
         return;
     }
     double* __restrict fx = g.fx.data();
@@ -131,10 +153,11 @@ void World::sum_serial() {
     double* __restrict tq = g.tq.data();
     const int* __restrict first = list_.first_.data();
     const int* __restrict nbr = list_.nbr_.data();
-    const double* __restrict pfx = pfx_.data();
-    const double* __restrict pfy = pfy_.data();
-    const double* __restrict pti = pti_.data();
-    const double* __restrict ptj = ptj_.data();
+    const auto po = pair_out<P>();
+    const P* __restrict pfx = po[0];
+    const P* __restrict pfy = po[1];
+    const P* __restrict pti = po[2];
+    const P* __restrict ptj = po[3];
     for (int j = 0; j < n; ++j) fx[j] = fy[j] = 0;
     if constexpr (Friction)
         for (int j = 0; j < n; ++j) tq[j] = 0;
@@ -154,7 +177,7 @@ void World::sum_serial() {
 // Pass 2 for grains [b, e): each grain gathers its pairs through the transposed list (those
 // where it is second, ascending, then its own row), in ascending pair order. in_pair: the list's
 // in_pair_, or the team's copy that points the cross pairs at their second computation.
-template <bool Friction>
+template <bool Friction, class P>
 void World::sum_gather(int b, int e, const int* in_pair_of) {
     Grains& g = grains;
     double* __restrict fx = g.fx.data();
@@ -163,10 +186,11 @@ void World::sum_gather(int b, int e, const int* in_pair_of) {
     const int* __restrict row = list_.row_.data();
     const int* __restrict in_row = list_.in_row_.data();
     const int* __restrict in_pair = in_pair_of;
-    const double* __restrict pfx = pfx_.data();
-    const double* __restrict pfy = pfy_.data();
-    const double* __restrict pti = pti_.data();
-    const double* __restrict ptj = ptj_.data();
+    const auto po = pair_out<P>();
+    const P* __restrict pfx = po[0];
+    const P* __restrict pfy = po[1];
+    const P* __restrict pti = po[2];
+    const P* __restrict ptj = po[3];
     for (int j = b; j < e; ++j) {
         double fxj = 0, fyj = 0, tqj = 0;
         for (int q = in_row[j]; q < in_row[j + 1]; ++q) {
@@ -201,7 +225,7 @@ int World::forces_impl() {
     const int coincident = pair_forces<Normal, Friction>(0, static_cast<int>(list_.nbr_.size()));
     // Pass 2: each grain sums the forces of its pairs in ascending pair order, then its walls.
     // (A coincident pair is reported after the step's kick, where a team learns of it.)
-    sum_serial<Friction>();
+    sums<Friction>();
     crossed_ = walls_of<Friction>(0, static_cast<int>(grains.size()));
     return coincident;
 }
@@ -759,7 +783,7 @@ std::uint64_t World::advance_impl(std::uint64_t n, const std::function<bool()>& 
                 part[t].coincident =
                     pair_forces<Normal, Friction>(row[gb], row[ge]) |
                     pair_forces<Normal, Friction>(cross_at_[t], cross_at_[t + 1], true);
-                sum_gather<Friction>(gb, ge, team_in_pair_.data());
+                gathers<Friction>(gb, ge, team_in_pair_.data());
                 part[t].crossed = walls_of<Friction>(gb, ge);
                 const KickOut out = kick_any<Friction>(step_arrays(grains, list_), gb, ge, dt, grav,
                                                        cfg_.container, cfg_.open_below);

@@ -18,11 +18,13 @@
 // those where it is first, subtracting those where it is second), then adds its wall contacts.
 // f_ij = -f_ji holds exactly (one computation, two signs).
 #pragma once
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "physics/geometry.hpp"
@@ -51,6 +53,11 @@ struct Config {
     bool brute_force = false;  // O(N^2) neighbour search, rebuilt every step (test reference)
     double skin = 0;           // Verlet-list skin, m
     int threads = 1;           // OpenMP threads; results are the same bits for any count
+    // numerics.precision = "mixed": the pair forces in single precision (16 lanes; positions,
+    // velocities and the per-grain sums stay double; pair_kernel.hpp). numerics.fma: the pair
+    // formula's fused multiply-adds (pair_math_rel). Both off: the double formula as written.
+    bool mixed = false;
+    bool fma = false;
     std::vector<Segment> walls;
     // The walls' names, one per segment of `walls` ("left", "right", "floor-left", ...; made where
     // the walls are, in config_of): the contact outputs name a wall by it. World::wall_name.
@@ -147,10 +154,34 @@ class World {
     std::vector<ContactForce> contacts_impl() const;
     void size_pair_arrays(std::size_t extra = 0);
     [[noreturn]] void throw_coincident() const;
-    template <bool Friction>
+    // The pair sums over the stored pair forces: P = double, or float with Config::mixed (each
+    // float converted exactly and added in double). sums() and gathers() pick P.
+    template <bool Friction, class P>
     void sum_serial();
-    template <bool Friction>
+    template <bool Friction, class P>
     void sum_gather(int b, int e, const int* in_pair);
+    template <bool Friction>
+    void sums() {
+        if (cfg_.mixed)
+            sum_serial<Friction, float>();
+        else
+            sum_serial<Friction, double>();
+    }
+    template <bool Friction>
+    void gathers(int b, int e, const int* in_pair) {
+        if (cfg_.mixed)
+            sum_gather<Friction, float>(b, e, in_pair);
+        else
+            sum_gather<Friction, double>(b, e, in_pair);
+    }
+    // The stored pair forces of precision P (pfx_ .. ptj_ or qfx_ .. qtj_).
+    template <class P>
+    std::array<const P*, 4> pair_out() const {
+        if constexpr (std::is_same_v<P, float>)
+            return {qfx_.data(), qfy_.data(), qti_.data(), qtj_.data()};
+        else
+            return {pfx_.data(), pfy_.data(), pti_.data(), ptj_.data()};
+    }
     template <bool Friction>
     void wall_forces(int b, int e);
     // The general wall loop (Config::wall_props): capsules, each wall's own law, and the crossing
@@ -176,6 +207,8 @@ class World {
     NeighbourList list_;
     // Per listed pair: the force on its first grain, and the torques on both.
     Doubles pfx_, pfy_, pti_, ptj_;  // (line-aligned: the kernel stores whole lines from pair 0)
+    // The same in single precision, with Config::mixed (then pfx_ .. ptj_ stay empty).
+    std::vector<float, LineAllocator<float>> qfx_, qfy_, qti_, qtj_;
     // The grains' data packed for the pair kernel, when it reads records and the list has more
     // pairs than grains (use_records_, decided at each list build): sized by size_records()
     // while one thread runs, packed after each drift and each list build.

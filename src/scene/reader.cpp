@@ -58,6 +58,7 @@ const char* to_string(ShapeKind k) {
 const char* to_string(ClogRestart r) { return r == ClogRestart::off ? "off" : "remove_arch"; }
 const char* to_string(Arrivals a) { return a == Arrivals::poisson ? "poisson" : "regular"; }
 const char* to_string(Shape s) { return s == Shape::bead ? "bead" : "disk"; }
+const char* to_string(Precision p) { return p == Precision::mixed ? "mixed" : "double"; }
 const char* to_string(FillKind k) {
     switch (k) {
         case FillKind::none: return "none";
@@ -1056,7 +1057,7 @@ void read_window(Reader& r, Scene& s) {
                          "): window.y_bottom must be in [0, " + fmt(L - wh) + "] m");
 }
 
-// [checkpoint], [onset] and [neighbours].
+// [checkpoint], [onset], [neighbours] and [numerics].
 // <section>.snapshot, .movie, .before, .after, .movie_interval, .height, with p's values as the
 // defaults.
 void read_event_pictures(Reader& r, Scene& s, const std::string& section, EventPictures& p) {
@@ -1078,6 +1079,10 @@ void read_run_settings(Reader& r, Scene& s) {
     s.onset.stop = r.boolean(s, "onset.stop", false);
     read_event_pictures(r, s, "onset", s.onset.pictures);
     s.neighbours.skin = r.number(s, "neighbours.skin", kLength, positive(), 0.1 * s.grains.diameter, "0.1 d");
+    s.numerics.precision = r.choice(s, "numerics.precision",
+                                    {{"double", Precision::double_}, {"mixed", Precision::mixed}},
+                                    Precision::double_);
+    s.numerics.fma = r.boolean(s, "numerics.fma", false);
 }
 
 // [time], run.seed and [output].
@@ -1324,6 +1329,7 @@ toml::table to_table(const Scene& s) {
                                {"x_center", s.window.x_center}, {"y_bottom", s.window.y_bottom},
                                {"contact_gap", s.window.contact_gap}}},
         {"neighbours", toml::table{{"skin", s.neighbours.skin}}},
+        {"numerics", toml::table{{"precision", to_string(s.numerics.precision)}, {"fma", s.numerics.fma}}},
         {"checkpoint", toml::table{{"interval", s.checkpoint.interval}}},
         {"clog", toml::table{{"detection", s.clog_detection()}, {"time", s.clog.time},
                              {"restart", to_string(s.clog.restart)}, {"snapshot", s.clog.pictures.snapshot},

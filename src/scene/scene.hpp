@@ -157,6 +157,15 @@ struct Window {
 
 // Neighbour search: a Verlet list of pairs within r_i + r_j + skin, rebuilt when a grain has moved
 // skin / 2. Exact for any skin (only speed changes).
+// [numerics]: the arithmetic of the pair forces (docs/SCENE.md "Numerics", docs/ACCURACY.md for
+// what each choice costs in accuracy). The defaults are the double formula as written.
+enum class Precision { double_, mixed };
+const char* to_string(Precision);
+struct Numerics {
+    Precision precision = Precision::double_;  // numerics.precision: "double" | "mixed"
+    bool fma = false;                          // numerics.fma: fused multiply-adds in the pair formula
+};
+
 struct Neighbours {
     double skin = 0;  // neighbours.skin, m
 };
@@ -281,6 +290,7 @@ struct Scene {
     Sink sink;
     Window window;
     Neighbours neighbours;
+    Numerics numerics;
     Onset onset;
     Clog clog;
     CheckpointKeys checkpoint;
