@@ -1,6 +1,7 @@
 // Throughput of the engine on a fixed state: grain-steps per second over a fixed number of steps
 // after a warm-up, the steps including the sources (inflow, sink) as in a run, no logging.
 // Usage: bench_throughput SCENE.toml [--steps N] [--warmup W] [--repeat R] [--threads T]
+//        [--set KEY=VALUE]...   (scene overrides as for granflow run, e.g. numerics.precision=mixed)
 #include <time.h>
 
 #include <chrono>
@@ -9,6 +10,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <string>
+#include <vector>
 
 #include "physics/config.hpp"
 #include "physics/sources.hpp"
@@ -20,11 +22,13 @@ using namespace granflow;
 int main(int argc, char** argv) {
     if (argc < 2) {
         std::fprintf(stderr,
-                     "usage: %s SCENE.toml [--steps N] [--warmup W] [--repeat R] [--threads T]\n",
+                     "usage: %s SCENE.toml [--steps N] [--warmup W] [--repeat R] [--threads T] "
+                     "[--set KEY=VALUE]...\n",
                      argv[0]);
         return 2;
     }
     long steps = 5000, warmup = 500, repeat = 1, threads = 1;
+    std::vector<std::string> sets;
     for (int i = 2; i + 1 < argc; i += 2) {
         if (!std::strcmp(argv[i], "--steps"))
             steps = std::atol(argv[i + 1]);
@@ -34,9 +38,15 @@ int main(int argc, char** argv) {
             repeat = std::atol(argv[i + 1]);
         else if (!std::strcmp(argv[i], "--threads"))
             threads = std::atol(argv[i + 1]);
+        else if (!std::strcmp(argv[i], "--set"))
+            sets.emplace_back(argv[i + 1]);
+        else {
+            std::fprintf(stderr, "bench_throughput: unknown option %s\n", argv[i]);
+            return 2;
+        }
     }
     try {
-        const scene::Scene s = scene::load_scene(argv[1]);
+        const scene::Scene s = scene::load_scene(argv[1], sets);
         for (long r = 0; r < repeat; ++r) {
             physics::Config cfg = physics::configure(s);
             cfg.threads = static_cast<int>(threads);

@@ -92,6 +92,11 @@ if(GRANFLOW_RENDER)
                    ${CMAKE_SOURCE_DIR}/examples/paper_24d.toml)
 endif()
 
+# Each numerics choice: the same logs for 1 and 2 threads and both kernels, and on resume.
+add_test(NAME cli_numerics
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_numerics.sh $<TARGET_FILE:granflow>
+                 ${CMAKE_SOURCE_DIR}/examples/paper_24d.toml)
+
 # Interruption by signals and resuming (needs the renderer for the movie check).
 if(GRANFLOW_RENDER)
   add_test(NAME cli_interrupt_and_resume

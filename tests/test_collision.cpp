@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <string>
+#include <utility>
 
 #include "physics/config.hpp"
 #include "helpers.hpp"
@@ -162,4 +163,35 @@ TEST(Collision, OverlapWarningAtFiftyMetresPerSecond) {
     EXPECT_NE(w.find("0.9975 d grain on grain"), std::string::npos) << w;
     EXPECT_NE(w.find("d (not stopped) grain on wall"), std::string::npos) << w;
     EXPECT_EQ(physics::overlap_warning(s, cfg, 1.0), "");  // 0.049 d at 1 m/s
+}
+
+// The numerics choices (numerics.precision, numerics.fma; docs/ACCURACY.md "Numerics choices")
+// against the same references as the double formula: the restitution of reading B at 1 m/s
+// within the 2e-3 of RestitutionReadingBMatchesReferenceAndPaper of the independent RK2 reference,
+// and near the double formula's own value. Bounds on the difference to double: fma rounds fewer
+// times (each step's force moves by ~1e-16 relative, and over the ~310 steps of the collision the
+// outgoing speed by ~310 x 1e-16 ~ 3e-14): 1e-12. Mixed rounds each step's force to float
+// (relative ~1e-7; the overlap delta = r_i + r_j - |d|, of up to ~2e-3 d at 1 m/s, carries an
+// absolute error of ~6e-8 d, so a relative ~3e-5 near the peak and more at the contact's ends,
+// where the force is small); the restitution integrates these errors over ~310 steps, partly
+// cancelling: 1e-4 bounds a systematic error of 3e-5 relative over the whole contact.
+TEST(Collision, RestitutionUnderEachNumericsChoice) {
+    auto s = test::paper_scene();
+    const auto base = physics::configure(s);
+    const double e_double = physics::grain_collision(s, base, 1.0).restitution;
+    const double ref = reference_restitution_B(1.0 / std::sqrt(s.gravity * s.grains.diameter));
+    for (auto [mixed, fma] : {std::pair{false, true}, std::pair{true, false}, std::pair{true, true}}) {
+        auto cfg = base;
+        cfg.mixed = mixed;
+        cfg.fma = fma;
+        const double e = physics::grain_collision(s, cfg, 1.0).restitution;
+        const std::string name = std::string(mixed ? "mixed" : "double") + (fma ? "+fma" : "");
+        EXPECT_NEAR(e, ref, 2e-3) << name;
+        EXPECT_NEAR(e, e_double, mixed ? 1e-4 : 1e-12) << name;
+        char buf[64];
+        std::snprintf(buf, sizeof buf, "%.3g", e - e_double);
+        RecordProperty("restitution_minus_double_" + name, buf);
+        std::printf("restitution at 1 m/s, %s: %.9f (double %.9f, difference %.3g; RK2 reference %.6f)\n",
+                    name.c_str(), e, e_double, e - e_double, ref);
+    }
 }

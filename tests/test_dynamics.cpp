@@ -4,7 +4,10 @@
 
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <map>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "physics/config.hpp"
@@ -148,7 +151,46 @@ TEST(Dynamics, BeadOnInclineRollsOrSlidesAsCoulombPredicts) {
     EXPECT_NEAR(-alpha, alpha_ref, 0.01 * alpha_ref);
 }
 
+namespace {
+// The worst relative energy error of the elastic gas below over 1e5 steps, with the given
+// numerics choice (Config::mixed, Config::fma).
+double elastic_gas_energy_error(bool mixed, bool fma);
+}  // namespace
+
 TEST(Dynamics, ElasticFrictionlessGasConservesEnergy) {
+    const double worst = elastic_gas_energy_error(false, false);
+    // Velocity Verlet is symplectic: with conservative forces its energy error stays bounded,
+    // oscillating at O((dt/t_c)^2) of the energy held in contacts, rather than drifting. Here
+    // t_c / dt >= 60 (shortest collision, 2 m/s relative), so (1/60)^2 ~ 3e-4 of the ~10% of the
+    // energy in contacts at any time gives ~3e-5; the Hertz force's infinite stiffness at
+    // delta -> 0 adds a small error at each contact onset. Measured: 5e-6. A bound of 1e-4 over 1e5
+    // steps catches any drift (a damping left on, a sign error, the predictor mis-applied) by a
+    // wide margin.
+    EXPECT_LT(worst, 1e-4);
+    RecordProperty("worst_relative_energy_error", std::to_string(worst));
+}
+
+// The same gas under each numerics choice (docs/ACCURACY.md "Numerics choices"). fma changes the
+// rounding of each force by ~1e-16 relative: the Verlet bound above holds unchanged. Mixed
+// rounds each pair force to float: a non-conservative error of relative ~1e-7 of each force (the
+// overlap's absolute error ~6e-8 d against overlaps of ~1e-3 d make it up to ~6e-5 of the force
+// near the contact's ends, where the force is small), whose work over a contact is a random sum
+// that does not grow systematically; the positions and velocities, where the steps accumulate, stay
+// double. The same 1e-4 bound, over 1e5 steps, then also says that single precision adds no drift
+// beyond the integrator's own error.
+TEST(Dynamics, ElasticGasConservesEnergyUnderEachNumericsChoice) {
+    for (auto [mixed, fma] : {std::pair{false, true}, std::pair{true, false}, std::pair{true, true}}) {
+        const double worst = elastic_gas_energy_error(mixed, fma);
+        const std::string name = std::string(mixed ? "mixed" : "double") + (fma ? "+fma" : "");
+        EXPECT_LT(worst, 1e-4) << name;
+        RecordProperty("worst_relative_energy_error_" + name, std::to_string(worst));
+        std::printf("elastic gas, %s: worst relative energy error %.3g over 1e5 steps\n",
+                    name.c_str(), worst);
+    }
+}
+
+namespace {
+double elastic_gas_energy_error(bool mixed, bool fma) {
     // Undamped Hertz grains in a closed box with undamped walls, no gravity, no friction.
     auto s = scene::parse_scene(
         test::paper_text(), "gas.toml",
@@ -156,6 +198,8 @@ TEST(Dynamics, ElasticFrictionlessGasConservesEnergy) {
          "channel.opening=0", "time.dt=1e-6", "channel.length=0.048"});
     physics::Config c = physics::configure(s);
     c.gravity = 0;
+    c.mixed = mixed;
+    c.fma = fma;
     // Close the box with a lid.
     c.walls.push_back({0, s.channel.length, s.channel.width, s.channel.length});
     physics::World w(c);
@@ -192,16 +236,9 @@ TEST(Dynamics, ElasticFrictionlessGasConservesEnergy) {
         for (int k = 0; k < 5000; ++k) w.step();
         worst = std::max(worst, std::abs(energy() - e0) / e0);
     }
-    // Velocity Verlet is symplectic: with conservative forces its energy error stays bounded,
-    // oscillating at O((dt/t_c)^2) of the energy held in contacts, rather than drifting. Here
-    // t_c / dt >= 60 (shortest collision, 2 m/s relative), so (1/60)^2 ~ 3e-4 of the ~10% of the
-    // energy in contacts at any time gives ~3e-5; the Hertz force's infinite stiffness at
-    // delta -> 0 adds a small error at each contact onset. Measured: 5e-6. A bound of 1e-4 over 1e5
-    // steps catches any drift (a damping left on, a sign error, the predictor mis-applied) by a
-    // wide margin.
-    EXPECT_LT(worst, 1e-4);
-    RecordProperty("worst_relative_energy_error", std::to_string(worst));
+    return worst;
 }
+}  // namespace
 
 TEST(Dynamics, CellListGivesTheBruteForceForces) {
     for (double poly : {0.0, 0.3}) {
@@ -254,13 +291,16 @@ TEST(Dynamics, CellListGivesTheBruteForceForces) {
 namespace {
 // A falling, colliding polydisperse pile in the channel: lattice fill released under gravity with
 // random initial velocities, stepped n times with the given neighbour mode and thread count.
-physics::World pile(bool brute, int threads, int steps, double skin_d = 0.1, int count = 600) {
+physics::World pile(bool brute, int threads, int steps, double skin_d = 0.1, int count = 600,
+                    bool mixed = false, bool fma = false) {
     auto s = test::paper_scene({"fill.kind=lattice", "fill.count=" + std::to_string(count),
                                 "grains.polydispersity=0.2",
                                 "neighbours.skin={reduced=" + std::to_string(skin_d) + "}"});
     physics::Config c = physics::configure(s);
     c.brute_force = brute;
     c.threads = threads;
+    c.mixed = mixed;
+    c.fma = fma;
     physics::World w(c);
     physics::Sources src(s, w);
     physics::Rng rng(5);
@@ -367,6 +407,26 @@ TEST(Dynamics, ThreadTeamGivesTheSameBitsWithInflow) {
             EXPECT_EQ(one.x, many.x) << t << " threads";
             EXPECT_EQ(one.vy, many.vy) << t << " threads";
             EXPECT_EQ(one.w, many.w) << t << " threads";
+        }
+    }
+}
+
+// Each numerics choice keeps the rule: the same bits for 1, 2 and 3 threads on the colliding
+// pile of BitIdenticalForAnyThreadCount (the team's cross pairs, sixteen-lane blocks starting
+// inside a thread's range, the float pair arrays), and each choice changes the bits.
+TEST(Dynamics, BitIdenticalForAnyThreadCountUnderEachNumericsChoice) {
+    const auto plain = pile(false, 1, 2000, 0.1, 1500);
+    for (auto [mixed, fma] : {std::pair{false, true}, std::pair{true, false}, std::pair{true, true}}) {
+        const std::string name = std::string(mixed ? "mixed" : "double") + (fma ? "+fma" : "");
+        const auto one = pile(false, 1, 2000, 0.1, 1500, mixed, fma);
+        EXPECT_NE(one.grains.vy, plain.grains.vy) << name << ": the choice changed nothing";
+        for (int t : {2, 3}) {
+            const auto many = pile(false, t, 2000, 0.1, 1500, mixed, fma);
+            ASSERT_EQ(one.grains.size(), many.grains.size());
+            EXPECT_EQ(one.grains.id, many.grains.id) << name;
+            EXPECT_EQ(one.grains.x, many.grains.x) << name << ", " << t << " threads";
+            EXPECT_EQ(one.grains.vy, many.grains.vy) << name << ", " << t << " threads";
+            EXPECT_EQ(one.grains.w, many.grains.w) << name << ", " << t << " threads";
         }
     }
 }

@@ -376,3 +376,18 @@ TEST(Scene, WindowMustLieWithinTheChannel) {
     EXPECT_EQ(error_of(short_channel(0.012, "[window]\nenabled = false\n")), "");
     EXPECT_EQ(error_of(test::paper_text(), {"channel.length=0.1", "window.y_bottom=0.084"}), "");
 }
+
+TEST(Scene, NumericsChoicesAreValidatedAndReachTheConfig) {
+    expect_has(error_of(test::paper_text() + "[numerics]\nprecision = \"single\"\n"),
+               {"bad.toml", "numerics.precision", "single", "\"double\" \"mixed\""});
+    expect_has(error_of(test::paper_text() + "[numerics]\nprecision = 32\n"), {"numerics.precision", "expected a string"});
+    expect_has(error_of(test::paper_text(), {"numerics.fma=1"}), {"numerics.fma", "1", "true or false"});
+    expect_has(error_of(test::paper_text(), {"numerics.kernel=1"}), {"numerics.kernel", "unknown key"});
+    const auto d = physics::configure(scene::parse_scene(test::paper_text(), "ok.toml", {}));
+    EXPECT_FALSE(d.mixed);
+    EXPECT_FALSE(d.fma);
+    const auto c = physics::configure(scene::parse_scene(
+        test::paper_text(), "ok.toml", {"numerics.precision=mixed", "numerics.fma=true"}));
+    EXPECT_TRUE(c.mixed);
+    EXPECT_TRUE(c.fma);
+}
