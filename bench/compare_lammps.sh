@@ -2,7 +2,13 @@
 # Throughput of granflow against LAMMPS (Debian's lmp, GRANULAR package) on the fixed benchmark
 # states bench/states/A.csv (dense) and B.csv (dilute), both single-threaded (issue 7).
 #
-# Usage: bench/compare_lammps.sh [REPEATS] [STEPS] [WARMUP]      (defaults 5, 5000, 500)
+# Usage: bench/compare_lammps.sh [--choices LIST] [REPEATS] [STEPS] [WARMUP]
+#        (defaults: double, 5, 5000, 500)
+#
+# --choices: granflow's numerics choices to time (docs/ACCURACY.md "Numerics choices"), a
+# comma-separated list of double, fma, mixed, mixed+fma (numerics.precision and numerics.fma,
+# passed to bench_throughput as --set); each is run in every repeat beside LAMMPS, in the order
+# given, and reported with its ratio to LAMMPS. Without it, the default (double) alone.
 #
 # Each repeat runs, in turn, granflow's bench_throughput and LAMMPS's bench/lammps/in.granflow_state
 # on A, then both on B, so that the two codes see the same machine load, both pinned to the same
@@ -15,6 +21,22 @@
 # Installs lammps with apt-get (as root) when lmp is missing. Needs python3 (standard library).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+choices=double
+if [ "${1:-}" = "--choices" ]; then
+    choices=${2:?--choices needs a list: double,fma,mixed,mixed+fma}
+    shift 2
+fi
+IFS=, read -r -a choice_list <<<"$choices"
+choice_sets() {  # the --set arguments of one choice
+    case "$1" in
+        double) echo "--set numerics.precision=double --set numerics.fma=false" ;;
+        fma) echo "--set numerics.precision=double --set numerics.fma=true" ;;
+        mixed) echo "--set numerics.precision=mixed --set numerics.fma=false" ;;
+        mixed+fma) echo "--set numerics.precision=mixed --set numerics.fma=true" ;;
+        *) echo "compare_lammps.sh: unknown choice '$1' (double, fma, mixed, mixed+fma)" >&2; exit 2 ;;
+    esac
+}
+for c in "${choice_list[@]}"; do choice_sets "$c" >/dev/null; done
 repeats=${1:-5}
 steps=${2:-5000}
 warmup=${3:-500}
@@ -47,7 +69,7 @@ echo "nproc: $ncpu"
 echo "cpu: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2- | sed 's/^ *//')"
 echo "granflow: build/bench_throughput built $(date -u -r build/bench_throughput '+%Y-%m-%d %H:%M UTC'), working tree $(git describe --always --dirty --abbrev=12 2>/dev/null || echo unknown)"
 echo "lammps: $(lmp -h 2>/dev/null | grep -m1 'Simulator - ' | sed 's/.*Simulator - //') (Debian lammps $(dpkg-query -W -f='${Version}' lammps 2>/dev/null || echo '?')), plain lmp, 1 MPI task"
-echo "runs: $repeats repeats x {A, B} x {granflow, LAMMPS}, $warmup warm-up + $steps timed steps each, OMP_NUM_THREADS=1, both pinned to CPU $cpu"
+echo "runs: $repeats repeats x {A, B} x {granflow ($choices), LAMMPS}, $warmup warm-up + $steps timed steps each, OMP_NUM_THREADS=1, both pinned to CPU $cpu"
 lmp -in bench/lammps/in.check_restitution -var here bench/lammps -log none -screen "$tmp/check.txt" \
     -nocite >/dev/null
 sed -n 's/^CHECK /lammps model check: /p' "$tmp/check.txt"
@@ -55,8 +77,11 @@ echo
 
 for ((r = 1; r <= repeats; r++)); do
     for s in A B; do
-        taskset -c "$cpu" ./build/bench_throughput "bench/bench_$s.toml" --steps "$steps" --warmup "$warmup" \
-            >"$tmp/gf_${s}_$r.txt"
+        for c in "${choice_list[@]}"; do
+            # shellcheck disable=SC2046  # the choice's --set words
+            taskset -c "$cpu" ./build/bench_throughput "bench/bench_$s.toml" --steps "$steps" --warmup "$warmup" \
+                $(choice_sets "$c") >"$tmp/gf_${s}_${c}_$r.txt"
+        done
         taskset -c "$cpu" lmp -in bench/lammps/in.granflow_state -var here bench/lammps -var data "$tmp/$s.data" \
             -var steps "$steps" -var warmup "$warmup" -log "$tmp/lmp_${s}_$r.log" -screen none \
             -nocite >/dev/null
@@ -64,9 +89,10 @@ for ((r = 1; r <= repeats; r++)); do
     echo "repeat $r/$repeats done" >&2
 done
 
-python3 - "$tmp" "$repeats" "$steps" <<'PY'
+python3 - "$tmp" "$repeats" "$steps" "$choices" <<'PY'
 import re, statistics, sys
 tmp, repeats, steps = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])
+choices = sys.argv[4].split(",")
 med = statistics.median
 rows = ["Pair", "Neigh", "Comm", "Output", "Modify", "Other"]
 
@@ -95,21 +121,23 @@ def lammps(path):
 
 summary = []
 for s in "AB":
-    gf = [granflow(f"{tmp}/gf_{s}_{r}.txt") for r in range(1, repeats + 1)]
     lm = [lammps(f"{tmp}/lmp_{s}_{r}.log") for r in range(1, repeats + 1)]
-    g = med(x[0] for x in gf)
     lt = med(x["loop"] for x in lm)
     lp = med(x["Pair"] for x in lm)
-    print(f"state {s}: granflow {gf[-1][1]} grains, LAMMPS {lm[-1]['atoms']} atoms at the end")
-    print(f"  granflow ns/grain-step, each run: " + " ".join(f"{x[0]:.1f}" for x in gf))
+    gfs = {c: [granflow(f"{tmp}/gf_{s}_{c}_{r}.txt") for r in range(1, repeats + 1)] for c in choices}
+    print(f"state {s}: granflow {gfs[choices[0]][-1][1]} grains, LAMMPS {lm[-1]['atoms']} atoms at the end")
+    for c, gf in gfs.items():
+        print(f"  granflow ({c}) ns/grain-step, each run: " + " ".join(f"{x[0]:.1f}" for x in gf))
     print(f"  LAMMPS   ns/atom-step (loop), each run: " + " ".join(f"{x['loop']:.1f}" for x in lm))
     print(f"  LAMMPS timing breakdown, median ns/atom-step: " +
           "  ".join(f"{k} {med(x[k] for x in lm):.1f}" for k in rows) +
           f"  (neighbour builds {lm[-1]['builds']})")
-    summary.append((s, g, lt, lp))
+    for c, gf in gfs.items():
+        summary.append((s, c, med(x[0] for x in gf), min(x[0] for x in gf), max(x[0] for x in gf), lt, lp))
     print()
 
-print("median ns per grain-step (atom-step)      granflow   LAMMPS total   LAMMPS pair   total/granflow   pair/granflow")
-for s, g, lt, lp in summary:
-    print(f"state {s}                                    {g:8.1f}   {lt:12.1f}   {lp:11.1f}   {lt / g:14.2f}   {lp / g:13.2f}")
+print("median ns per grain-step (atom-step)   granflow (min-max)        LAMMPS total   LAMMPS pair   total/granflow   pair/granflow")
+for s, c, g, gmin, gmax, lt, lp in summary:
+    label = f"state {s} {c}"
+    print(f"{label:<38} {g:8.1f} ({gmin:.1f}-{gmax:.1f})   {lt:12.1f}   {lp:11.1f}   {lt / g:14.2f}   {lp / g:13.2f}")
 PY

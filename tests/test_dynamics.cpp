@@ -362,10 +362,10 @@ struct Flow {
     physics::Doubles x, vy, w;
     std::uint64_t steps = 0, inserted = 0;
 };
-Flow flow(int threads, std::uint64_t steps, int fill) {
-    auto s =
-        test::paper_scene({"fill.kind=lattice", "fill.count=" + std::to_string(fill),
-                           "grains.polydispersity=0.1", "inflow.rate=2000", "inflow.speed=0.4"});
+Flow flow(int threads, std::uint64_t steps, int fill, const char* precision = "double") {
+    auto s = test::paper_scene({"fill.kind=lattice", "fill.count=" + std::to_string(fill),
+                                "grains.polydispersity=0.1", "inflow.rate=2000", "inflow.speed=0.4",
+                                std::string("numerics.precision=") + precision});
     physics::Config c = physics::configure(s);
     c.threads = threads;
     physics::World w(c);
@@ -409,6 +409,23 @@ TEST(Dynamics, ThreadTeamGivesTheSameBitsWithInflow) {
             EXPECT_EQ(one.w, many.w) << t << " threads";
         }
     }
+}
+
+// The mixed choice's dilute sums: a thread alone sums a list with fewer pairs than grains pair
+// by pair (World::sum_serial), a team grain by grain (sum_gather); in float both must add in the
+// same order with the same roundings. The falling lattice of ThreadTeamGivesTheSameBitsWithInflow
+// is dilute at first.
+TEST(Dynamics, ThreadTeamGivesTheSameBitsWithInflowMixed) {
+    const std::uint64_t n = 28000;
+    const Flow one = flow(1, n, 1300, "mixed");
+    const Flow many = flow(2, n, 1300, "mixed");
+    ASSERT_EQ(one.steps, n);
+    EXPECT_EQ(one.inserted, many.inserted);
+    EXPECT_EQ(one.id, many.id);
+    EXPECT_EQ(one.x, many.x);
+    EXPECT_EQ(one.vy, many.vy);
+    EXPECT_EQ(one.w, many.w);
+    EXPECT_NE(one.vy, flow(1, n, 1300).vy);  // the choice in effect
 }
 
 // Each numerics choice keeps the rule: the same bits for 1, 2 and 3 threads on the colliding

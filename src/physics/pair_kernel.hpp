@@ -380,7 +380,7 @@ int pair_kernel_avx512_impl(const PairArrays<Normal>& a, int k0, int k1) {
 // above loads them: a window or gathers for the first grains, records or gathers for the second.
 // Inactive lanes repeat an active pair's grains (or pair k0's), computed and never stored.
 template <bool Friction, bool Records, class Normal>
-inline __mmask8 load_pairs8_avx512(const PairArrays<Normal>& a, int b, int k0, int k1, simd::Fields6& i,
+[[gnu::always_inline]] inline __mmask8 load_pairs8_avx512(const PairArrays<Normal>& a, int b, int k0, int k1, simd::Fields6& i,
                             simd::Fields6& j) {
     using simd::V8;
     const int lo_k = b < k0 ? k0 : b, hi_k = b + 8 < k1 ? b + 8 : k1;

@@ -161,6 +161,24 @@ void World::sum_serial() {
     for (int j = 0; j < n; ++j) fx[j] = fy[j] = 0;
     if constexpr (Friction)
         for (int j = 0; j < n; ++j) tq[j] = 0;
+    if constexpr (std::is_same_v<P, float>) {
+        // The float sums of sum_gather, in the same order: every partial sum is a float held
+        // exactly in the double arrays, so each step is one float addition (the same bits).
+        auto add = [](double& acc, float v) { acc = static_cast<float>(acc) + v; };
+        auto sub = [](double& acc, float v) { acc = static_cast<float>(acc) - v; };
+        for (int k = 0; k < np; ++k) {
+            const int i = first[k], j = nbr[k];
+            add(fx[i], pfx[k]);
+            add(fy[i], pfy[k]);
+            sub(fx[j], pfx[k]);
+            sub(fy[j], pfy[k]);
+            if constexpr (Friction) {
+                add(tq[i], pti[k]);
+                add(tq[j], ptj[k]);
+            }
+        }
+        return;
+    }
     for (int k = 0; k < np; ++k) {
         const int i = first[k], j = nbr[k];
         fx[i] += pfx[k];
@@ -192,7 +210,7 @@ void World::sum_gather(int b, int e, const int* in_pair_of) {
     const P* __restrict pti = po[2];
     const P* __restrict ptj = po[3];
     for (int j = b; j < e; ++j) {
-        double fxj = 0, fyj = 0, tqj = 0;
+        P fxj = 0, fyj = 0, tqj = 0;  // in the pair forces' precision (World::sums)
         for (int q = in_row[j]; q < in_row[j + 1]; ++q) {
             const int k = in_pair[q];
             fxj -= pfx[k];

@@ -53,8 +53,9 @@ struct Config {
     bool brute_force = false;  // O(N^2) neighbour search, rebuilt every step (test reference)
     double skin = 0;           // Verlet-list skin, m
     int threads = 1;           // OpenMP threads; results are the same bits for any count
-    // numerics.precision = "mixed": the pair forces in single precision (16 lanes; positions,
-    // velocities and the per-grain sums stay double; pair_kernel.hpp). numerics.fma: the pair
+    // numerics.precision = "mixed": the pair forces in single precision (16 lanes) and summed per
+    // grain in single precision; positions, velocities, wall forces and the integration stay
+    // double (pair_kernel.hpp). numerics.fma: the pair
     // formula's fused multiply-adds (pair_math_rel). Both off: the double formula as written.
     bool mixed = false;
     bool fma = false;
@@ -154,8 +155,13 @@ class World {
     std::vector<ContactForce> contacts_impl() const;
     void size_pair_arrays(std::size_t extra = 0);
     [[noreturn]] void throw_coincident() const;
-    // The pair sums over the stored pair forces: P = double, or float with Config::mixed (each
-    // float converted exactly and added in double). sums() and gathers() pick P.
+    // The pair sums over the stored pair forces: P = double, or float with Config::mixed, summed
+    // in P in the same fixed order (so the same bits for any thread count). Mixed sums in float:
+    // adding each float to a double accumulator made GCC convert with cvtss2sd into one register,
+    // a false dependency that chained every conversion of the loop (bench_throughput A, mixed:
+    // 38-44 against 29-34 ns per grain-step, three alternations, bench/RESULTS.md); a float sum of
+    // a grain's few pair forces adds an error of the order of their own float rounding
+    // (docs/ACCURACY.md "Numerics choices"). sums() and gathers() pick P.
     template <bool Friction, class P>
     void sum_serial();
     template <bool Friction, class P>
