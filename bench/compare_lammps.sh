@@ -97,10 +97,13 @@ med = statistics.median
 rows = ["Pair", "Neigh", "Comm", "Output", "Modify", "Other"]
 
 def granflow(path):
-    m = re.search(r"grains (\d+).*ns_per_grain_step ([0-9.eE+-]+)", open(path).read())
-    if not m:
+    text = open(path).read()
+    m = re.search(r"grains (\d+).*ns_per_grain_step ([0-9.eE+-]+)", text)
+    c = re.search(r"seconds ([0-9.eE+-]+) .*cpu_seconds ([0-9.eE+-]+)", text)
+    if not m or not c:
         sys.exit(f"cannot read granflow's result in {path}")
-    return float(m.group(2)), int(m.group(1))
+    # (ns per grain-step of wall time, grains, the same of CPU time: wall scaled by cpu / wall)
+    return float(m.group(2)), int(m.group(1)), float(m.group(2)) * float(c.group(2)) / float(c.group(1))
 
 def lammps(path):
     text = open(path).read()
@@ -115,29 +118,40 @@ def lammps(path):
         cols = [c.strip() for c in m.group(1).split("|")]
         sec[name] = float(cols[1])
     builds = int(re.findall(r"^Neighbor list builds = (\d+)", text, re.M)[-1])
+    # "NN.N% CPU use with 1 MPI tasks": the loop's CPU time over its wall time.
+    cpu_use = float(re.findall(r"^([0-9.]+)% CPU use", text, re.M)[-1]) / 100
     atom_steps = steps * (before + after) / 2
-    return {"loop": 1e9 * loop / atom_steps, "atoms": after, "builds": builds,
+    return {"loop": 1e9 * loop / atom_steps, "loop_cpu": 1e9 * loop * cpu_use / atom_steps,
+            "atoms": after, "builds": builds,
             **{k: 1e9 * v / atom_steps for k, v in sec.items()}}
 
 summary = []
 for s in "AB":
     lm = [lammps(f"{tmp}/lmp_{s}_{r}.log") for r in range(1, repeats + 1)]
     lt = med(x["loop"] for x in lm)
+    lc = med(x["loop_cpu"] for x in lm)
     lp = med(x["Pair"] for x in lm)
     gfs = {c: [granflow(f"{tmp}/gf_{s}_{c}_{r}.txt") for r in range(1, repeats + 1)] for c in choices}
     print(f"state {s}: granflow {gfs[choices[0]][-1][1]} grains, LAMMPS {lm[-1]['atoms']} atoms at the end")
     for c, gf in gfs.items():
-        print(f"  granflow ({c}) ns/grain-step, each run: " + " ".join(f"{x[0]:.1f}" for x in gf))
-    print(f"  LAMMPS   ns/atom-step (loop), each run: " + " ".join(f"{x['loop']:.1f}" for x in lm))
+        print(f"  granflow ({c}) ns/grain-step, each run, wall: " + " ".join(f"{x[0]:.1f}" for x in gf) +
+              "; CPU: " + " ".join(f"{x[2]:.1f}" for x in gf))
+    print(f"  LAMMPS   ns/atom-step (loop), each run, wall: " + " ".join(f"{x['loop']:.1f}" for x in lm) +
+          "; CPU: " + " ".join(f"{x['loop_cpu']:.1f}" for x in lm))
     print(f"  LAMMPS timing breakdown, median ns/atom-step: " +
           "  ".join(f"{k} {med(x[k] for x in lm):.1f}" for k in rows) +
           f"  (neighbour builds {lm[-1]['builds']})")
     for c, gf in gfs.items():
-        summary.append((s, c, med(x[0] for x in gf), min(x[0] for x in gf), max(x[0] for x in gf), lt, lp))
+        summary.append((s, c, med(x[0] for x in gf), min(x[0] for x in gf), max(x[0] for x in gf), lt, lp,
+                        med(x[2] for x in gf), lc))
     print()
 
-print("median ns per grain-step (atom-step)   granflow (min-max)        LAMMPS total   LAMMPS pair   total/granflow   pair/granflow")
-for s, c, g, gmin, gmax, lt, lp in summary:
+# Wall time counts the other processes' turns on a shared machine; CPU time (granflow's
+# cpu_seconds, LAMMPS's loop time times its "% CPU use") does not: on a loaded machine compare the
+# CPU columns.
+print("median ns per grain-step (atom-step)   granflow wall (min-max)   LAMMPS total   LAMMPS pair   total/granflow   pair/granflow   granflow CPU   LAMMPS CPU   CPU ratio")
+for s, c, g, gmin, gmax, lt, lp, gc, lc in summary:
     label = f"state {s} {c}"
-    print(f"{label:<38} {g:8.1f} ({gmin:.1f}-{gmax:.1f})   {lt:12.1f}   {lp:11.1f}   {lt / g:14.2f}   {lp / g:13.2f}")
+    print(f"{label:<38} {g:8.1f} ({gmin:.1f}-{gmax:.1f})   {lt:12.1f}   {lp:11.1f}   {lt / g:14.2f}   {lp / g:13.2f}"
+          f"   {gc:12.1f}   {lc:10.1f}   {lc / gc:9.2f}")
 PY

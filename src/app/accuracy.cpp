@@ -49,13 +49,14 @@ int cmd_accuracy(const AccuracyArgs& a) {
     opt.seeds = a.seeds;
     std::stringstream st(a.studies);
     std::string item;
-    opt.study_normal = opt.study_skin = false;
+    opt.study_normal = opt.study_skin = opt.study_numerics = false;
     while (std::getline(st, item, ',')) {
         if (item == "normal") opt.study_normal = true;
         else if (item == "skin") opt.study_skin = true;
+        else if (item == "numerics") opt.study_numerics = true;
         else if (item != "dt") {
             std::cerr << "granflow accuracy: --studies " << a.studies << ": '" << item
-                      << "' is not one of dt, normal, skin\n";
+                      << "' is not one of dt, normal, skin, numerics\n";
             return 2;
         }
     }

@@ -404,6 +404,23 @@ std::vector<AccuracyRow> accuracy_study(const AccuracyOptions& opt) {
             else
                 rows.push_back(measure_variant(st, "skin", v, {}, vref.dt, skin));
         }
+    // The numerics choices at the reference dt, against the scene's own choice.
+    if (opt.study_numerics) {
+        const auto name_of = [](scene::Precision p, bool fma) {
+            return std::string("numerics=") + scene::to_string(p) + (fma ? "+fma" : "");
+        };
+        for (auto [p, fma] : {std::pair{scene::Precision::double_, false}, std::pair{scene::Precision::double_, true},
+                              std::pair{scene::Precision::mixed, false}, std::pair{scene::Precision::mixed, true}}) {
+            const std::string name = name_of(p, fma);
+            if (p == base.numerics.precision && fma == base.numerics.fma)
+                rows.push_back(as_reference("numerics", name));
+            else
+                rows.push_back(measure_variant(st, "numerics", name,
+                                               {std::string("numerics.precision=") + scene::to_string(p),
+                                                std::string("numerics.fma=") + (fma ? "true" : "false")},
+                                               vref.dt, 0));
+        }
+    }
     for (auto& r : rows) {
         if (r.study != "dt") r.compared_with = vref.variant;
         compare(r, r.study == "dt" ? ref : vref);
@@ -475,7 +492,11 @@ std::string accuracy_table(const std::vector<AccuracyRow>& rows) {
     for (const auto& r : rows) {
         if (r.study != study) {
             study = r.study;
-            o << "# " << (study == "dt" ? "time step" : study == "normal" ? "normal law" : "neighbour-list skin")
+            o << "# "
+              << (study == "dt"         ? "time step"
+                  : study == "normal"   ? "normal law"
+                  : study == "numerics" ? "numerics choice"
+                                        : "neighbour-list skin")
               << " (d_*: against " << r.compared_with << ")\n";
         }
         const std::string out = r.ran ? g3(r.outflow.mean) + "+-" + g3(r.outflow.sd) : "-";

@@ -1,5 +1,6 @@
 // What accuracy costs: the scene run at several time steps (and with the other choices that trade
-// accuracy for speed: the normal law, the neighbour-list skin), each compared with the finest step.
+// accuracy for speed: the normal law, the neighbour-list skin, the numerics choices), each compared
+// with the finest step.
 // docs/ACCURACY.md describes the study, its measurements and the dt thresholds taken from them.
 //
 // Per variant:
@@ -35,8 +36,8 @@ struct SeedStat {
 };
 
 struct AccuracyRow {
-    std::string study;    // "dt", "normal" or "skin"
-    std::string variant;  // what changed: "dt=5e-05tau", "normal=linear", "skin=0.3d"
+    std::string study;    // "dt", "normal", "skin" or "numerics"
+    std::string variant;  // what changed: "dt=5e-05tau", "normal=linear", "skin=0.3d", "numerics=mixed"
     bool reference = false;  // the finest dt: the row the others are compared with
     std::string compared_with;  // the variant this row's errors are against
     double dt = 0, dt_tau = 0;
@@ -66,6 +67,9 @@ struct AccuracyOptions {
     double until = 0;               // simulated seconds per scene run (0: the scene's time.until)
     int seeds = 3;                  // seeds 1..seeds
     bool study_normal = true, study_skin = true;
+    // The numerics choices (numerics.precision, numerics.fma: double+fma, mixed, mixed+fma) at
+    // the variants' dt, against the scene's own choice (--studies numerics).
+    bool study_numerics = false;
     double variants_dt = 0;  // s, one of dts: the normal-law and skin studies run there (0: the finest)
     std::vector<double> skins_d = {0.02, 0.1, 0.3, 1.0};  // neighbours.skin values, in d
     double gas_time = 0.05;         // s of the undamped gas
