@@ -7,6 +7,11 @@
 // either kernel gives the same bits for any split of the pairs into threads and lanes (tested:
 // tests/test_pair_kernel.cpp compares them on random pairs).
 //
+// The numerics choices (scene [numerics]) are template flags of the kernels: Mixed runs the
+// formula in float (pair_math_mixed; sixteen lanes of simd::V16 in the AVX-512 kernel, outputs in
+// float), Fma its fused multiply-adds (mul_add, laws.hpp); each choice gives the same bits in both
+// kernels (tests/test_pair_kernel.cpp).
+//
 // Run-time dispatch: the AVX-512 kernel and the record packing are compiled in
 // avx512.cpp alone, with AVX-512 code generation whatever the build's target; the
 // rest of the build stays at the x86-64 baseline unless GRANFLOW_NATIVE is on. pair_kernel()
