@@ -2,7 +2,13 @@
 # Throughput of granflow against LAMMPS (Debian's lmp, GRANULAR package) on the fixed benchmark
 # states bench/states/A.csv (dense) and B.csv (dilute), both single-threaded (issue 7).
 #
-# Usage: bench/compare_lammps.sh [REPEATS] [STEPS] [WARMUP]      (defaults 5, 5000, 500)
+# Usage: bench/compare_lammps.sh [--choices LIST] [REPEATS] [STEPS] [WARMUP]
+#        (defaults: double, 5, 5000, 500)
+#
+# --choices: granflow's numerics choices to time (docs/ACCURACY.md "Numerics choices"), a
+# comma-separated list of double, fma, mixed, mixed+fma (numerics.precision and numerics.fma,
+# passed to bench_throughput as --set); each is run in every repeat beside LAMMPS, in the order
+# given, and reported with its ratio to LAMMPS. Without it, the default (double) alone.
 #
 # Each repeat runs, in turn, granflow's bench_throughput and LAMMPS's bench/lammps/in.granflow_state
 # on A, then both on B, so that the two codes see the same machine load, both pinned to the same
@@ -15,6 +21,22 @@
 # Installs lammps with apt-get (as root) when lmp is missing. Needs python3 (standard library).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+choices=double
+if [ "${1:-}" = "--choices" ]; then
+    choices=${2:?--choices needs a list: double,fma,mixed,mixed+fma}
+    shift 2
+fi
+IFS=, read -r -a choice_list <<<"$choices"
+choice_sets() {  # the --set arguments of one choice
+    case "$1" in
+        double) echo "--set numerics.precision=double --set numerics.fma=false" ;;
+        fma) echo "--set numerics.precision=double --set numerics.fma=true" ;;
+        mixed) echo "--set numerics.precision=mixed --set numerics.fma=false" ;;
+        mixed+fma) echo "--set numerics.precision=mixed --set numerics.fma=true" ;;
+        *) echo "compare_lammps.sh: unknown choice '$1' (double, fma, mixed, mixed+fma)" >&2; exit 2 ;;
+    esac
+}
+for c in "${choice_list[@]}"; do choice_sets "$c" >/dev/null; done
 repeats=${1:-5}
 steps=${2:-5000}
 warmup=${3:-500}
@@ -47,7 +69,7 @@ echo "nproc: $ncpu"
 echo "cpu: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2- | sed 's/^ *//')"
 echo "granflow: build/bench_throughput built $(date -u -r build/bench_throughput '+%Y-%m-%d %H:%M UTC'), working tree $(git describe --always --dirty --abbrev=12 2>/dev/null || echo unknown)"
 echo "lammps: $(lmp -h 2>/dev/null | grep -m1 'Simulator - ' | sed 's/.*Simulator - //') (Debian lammps $(dpkg-query -W -f='${Version}' lammps 2>/dev/null || echo '?')), plain lmp, 1 MPI task"
-echo "runs: $repeats repeats x {A, B} x {granflow, LAMMPS}, $warmup warm-up + $steps timed steps each, OMP_NUM_THREADS=1, both pinned to CPU $cpu"
+echo "runs: $repeats repeats x {A, B} x {granflow ($choices), LAMMPS}, $warmup warm-up + $steps timed steps each, OMP_NUM_THREADS=1, both pinned to CPU $cpu"
 lmp -in bench/lammps/in.check_restitution -var here bench/lammps -log none -screen "$tmp/check.txt" \
     -nocite >/dev/null
 sed -n 's/^CHECK /lammps model check: /p' "$tmp/check.txt"
@@ -55,8 +77,11 @@ echo
 
 for ((r = 1; r <= repeats; r++)); do
     for s in A B; do
-        taskset -c "$cpu" ./build/bench_throughput "bench/bench_$s.toml" --steps "$steps" --warmup "$warmup" \
-            >"$tmp/gf_${s}_$r.txt"
+        for c in "${choice_list[@]}"; do
+            # shellcheck disable=SC2046  # the choice's --set words
+            taskset -c "$cpu" ./build/bench_throughput "bench/bench_$s.toml" --steps "$steps" --warmup "$warmup" \
+                $(choice_sets "$c") >"$tmp/gf_${s}_${c}_$r.txt"
+        done
         taskset -c "$cpu" lmp -in bench/lammps/in.granflow_state -var here bench/lammps -var data "$tmp/$s.data" \
             -var steps "$steps" -var warmup "$warmup" -log "$tmp/lmp_${s}_$r.log" -screen none \
             -nocite >/dev/null
@@ -64,17 +89,21 @@ for ((r = 1; r <= repeats; r++)); do
     echo "repeat $r/$repeats done" >&2
 done
 
-python3 - "$tmp" "$repeats" "$steps" <<'PY'
+python3 - "$tmp" "$repeats" "$steps" "$choices" <<'PY'
 import re, statistics, sys
 tmp, repeats, steps = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])
+choices = sys.argv[4].split(",")
 med = statistics.median
 rows = ["Pair", "Neigh", "Comm", "Output", "Modify", "Other"]
 
 def granflow(path):
-    m = re.search(r"grains (\d+).*ns_per_grain_step ([0-9.eE+-]+)", open(path).read())
-    if not m:
+    text = open(path).read()
+    m = re.search(r"grains (\d+).*ns_per_grain_step ([0-9.eE+-]+)", text)
+    c = re.search(r"seconds ([0-9.eE+-]+) .*cpu_seconds ([0-9.eE+-]+)", text)
+    if not m or not c:
         sys.exit(f"cannot read granflow's result in {path}")
-    return float(m.group(2)), int(m.group(1))
+    # (ns per grain-step of wall time, grains, the same of CPU time: wall scaled by cpu / wall)
+    return float(m.group(2)), int(m.group(1)), float(m.group(2)) * float(c.group(2)) / float(c.group(1))
 
 def lammps(path):
     text = open(path).read()
@@ -89,27 +118,40 @@ def lammps(path):
         cols = [c.strip() for c in m.group(1).split("|")]
         sec[name] = float(cols[1])
     builds = int(re.findall(r"^Neighbor list builds = (\d+)", text, re.M)[-1])
+    # "NN.N% CPU use with 1 MPI tasks": the loop's CPU time over its wall time.
+    cpu_use = float(re.findall(r"^([0-9.]+)% CPU use", text, re.M)[-1]) / 100
     atom_steps = steps * (before + after) / 2
-    return {"loop": 1e9 * loop / atom_steps, "atoms": after, "builds": builds,
+    return {"loop": 1e9 * loop / atom_steps, "loop_cpu": 1e9 * loop * cpu_use / atom_steps,
+            "atoms": after, "builds": builds,
             **{k: 1e9 * v / atom_steps for k, v in sec.items()}}
 
 summary = []
 for s in "AB":
-    gf = [granflow(f"{tmp}/gf_{s}_{r}.txt") for r in range(1, repeats + 1)]
     lm = [lammps(f"{tmp}/lmp_{s}_{r}.log") for r in range(1, repeats + 1)]
-    g = med(x[0] for x in gf)
     lt = med(x["loop"] for x in lm)
+    lc = med(x["loop_cpu"] for x in lm)
     lp = med(x["Pair"] for x in lm)
-    print(f"state {s}: granflow {gf[-1][1]} grains, LAMMPS {lm[-1]['atoms']} atoms at the end")
-    print(f"  granflow ns/grain-step, each run: " + " ".join(f"{x[0]:.1f}" for x in gf))
-    print(f"  LAMMPS   ns/atom-step (loop), each run: " + " ".join(f"{x['loop']:.1f}" for x in lm))
+    gfs = {c: [granflow(f"{tmp}/gf_{s}_{c}_{r}.txt") for r in range(1, repeats + 1)] for c in choices}
+    print(f"state {s}: granflow {gfs[choices[0]][-1][1]} grains, LAMMPS {lm[-1]['atoms']} atoms at the end")
+    for c, gf in gfs.items():
+        print(f"  granflow ({c}) ns/grain-step, each run, wall: " + " ".join(f"{x[0]:.1f}" for x in gf) +
+              "; CPU: " + " ".join(f"{x[2]:.1f}" for x in gf))
+    print(f"  LAMMPS   ns/atom-step (loop), each run, wall: " + " ".join(f"{x['loop']:.1f}" for x in lm) +
+          "; CPU: " + " ".join(f"{x['loop_cpu']:.1f}" for x in lm))
     print(f"  LAMMPS timing breakdown, median ns/atom-step: " +
           "  ".join(f"{k} {med(x[k] for x in lm):.1f}" for k in rows) +
           f"  (neighbour builds {lm[-1]['builds']})")
-    summary.append((s, g, lt, lp))
+    for c, gf in gfs.items():
+        summary.append((s, c, med(x[0] for x in gf), min(x[0] for x in gf), max(x[0] for x in gf), lt, lp,
+                        med(x[2] for x in gf), lc))
     print()
 
-print("median ns per grain-step (atom-step)      granflow   LAMMPS total   LAMMPS pair   total/granflow   pair/granflow")
-for s, g, lt, lp in summary:
-    print(f"state {s}                                    {g:8.1f}   {lt:12.1f}   {lp:11.1f}   {lt / g:14.2f}   {lp / g:13.2f}")
+# Wall time counts the other processes' turns on a shared machine; CPU time (granflow's
+# cpu_seconds, LAMMPS's loop time times its "% CPU use") does not: on a loaded machine compare the
+# CPU columns.
+print("median ns per grain-step (atom-step)   granflow wall (min-max)   LAMMPS total   LAMMPS pair   total/granflow   pair/granflow   granflow CPU   LAMMPS CPU   CPU ratio")
+for s, c, g, gmin, gmax, lt, lp, gc, lc in summary:
+    label = f"state {s} {c}"
+    print(f"{label:<38} {g:8.1f} ({gmin:.1f}-{gmax:.1f})   {lt:12.1f}   {lp:11.1f}   {lt / g:14.2f}   {lp / g:13.2f}"
+          f"   {gc:12.1f}   {lc:10.1f}   {lc / gc:9.2f}")
 PY
