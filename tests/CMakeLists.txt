@@ -15,6 +15,7 @@ add_executable(test_core
   test_clogs.cpp
   test_observables.cpp
   test_inflow.cpp
+  test_integrator.cpp
 )
 target_link_libraries(test_core PRIVATE granflow_measure GTest::gtest_main granflow_warnings)
 gtest_discover_tests(test_core DISCOVERY_TIMEOUT 60)

@@ -94,6 +94,7 @@ Config config_of(const scene::Scene& s) {
     c.friction = (s.contact.mu > 0 || s.wall.mu > 0) && s.contact.gamma_s > 0;
     c.r_max = s.grains.diameter * (1 + s.grains.polydispersity) / 2;
     c.skin = s.neighbours.skin;
+    c.integrator = s.numerics.integrator;
 
     if (s.wall.damping_from_restitution) {
         try {

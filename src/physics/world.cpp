@@ -518,19 +518,20 @@ void World::step_impl() {
     Grains& g = grains;
     const int n = static_cast<int>(g.size());
     const double dt = cfg_.dt, grav = cfg_.gravity;
+    const bool euler = cfg_.integrator == scene::Integrator::symplectic_euler;
     // The neighbour list's displacement check rides on the drift.
     double disp2 = std::numeric_limits<double>::infinity();
     {
         const StepArrays a = step_arrays(g, list_);
         if (list_.matches(g))
-            disp2 = drift_any<Friction, true>(a, 0, n, dt, grav);
+            disp2 = drift_any<Friction, true>(a, 0, n, dt, grav, euler);
         else
-            drift_any<Friction, false>(a, 0, n, dt, grav);
+            drift_any<Friction, false>(a, 0, n, dt, grav, euler);
     }
     ensure_neighbours(disp2);  // may reorder the grains
     const int coincident = forces_impl<Normal, Friction>();
     const KickOut out = kick_any<Friction>(step_arrays(g, list_), 0, n, dt, grav, cfg_.container,
-                                                 cfg_.open_below);
+                                                 cfg_.open_below, euler);
     if (coincident) throw_coincident();
     finish_step(out.ymin, out.bad | (crossed_ >= 0));
 }
@@ -638,6 +639,7 @@ std::uint64_t World::advance_impl(std::uint64_t n, const std::function<bool()>& 
     bool first_split = true;
     std::exception_ptr error;
     const double dt = cfg_.dt, grav = cfg_.gravity;
+    const bool euler = cfg_.integrator == scene::Integrator::symplectic_euler;
 #pragma omp parallel num_threads(threads)
     {
         int t = 0, nt = 1;
@@ -686,9 +688,9 @@ std::uint64_t World::advance_impl(std::uint64_t n, const std::function<bool()>& 
                                          : line_share(static_cast<int>(grains.size()), t, nt);
                 const StepArrays a = step_arrays(grains, list_);
                 if (check)
-                    part[t].disp2 = drift_any<Friction, true>(a, b, e, dt, grav);
+                    part[t].disp2 = drift_any<Friction, true>(a, b, e, dt, grav, euler);
                 else
-                    drift_any<Friction, false>(a, b, e, dt, grav);
+                    drift_any<Friction, false>(a, b, e, dt, grav, euler);
                 pack_records(b, e);  // (all packed again below after a list build)
             }
             barrier.wait();
@@ -762,7 +764,7 @@ std::uint64_t World::advance_impl(std::uint64_t n, const std::function<bool()>& 
                 sum_gather<Friction>(gb, ge, team_in_pair_.data());
                 part[t].crossed = walls_of<Friction>(gb, ge);
                 const KickOut out = kick_any<Friction>(step_arrays(grains, list_), gb, ge, dt, grav,
-                                                       cfg_.container, cfg_.open_below);
+                                                       cfg_.container, cfg_.open_below, euler);
                 part[t].ymin = out.ymin;
                 part[t].bad = out.bad;
                 part[t].busy += seconds_since(t0);
@@ -828,7 +830,10 @@ void World::report_bad_grain() const {
     for (std::size_t i = 0; i < g.size(); ++i) {
         const bool finite = std::isfinite(g.x[i]) && std::isfinite(g.y[i]) &&
                             std::isfinite(g.vx[i]) && std::isfinite(g.vy[i]) &&
-                            std::isfinite(g.w[i]);
+                            std::isfinite(g.w[i]) &&
+                            // symplectic Euler's guard also tests the new forces (integrate.hpp)
+                            (cfg_.integrator != scene::Integrator::symplectic_euler ||
+                             (std::isfinite(g.fx[i]) && std::isfinite(g.fy[i]) && std::isfinite(g.tq[i])));
         const bool inside = guard_inside(g.x[i], g.y[i], c, cfg_.open_below);
         if (finite && inside) continue;
         std::ostringstream m;
@@ -837,6 +842,8 @@ void World::report_bad_grain() const {
           << (finite ? " left the container" : " has a non-finite state") << ": x = " << g.x[i]
           << " m, y = " << g.y[i] << " m, vx = " << g.vx[i] << " m/s, vy = " << g.vy[i]
           << " m/s, w = " << g.w[i] << " rad/s, r = " << g.r[i] << " m";
+        if (!finite && cfg_.integrator == scene::Integrator::symplectic_euler)
+            m << ", fx = " << g.fx[i] << " N, fy = " << g.fy[i] << " N, torque = " << g.tq[i] << " N m";
         if (!inside && finite)
             m << " (container: x in [" << c.x0 << ", " << c.x1 << "] above y = " << cfg_.open_below
               << ", y in [" << c.y0 << ", " << c.y1 << "])";

@@ -9,6 +9,11 @@
 // velocity v* = v(t+dt/2) + a(t) dt/2, which equals v(t+dt) up to O(dt^2), so the scheme stays
 // second order for the dissipative forces as well; it stays explicit and costs one extra array.
 //
+// With Config::integrator = symplectic_euler (numerics.integrator) the same loops step
+// semi-implicit Euler instead, v(t+dt) = v(t) + a(x(t), v(t)) dt, x(t+dt) = x(t) + v(t+dt) dt
+// (first order; integrate.hpp): one kick in the drift, the forces at x(t+dt) with v(t+dt), the
+// guard alone after them. Same structure, same meetings of the team, same determinism.
+//
 // The force loop is a template over the normal law and over friction (spin) on/off, chosen once
 // when the world is built; with friction off no torque is computed and spins are not integrated.
 //
@@ -68,6 +73,8 @@ struct Config {
     // grain leaving a wide opening fast can pass under the floor beyond the side walls' x).
     double open_below = -kInf;
     double r_max = 0;
+    // numerics.integrator: velocity Verlet (above) or symplectic Euler (integrate.hpp).
+    scene::Integrator integrator = scene::Integrator::verlet;
 };
 
 // A run-time failure inside the physics: coincident grains, or, from the guard run on every

@@ -23,6 +23,9 @@ const char* to_string(NormalLaw law) {
     }
     return "?";
 }
+const char* to_string(Integrator i) {
+    return i == Integrator::verlet ? "verlet" : "symplectic_euler";
+}
 const char* to_string(ColourBy c) {
     switch (c) {
         case ColourBy::contact: return "contact";
@@ -1080,6 +1083,13 @@ void read_run_settings(Reader& r, Scene& s) {
     s.neighbours.skin = r.number(s, "neighbours.skin", kLength, positive(), 0.1 * s.grains.diameter, "0.1 d");
 }
 
+// [numerics] numerics.integrator (physics/integrate.hpp): one key of its own, read on its own.
+void read_numerics(Reader& r, Scene& s) {
+    s.numerics.integrator = r.choice<Integrator>(
+        s, "numerics.integrator",
+        {{"verlet", Integrator::verlet}, {"symplectic_euler", Integrator::symplectic_euler}}, Integrator::verlet);
+}
+
 // [time], run.seed and [output].
 void read_time(Reader& r, toml::table& root, Scene& s) {
     s.dt = r.number(s, "time.dt", kTime, positive(), std::nullopt);
@@ -1137,6 +1147,7 @@ Scene read(toml::table& root, const std::string& source,
     s.sink.enabled = r.boolean(s, "sink.enabled", true);
     read_window(r, s);
     read_run_settings(r, s);
+    read_numerics(r, s);
     read_time(r, root, s);
     check_gate_times(r, root, s);
     read_clog(r, root, s);
@@ -1324,6 +1335,7 @@ toml::table to_table(const Scene& s) {
                                {"x_center", s.window.x_center}, {"y_bottom", s.window.y_bottom},
                                {"contact_gap", s.window.contact_gap}}},
         {"neighbours", toml::table{{"skin", s.neighbours.skin}}},
+        {"numerics", toml::table{{"integrator", to_string(s.numerics.integrator)}}},
         {"checkpoint", toml::table{{"interval", s.checkpoint.interval}}},
         {"clog", toml::table{{"detection", s.clog_detection()}, {"time", s.clog.time},
                              {"restart", to_string(s.clog.restart)}, {"snapshot", s.clog.pictures.snapshot},

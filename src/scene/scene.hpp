@@ -161,6 +161,15 @@ struct Neighbours {
     double skin = 0;  // neighbours.skin, m
 };
 
+// [numerics]: how the equations of motion are stepped (docs/SCENE.md, "Numerics").
+// numerics.integrator: velocity Verlet (second order, the default) or semi-implicit (symplectic)
+// Euler (first order, one kick per step; physics/integrate.hpp).
+enum class Integrator { verlet, symplectic_euler };
+const char* to_string(Integrator);
+struct Numerics {
+    Integrator integrator = Integrator::verlet;  // numerics.integrator
+};
+
 // The pictures of an event the run finds as it goes (the dense-state onset, a clog), with the
 // renderer: a snapshot at it and a movie from `before` seconds before to `after` seconds after it.
 // Frames are kept from the run as it goes, since the event is known only some time after it
@@ -281,6 +290,7 @@ struct Scene {
     Sink sink;
     Window window;
     Neighbours neighbours;
+    Numerics numerics;
     Onset onset;
     Clog clog;
     CheckpointKeys checkpoint;
