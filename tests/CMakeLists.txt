@@ -93,6 +93,12 @@ if(GRANFLOW_RENDER)
                    ${CMAKE_SOURCE_DIR}/examples/paper_24d.toml)
 endif()
 
+# numerics.integrator = "symplectic_euler": the same logs for 1 and 2 threads, both kernels, and
+# resumed; different from Verlet's.
+add_test(NAME cli_integrator
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_integrator.sh $<TARGET_FILE:granflow>
+                 ${CMAKE_SOURCE_DIR}/examples/paper_24d.toml)
+
 # Interruption by signals and resuming (needs the renderer for the movie check).
 if(GRANFLOW_RENDER)
   add_test(NAME cli_interrupt_and_resume

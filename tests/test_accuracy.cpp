@@ -186,6 +186,35 @@ TEST(Accuracy, ViscousSlidingConvergesAtSecondOrderAndNaiveAtFirst) {
     EXPECT_LT(e_engine.back(), 0.1 * e_naive.back());
 }
 
+// The same slide with numerics.integrator = "symplectic_euler": its viscous force from the current
+// velocity (no prediction) and its one kick per step make it first order (integrate.hpp).
+TEST(Accuracy, ViscousSlidingWithSymplecticEulerConvergesAtFirstOrder) {
+    const auto s = test::paper_scene({"numerics.integrator=symplectic_euler"});
+    const Slide sl = slide_of(s);
+    const double T = 2 / sl.lambda();
+    std::vector<double> e;
+    for (double dt : kDts) {
+        const double T_steps = static_cast<double>(std::llround(T / dt)) * dt;
+        e.push_back(std::abs(engine_slide(s, dt, T) - sl.vx(T_steps)));
+    }
+    std::printf("viscous slide, symplectic Euler: fitted order p = %.3f\n", order(kDts, e));
+    // As the test above: +-0.25 about the scheme's order tells 1 from 2.
+    EXPECT_NEAR(order(kDts, e), 1.0, 0.25) << "errors " << e[0] << " " << e[1] << " " << e[2] << " " << e[3];
+}
+
+// hertz_literal's Lipschitz force with symplectic Euler: the restitution shows no clean order
+// (measured errors 3e-6 to 1.6e-5 against fine-step Verlet over kDts, scattered, against Verlet's
+// clean second order above): between contacts the scheme's velocity is the leapfrog's half-step
+// velocity, exact in free flight, so what remains is the damping's lag and where the contact
+// starts and ends between steps (test_integrator.cpp). The bound 1e-4 is ten times the scatter;
+// a lost damping or a doubled kick moves e by more than 1e-2.
+TEST(Accuracy, DampedCollisionWithSymplecticEulerIsCloseToTheReference) {
+    const auto s = test::paper_scene({"contact.normal=hertz_literal", "numerics.integrator=symplectic_euler"});
+    const auto sv = test::paper_scene({"contact.normal=hertz_literal"});
+    const double ref = measure::restitution_at(sv, kDts.front() / 80, 1.0);  // fine-step Verlet
+    for (double dt : kDts) EXPECT_NEAR(measure::restitution_at(s, dt, 1.0), ref, 1e-4) << "dt " << dt;
+}
+
 // The guard (docs/ACCURACY.md): configure() refuses fewer than 8 steps per collision, and
 // dt_warning() warns from 8 up to 15; the estimate is the shortest of the grain-grain and
 // grain-wall collisions at the largest expected impact speed (physics::derive).

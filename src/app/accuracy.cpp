@@ -53,9 +53,10 @@ int cmd_accuracy(const AccuracyArgs& a) {
     while (std::getline(st, item, ',')) {
         if (item == "normal") opt.study_normal = true;
         else if (item == "skin") opt.study_skin = true;
+        else if (item == "integrator") opt.study_integrator = true;
         else if (item != "dt") {
             std::cerr << "granflow accuracy: --studies " << a.studies << ": '" << item
-                      << "' is not one of dt, normal, skin\n";
+                      << "' is not one of dt, normal, skin, integrator\n";
             return 2;
         }
     }

@@ -57,7 +57,7 @@ CLI::App* add_accuracy(CLI::App& app, granflow::app::AccuracyArgs& acc) {
     ac->add_option("--until", acc.until, "Simulated seconds per scene run (default: the scene's time.until)")
         ->check(kPositive);
     ac->add_option("--seeds", acc.seeds, "Seeds 1..N per variant")->capture_default_str();
-    ac->add_option("--studies", acc.studies, "Any of dt,normal,skin (dt always runs)")->capture_default_str();
+    ac->add_option("--studies", acc.studies, "Any of dt,normal,skin,integrator (dt always runs)")->capture_default_str();
     ac->add_option("--variants-dt", acc.variants_dt, "The --dt value where the normal and skin studies run (default: the finest)");
     ac->add_option("--set", acc.sets, "Override a scene key (repeatable)");
     return ac;

@@ -408,6 +408,21 @@ std::vector<AccuracyRow> accuracy_study(const AccuracyOptions& opt) {
         if (r.study != "dt") r.compared_with = vref.variant;
         compare(r, r.study == "dt" ? ref : vref);
     }
+    // The other integrator at every dt, against the scene's own integrator at the finest dt: the
+    // error of each (scheme, dt) against one reference, beside its cost.
+    if (opt.study_integrator) {
+        const bool verlet = base.numerics.integrator == scene::Integrator::verlet;
+        const scene::Integrator other = verlet ? scene::Integrator::symplectic_euler : scene::Integrator::verlet;
+        for (double dt : opt.dts) {
+            char v[64];
+            std::snprintf(v, sizeof v, "%s dt=%gtau", verlet ? "euler" : "verlet", dt / st.tau);
+            AccuracyRow r = measure_variant(st, "integrator", v,
+                                            {std::string("numerics.integrator=") + scene::to_string(other)}, dt, 0);
+            r.compared_with = ref.variant;
+            compare(r, ref);
+            rows.push_back(std::move(r));
+        }
+    }
     return rows;
 }
 
@@ -475,7 +490,10 @@ std::string accuracy_table(const std::vector<AccuracyRow>& rows) {
     for (const auto& r : rows) {
         if (r.study != study) {
             study = r.study;
-            o << "# " << (study == "dt" ? "time step" : study == "normal" ? "normal law" : "neighbour-list skin")
+            o << "# " << (study == "dt"       ? "time step"
+                     : study == "normal" ? "normal law"
+                     : study == "skin"   ? "neighbour-list skin"
+                                         : "integrator")
               << " (d_*: against " << r.compared_with << ")\n";
         }
         const std::string out = r.ran ? g3(r.outflow.mean) + "+-" + g3(r.outflow.sd) : "-";

@@ -35,8 +35,8 @@ struct SeedStat {
 };
 
 struct AccuracyRow {
-    std::string study;    // "dt", "normal" or "skin"
-    std::string variant;  // what changed: "dt=5e-05tau", "normal=linear", "skin=0.3d"
+    std::string study;    // "dt", "normal", "skin" or "integrator"
+    std::string variant;  // what changed: "dt=5e-05tau", "normal=linear", "skin=0.3d", "euler dt=5e-05tau"
     bool reference = false;  // the finest dt: the row the others are compared with
     std::string compared_with;  // the variant this row's errors are against
     double dt = 0, dt_tau = 0;
@@ -66,6 +66,9 @@ struct AccuracyOptions {
     double until = 0;               // simulated seconds per scene run (0: the scene's time.until)
     int seeds = 3;                  // seeds 1..seeds
     bool study_normal = true, study_skin = true;
+    // The other integrator (numerics.integrator) at every dt of the list, against the scene's own
+    // integrator at the finest dt (the time-step study's reference).
+    bool study_integrator = false;
     double variants_dt = 0;  // s, one of dts: the normal-law and skin studies run there (0: the finest)
     std::vector<double> skins_d = {0.02, 0.1, 0.3, 1.0};  // neighbours.skin values, in d
     double gas_time = 0.05;         // s of the undamped gas
