@@ -1,0 +1,22 @@
+# bench/scaling.sh's plot: ns per grain-step (medians, bars min..max) and peak memory per grain
+# against N, for one and two threads. Run from the repository root.
+set terminal pngcairo size 1000,420 font ",10"
+set output "bench/scaling/scaling.png.part"
+set multiplot layout 1,2
+set logscale x
+set xlabel "grains N"
+set ylabel "ns per grain-step (wall)"
+set key top left
+set grid
+set title "cost per grain-step, wide pre-filled silo (bench/scaling.sh)"
+plot "bench/scaling/summary.dat" using ($2==1?$1:1/0):3:4:5 with yerrorlines title "1 thread (CPU 1)", \
+     "" using ($2==2?$1:1/0):3:4:5 with yerrorlines title "2 threads", \
+     "" using ($2==1?$1:1/0):6 with linespoints title "1 thread, CPU time"
+set ylabel "peak resident memory / N (bytes per grain)"
+set title "memory (getrusage ru_maxrss, whole process)"
+set logscale y
+plot "bench/scaling/summary.dat" using ($2==1?$1:1/0):8 with linespoints title "1 thread", \
+     "" using ($2==2?$1:1/0):8 with linespoints title "2 threads"
+unset multiplot
+set output
+system("mv bench/scaling/scaling.png.part bench/scaling/scaling.png")
