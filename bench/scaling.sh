@@ -4,7 +4,7 @@
 # inflow, a triangular lattice fill of N grains touching (fill.gap = 0) from the floor, at rest;
 # dt = 5e-5 tau, the scene's), run by bench_throughput: ns per grain-step on one thread (pinned to
 # CPU 1) and on two (CPUs 0 and 1), the process's peak resident memory, the fill's time and the
-# first neighbour-list build's (the first compute_forces). REPEATS rounds (default 3), each
+# first neighbour-list build's (the first compute_forces) and a forced rebuild's (with its forces). REPEATS rounds (default 3), each
 # alternating one thread and two; STEPS = max(MIN_STEPS, 2e7 / N) timed steps (few hundred at 1e6)
 # after a warm-up of a tenth of them. Writes bench/scaling/scaling.dat (one line per run) and
 # bench/scaling/summary.dat (medians per N and threads), and draws bench/scaling/scaling.png with
@@ -18,7 +18,7 @@ min_steps=${2:-300}
 out=bench/scaling
 mkdir -p "$out"
 echo "# date $(date -u '+%Y-%m-%d %H:%M UTC'), commit $(git rev-parse --short HEAD), load $(cut -d' ' -f1-3 /proc/loadavg)" >"$out/scaling.dat.part"
-echo "# N W_d threads steps ns_per_grain_step_wall cpu_seconds seconds max_rss_kib fill_s first_forces_s listed_pairs list_builds" >>"$out/scaling.dat.part"
+echo "# N W_d threads steps ns_per_grain_step_wall cpu_seconds seconds max_rss_kib fill_s first_forces_s listed_pairs list_builds rebuild_s" >>"$out/scaling.dat.part"
 for n in 1000 3000 10000 30000 100000 300000 1000000; do
     w=$(python3 -c "import math; print(round(math.sqrt($n)))")
     rows=$(( (n + w - 1) / w ))
@@ -38,7 +38,7 @@ import re, sys
 n, w, t, line = sys.argv[1:5]
 f = dict(re.findall(r"(\w+) ([0-9.eE+-]+)", line))
 print(n, w, t, f["steps"], f["ns_per_grain_step"], f["cpu_seconds"], f["seconds"], f["max_rss_kib"],
-      f["fill_seconds"], f["first_forces_seconds"], f["listed_pairs"], f["list_builds"])
+      f["fill_seconds"], f["first_forces_seconds"], f["listed_pairs"], f["list_builds"], f["rebuild_seconds"])
 PY
         done
     done
@@ -50,16 +50,17 @@ out = sys.argv[1]
 runs = collections.defaultdict(list)
 for line in open(f"{out}/scaling.dat"):
     if line.startswith("#"): continue
-    n, w, t, steps, ns, cpu, sec, rss, fill, first, pairs, builds = line.split()
-    runs[(int(n), int(t))].append((float(ns), float(cpu) / float(sec) * float(ns), int(rss), float(fill), float(first), int(pairs)))
+    n, w, t, steps, ns, cpu, sec, rss, fill, first, pairs, builds, rebuild = line.split()
+    runs[(int(n), int(t))].append((float(ns), float(cpu) / float(sec) * float(ns), int(rss), float(fill), float(first), int(pairs), float(rebuild)))
 with open(f"{out}/summary.dat.part", "w") as o:
-    o.write("# N threads ns_wall_median ns_wall_min ns_wall_max ns_cpu_median(1 thread) max_rss_kib_median bytes_per_grain fill_s first_forces_s pairs_per_grain\n")
+    o.write("# N threads ns_wall_median ns_wall_min ns_wall_max ns_cpu_median(1 thread) max_rss_kib_median bytes_per_grain fill_s first_forces_s pairs_per_grain rebuild_ns_per_grain\n")
     for (n, t), v in sorted(runs.items()):
         ns = [x[0] for x in v]
         cpu = statistics.median(x[1] for x in v) if t == 1 else float("nan")
         rss = statistics.median(x[2] for x in v)
         o.write(f"{n} {t} {statistics.median(ns):.2f} {min(ns):.2f} {max(ns):.2f} {cpu:.2f} {rss:.0f} {rss * 1024 / n:.0f} "
-                f"{statistics.median(x[3] for x in v):.4f} {statistics.median(x[4] for x in v):.4f} {v[0][5] / n:.3f}\n")
+                f"{statistics.median(x[3] for x in v):.4f} {statistics.median(x[4] for x in v):.4f} {v[0][5] / n:.3f} "
+                f"{statistics.median(x[6] for x in v) * 1e9 / n:.1f}\n")
 import os
 os.replace(f"{out}/summary.dat.part", f"{out}/summary.dat")
 print(open(f"{out}/summary.dat").read())

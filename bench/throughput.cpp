@@ -5,7 +5,8 @@
 // (--set as granflow run's: scene overrides, e.g. numerics.integrator or a wider channel). Each
 // line ends with the process's peak resident memory so far (getrusage ru_maxrss, KiB), the
 // seconds the fill took (Sources) and the first World::compute_forces (the first neighbour-list
-// build with its cell sort, and one force evaluation), neither in the timed steps.
+// build with its cell sort, and one force evaluation), and a forced rebuild after the timed
+// steps with its force evaluation; none of them in the timed steps.
 #include <sys/resource.h>
 #include <time.h>
 
@@ -84,16 +85,27 @@ int main(int argc, char** argv) {
             clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c1);
             const double cpu = static_cast<double>(c1.tv_sec - c0.tv_sec) +
                                1e-9 * static_cast<double>(c1.tv_nsec - c0.tv_nsec);
+            // One more list build on the state as it is now, forced (a new generation makes
+            // every list stale, as the sources' insertions do), with its force evaluation: what
+            // a rebuild costs once the arrays are allocated and touched, unlike the first (CPU seconds).
+            ++w.grains.generation;
+            // (process CPU time: compute_forces runs on this thread alone)
+            timespec r0{}, r1{};
+            clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &r0);
+            w.compute_forces();
+            clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &r1);
+            const double rebuild_sec = static_cast<double>(r1.tv_sec - r0.tv_sec) +
+                                       1e-9 * static_cast<double>(r1.tv_nsec - r0.tv_nsec);
             rusage ru{};
             getrusage(RUSAGE_SELF, &ru);
             std::printf(
                 "grains %zu  steps %ld  seconds %.4f  grain_steps_per_second %.4g  "
                 "ns_per_grain_step %.2f"
                 "  list_builds %llu  listed_pairs %zu  cpu_seconds %.4f  max_rss_kib %ld"
-                "  fill_seconds %.4f  first_forces_seconds %.5f\n",
+                "  fill_seconds %.4f  first_forces_seconds %.5f  rebuild_seconds %.5f\n",
                 w.grains.size(), steps, sec, gs / sec, 1e9 * sec / gs,
                 static_cast<unsigned long long>(w.neighbours().builds() - builds0),
-                w.neighbours().pairs(), cpu, ru.ru_maxrss, fill_sec, first_sec);
+                w.neighbours().pairs(), cpu, ru.ru_maxrss, fill_sec, first_sec, rebuild_sec);
         }
     } catch (const std::exception& e) {
         std::fprintf(stderr, "bench_throughput: %s\n", e.what());

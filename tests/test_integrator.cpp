@@ -227,17 +227,18 @@ TEST(Integrator, EulerRestitutionConvergesToTheReference) {
     cv.dt = 1e-5 * tau;
     const double ref = physics::grain_collision(sv, cv, 1.0).restitution;
     const auto se = test::paper_scene({kEuler});
-    std::vector<double> errs;
+    std::vector<double> errs, verlet;
     for (double dt : {4e-4, 2e-4, 1e-4}) {
-        physics::Config ce = physics::configure(se);
-        ce.dt = dt * tau;
+        physics::Config ce = physics::configure(se), cv2 = physics::configure(sv);
+        ce.dt = cv2.dt = dt * tau;
         const auto res = physics::grain_collision(se, ce, 1.0);
         ASSERT_TRUE(res.resolved);
         errs.push_back(res.restitution - ref);
+        verlet.push_back(physics::grain_collision(sv, cv2, 1.0).restitution - ref);  // for the record
     }
-    char buf[160];
-    std::snprintf(buf, sizeof buf, "e - e_ref: %.3g %.3g %.3g at 4e-4, 2e-4, 1e-4 tau (ref %.6f)", errs[0], errs[1],
-                  errs[2], ref);
+    char buf[200];
+    std::snprintf(buf, sizeof buf, "e - e_ref: euler %.3g %.3g %.3g, verlet %.3g %.3g %.3g at 4e-4, 2e-4, 1e-4 tau (ref %.6f)",
+                  errs[0], errs[1], errs[2], verlet[0], verlet[1], verlet[2], ref);
     RecordProperty("euler_restitution", buf);
     // The position error is first order (the oscillator test), but the restitution, a quantity
     // of the free flights before and after, converges faster: symplectic Euler's velocity
