@@ -4,7 +4,7 @@
 # steps; the inflow on), with the portable pair kernel and integrator loops as with AVX-512 (when
 # this CPU has it), and for a run resumed from its checkpoint as for the uninterrupted run (the
 # key travels with the scene in the checkpoint); and logs that differ from Verlet's (the key
-# takes effect). A bad value is refused with exit 2.
+# takes effect). A bad value is refused with exit 2, and so is changing the key on resume.
 # Usage: cli_integrator.sh GRANFLOW SCENE
 set -u
 bin=$1 scene=$2
@@ -37,6 +37,13 @@ run half --until 0.01 "${eu[@]}"
 same e1 resumed
 grep -q '"integrator" *: *"symplectic_euler"' "$tmp/resumed/summary.json" \
     || { echo "FAIL: the resumed run's summary does not name symplectic_euler"; fail=1; }
+# The integrator is physics: a resume may not change it.
+"$bin" run --resume "$tmp/half/checkpoint.bin" --out "$tmp/changed" --until 0.02 --set numerics.integrator=verlet \
+    >/dev/null 2>"$tmp/err_changed"
+rc=$?
+[[ $rc -eq 2 ]] || { echo "FAIL: changing numerics.integrator on resume: exit $rc, want 2"; fail=1; }
+grep -q 'numerics.integrator cannot be changed on resume' "$tmp/err_changed" \
+    || { echo "FAIL: the refusal does not name the key"; cat "$tmp/err_changed"; fail=1; }
 run v1 --until 0.02
 cmp -s "$tmp/e1/state.csv" "$tmp/v1/state.csv" && { echo "FAIL: Euler's state.csv equals Verlet's"; fail=1; }
 "$bin" run "$scene" --out "$tmp/bad" --set numerics.integrator=gear >/dev/null 2>"$tmp/err_bad"
