@@ -36,7 +36,8 @@ struct Oscillator {
     double w0() const { return std::sqrt(k / m); }
     double wd() const { return std::sqrt(w0() * w0() - beta() * beta()); }
     double x(double t) const {
-        return A() * (1 - std::exp(-beta() * t) * (std::cos(wd() * t) + beta() / wd() * std::sin(wd() * t)));
+        return A() * (1 - std::exp(-beta() * t) *
+                              (std::cos(wd() * t) + beta() / wd() * std::sin(wd() * t)));
     }
     double v(double t) const {  // x'(t) = A (w0^2 / wd) e^(-beta t) sin wd t
         return A() * w0() * w0() / wd() * std::exp(-beta() * t) * std::sin(wd() * t);
@@ -88,7 +89,8 @@ TEST(Integrator, SceneKeyIsReadValidatedAndStored) {
     EXPECT_EQ(physics::configure(s).integrator, scene::Integrator::symplectic_euler);
     EXPECT_EQ(physics::configure(test::paper_scene()).integrator, scene::Integrator::verlet);
     // The resolved scene (summary.json, the sweep's columns) names it.
-    EXPECT_EQ(scene::to_table(s).at_path("numerics.integrator").value_or(std::string()), "symplectic_euler");
+    EXPECT_EQ(scene::to_table(s).at_path("numerics.integrator").value_or(std::string()),
+              "symplectic_euler");
     try {
         test::paper_scene({"numerics.integrator=gear"});
         FAIL() << "a bad integrator was accepted";
@@ -99,7 +101,8 @@ TEST(Integrator, SceneKeyIsReadValidatedAndStored) {
         EXPECT_NE(m.find("\"verlet\" \"symplectic_euler\""), std::string::npos) << m;
     }
     EXPECT_THROW(test::paper_scene({"numerics.integrator=2"}), scene::SceneError);
-    EXPECT_THROW(test::paper_scene({"numerics.stepper=\"verlet\""}), scene::SceneError);  // unknown key
+    EXPECT_THROW(test::paper_scene({"numerics.stepper=\"verlet\""}),
+                 scene::SceneError);  // unknown key
 }
 
 TEST(Integrator, OrderOnADampedOscillatorIsTwoForVerletAndOneForEuler) {
@@ -126,8 +129,9 @@ TEST(Integrator, OrderOnADampedOscillatorIsTwoForVerletAndOneForEuler) {
         }
         const double p = slope(dts, errs);
         char buf[160];
-        std::snprintf(buf, sizeof buf, "slope %.4f, errors/A %.3g %.3g %.3g %.3g %.3g", p, errs[0] / o.A(),
-                      errs[1] / o.A(), errs[2] / o.A(), errs[3] / o.A(), errs[4] / o.A());
+        std::snprintf(buf, sizeof buf, "slope %.4f, errors/A %.3g %.3g %.3g %.3g %.3g", p,
+                      errs[0] / o.A(), errs[1] / o.A(), errs[2] / o.A(), errs[3] / o.A(),
+                      errs[4] / o.A());
         RecordProperty(std::string(integ) + "_order", buf);
         // A smooth problem: the global error is C dt^p (1 + O(dt)); from 25 to 400 steps per
         // period the higher-order term moves a least-squares slope by a few hundredths. +-0.15
@@ -144,10 +148,10 @@ namespace {
 // the largest of |E(t) - E(0)| / E(0) over 100 samples in `duration` seconds, E kinetic plus
 // the elastic energy of the laws (k delta^2.5 / 2.5 per Hertz pair, k delta^2 / 2 per wall).
 std::pair<double, double> gas_energy_error(const char* integ, double dt, double duration) {
-    auto s = scene::parse_scene(test::paper_text(), "gas.toml",
-                                {"contact.gamma_n=0", "contact.gamma_s=0", "contact.mu=0", "wall.gamma=0",
-                                 "channel.opening=0", "channel.length=0.048",
-                                 std::string("numerics.integrator=") + integ});
+    auto s = scene::parse_scene(
+        test::paper_text(), "gas.toml",
+        {"contact.gamma_n=0", "contact.gamma_s=0", "contact.mu=0", "wall.gamma=0",
+         "channel.opening=0", "channel.length=0.048", std::string("numerics.integrator=") + integ});
     physics::Config c = physics::configure(s);
     c.gravity = 0;
     c.dt = dt;
@@ -169,7 +173,8 @@ std::pair<double, double> gas_energy_error(const char* integ, double dt, double 
             }
             for (const auto& seg : c.walls) {
                 double dx, dy;
-                const double dl = g.r[i] - std::sqrt(physics::nearest_on_segment(seg, g.x[i], g.y[i], dx, dy));
+                const double dl =
+                    g.r[i] - std::sqrt(physics::nearest_on_segment(seg, g.x[i], g.y[i], dx, dy));
                 if (dl > 0) e += 0.5 * s.wall.k_n * dl * dl;
             }
         }
@@ -203,7 +208,8 @@ TEST(Integrator, UndampedGasEnergyErrorIsBoundedAndOfTheSchemesOrder) {
     const auto [v_coarse, vw_coarse] = gas_energy_error("verlet", 2e-6, 0.02);
     char buf[200];
     std::snprintf(buf, sizeof buf,
-                  "RMS (max) relative error: euler %.3g (%.3g) at 2e-6 s, %.3g (%.3g) at 1e-6 s; verlet %.3g (%.3g), %.3g (%.3g)",
+                  "RMS (max) relative error: euler %.3g (%.3g) at 2e-6 s, %.3g (%.3g) at 1e-6 s; "
+                  "verlet %.3g (%.3g), %.3g (%.3g)",
                   e_coarse, w_coarse, e_fine, w_fine, v_coarse, vw_coarse, v_fine, vw_fine);
     RecordProperty("gas_energy_errors", buf);
     // Halving dt: ratio 2 for first order, 4 for second; the sampling scatters it, so Euler's in
@@ -234,11 +240,14 @@ TEST(Integrator, EulerRestitutionConvergesToTheReference) {
         const auto res = physics::grain_collision(se, ce, 1.0);
         ASSERT_TRUE(res.resolved);
         errs.push_back(res.restitution - ref);
-        verlet.push_back(physics::grain_collision(sv, cv2, 1.0).restitution - ref);  // for the record
+        verlet.push_back(physics::grain_collision(sv, cv2, 1.0).restitution -
+                         ref);  // for the record
     }
     char buf[200];
-    std::snprintf(buf, sizeof buf, "e - e_ref: euler %.3g %.3g %.3g, verlet %.3g %.3g %.3g at 4e-4, 2e-4, 1e-4 tau (ref %.6f)",
-                  errs[0], errs[1], errs[2], verlet[0], verlet[1], verlet[2], ref);
+    std::snprintf(
+        buf, sizeof buf,
+        "e - e_ref: euler %.3g %.3g %.3g, verlet %.3g %.3g %.3g at 4e-4, 2e-4, 1e-4 tau (ref %.6f)",
+        errs[0], errs[1], errs[2], verlet[0], verlet[1], verlet[2], ref);
     RecordProperty("euler_restitution", buf);
     // The position error is first order (the oscillator test), but the restitution, a quantity
     // of the free flights before and after, converges faster: symplectic Euler's velocity
@@ -254,7 +263,8 @@ TEST(Integrator, EulerRestitutionConvergesToTheReference) {
 
 namespace {
 physics::World euler_pile(int threads, int steps) {
-    auto s = test::paper_scene({"fill.kind=lattice", "fill.count=1500", "grains.polydispersity=0.2", kEuler});
+    auto s = test::paper_scene(
+        {"fill.kind=lattice", "fill.count=1500", "grains.polydispersity=0.2", kEuler});
     physics::Config c = physics::configure(s);
     c.threads = threads;
     physics::World w(c);
@@ -309,4 +319,3 @@ TEST(Integrator, EulerStepsDifferentlyFromVerletAndGuardsTheStep) {
     w.compute_forces();
     EXPECT_THROW(w.step(), physics::PhysicsError);
 }
-
