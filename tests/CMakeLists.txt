@@ -15,6 +15,7 @@ add_executable(test_core
   test_clogs.cpp
   test_observables.cpp
   test_inflow.cpp
+  test_integrator.cpp
 )
 target_link_libraries(test_core PRIVATE granflow_measure GTest::gtest_main granflow_warnings)
 gtest_discover_tests(test_core DISCOVERY_TIMEOUT 60)
@@ -101,6 +102,11 @@ endif()
 # Each numerics choice: the same logs for 1 and 2 threads and both kernels, and on resume.
 add_test(NAME cli_numerics
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_numerics.sh $<TARGET_FILE:granflow>
+                 ${CMAKE_SOURCE_DIR}/examples/paper_24d.toml)
+# numerics.integrator = "symplectic_euler": the same logs for 1 and 2 threads, both kernels, and
+# resumed; different from Verlet's.
+add_test(NAME cli_integrator
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_integrator.sh $<TARGET_FILE:granflow>
                  ${CMAKE_SOURCE_DIR}/examples/paper_24d.toml)
 
 # Interruption by signals and resuming (needs the renderer for the movie check).

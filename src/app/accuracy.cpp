@@ -54,9 +54,10 @@ int cmd_accuracy(const AccuracyArgs& a) {
         if (item == "normal") opt.study_normal = true;
         else if (item == "skin") opt.study_skin = true;
         else if (item == "numerics") opt.study_numerics = true;
+        else if (item == "integrator") opt.study_integrator = true;
         else if (item != "dt") {
             std::cerr << "granflow accuracy: --studies " << a.studies << ": '" << item
-                      << "' is not one of dt, normal, skin, numerics\n";
+                      << "' is not one of dt, normal, skin, numerics, integrator\n";
             return 2;
         }
     }

@@ -36,8 +36,9 @@ struct SeedStat {
 };
 
 struct AccuracyRow {
-    std::string study;    // "dt", "normal", "skin" or "numerics"
-    std::string variant;  // what changed: "dt=5e-05tau", "normal=linear", "skin=0.3d", "numerics=mixed"
+    std::string study;    // "dt", "normal", "skin", "numerics" or "integrator"
+    std::string variant;  // what changed: "dt=5e-05tau", "normal=linear", "skin=0.3d", "numerics=mixed",
+                          // "euler dt=5e-05tau"
     bool reference = false;  // the finest dt: the row the others are compared with
     std::string compared_with;  // the variant this row's errors are against
     double dt = 0, dt_tau = 0;
@@ -70,6 +71,9 @@ struct AccuracyOptions {
     // The numerics choices (numerics.precision, numerics.fma: double+fma, mixed, mixed+fma) at
     // the variants' dt, against the scene's own choice (--studies numerics).
     bool study_numerics = false;
+    // The other integrator (numerics.integrator) at every dt of the list, against the scene's own
+    // integrator at the finest dt (the time-step study's reference).
+    bool study_integrator = false;
     double variants_dt = 0;  // s, one of dts: the normal-law and skin studies run there (0: the finest)
     std::vector<double> skins_d = {0.02, 0.1, 0.3, 1.0};  // neighbours.skin values, in d
     double gas_time = 0.05;         // s of the undamped gas

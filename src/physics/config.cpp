@@ -96,6 +96,7 @@ Config config_of(const scene::Scene& s) {
     c.skin = s.neighbours.skin;
     c.mixed = s.numerics.precision == scene::Precision::mixed;
     c.fma = s.numerics.fma;
+    c.integrator = s.numerics.integrator;
 
     if (s.wall.damping_from_restitution) {
         try {

@@ -23,6 +23,9 @@ const char* to_string(NormalLaw law) {
     }
     return "?";
 }
+const char* to_string(Integrator i) {
+    return i == Integrator::verlet ? "verlet" : "symplectic_euler";
+}
 const char* to_string(ColourBy c) {
     switch (c) {
         case ColourBy::contact: return "contact";
@@ -1057,7 +1060,7 @@ void read_window(Reader& r, Scene& s) {
                          "): window.y_bottom must be in [0, " + fmt(L - wh) + "] m");
 }
 
-// [checkpoint], [onset], [neighbours] and [numerics].
+// [checkpoint], [onset] and [neighbours].
 // <section>.snapshot, .movie, .before, .after, .movie_interval, .height, with p's values as the
 // defaults.
 void read_event_pictures(Reader& r, Scene& s, const std::string& section, EventPictures& p) {
@@ -1079,10 +1082,17 @@ void read_run_settings(Reader& r, Scene& s) {
     s.onset.stop = r.boolean(s, "onset.stop", false);
     read_event_pictures(r, s, "onset", s.onset.pictures);
     s.neighbours.skin = r.number(s, "neighbours.skin", kLength, positive(), 0.1 * s.grains.diameter, "0.1 d");
+}
+
+// [numerics]: the pair arithmetic (physics/pair_kernel.hpp) and the integrator (physics/integrate.hpp).
+void read_numerics(Reader& r, Scene& s) {
     s.numerics.precision = r.choice(s, "numerics.precision",
                                     {{"double", Precision::double_}, {"mixed", Precision::mixed}},
                                     Precision::double_);
     s.numerics.fma = r.boolean(s, "numerics.fma", false);
+    s.numerics.integrator = r.choice<Integrator>(
+        s, "numerics.integrator",
+        {{"verlet", Integrator::verlet}, {"symplectic_euler", Integrator::symplectic_euler}}, Integrator::verlet);
 }
 
 // [time], run.seed and [output].
@@ -1142,6 +1152,7 @@ Scene read(toml::table& root, const std::string& source,
     s.sink.enabled = r.boolean(s, "sink.enabled", true);
     read_window(r, s);
     read_run_settings(r, s);
+    read_numerics(r, s);
     read_time(r, root, s);
     check_gate_times(r, root, s);
     read_clog(r, root, s);
@@ -1329,7 +1340,9 @@ toml::table to_table(const Scene& s) {
                                {"x_center", s.window.x_center}, {"y_bottom", s.window.y_bottom},
                                {"contact_gap", s.window.contact_gap}}},
         {"neighbours", toml::table{{"skin", s.neighbours.skin}}},
-        {"numerics", toml::table{{"precision", to_string(s.numerics.precision)}, {"fma", s.numerics.fma}}},
+        {"numerics", toml::table{{"precision", to_string(s.numerics.precision)},
+                                 {"fma", s.numerics.fma},
+                                 {"integrator", to_string(s.numerics.integrator)}}},
         {"checkpoint", toml::table{{"interval", s.checkpoint.interval}}},
         {"clog", toml::table{{"detection", s.clog_detection()}, {"time", s.clog.time},
                              {"restart", to_string(s.clog.restart)}, {"snapshot", s.clog.pictures.snapshot},

@@ -157,17 +157,23 @@ struct Window {
 
 // Neighbour search: a Verlet list of pairs within r_i + r_j + skin, rebuilt when a grain has moved
 // skin / 2. Exact for any skin (only speed changes).
-// [numerics]: the arithmetic of the pair forces (docs/SCENE.md "Numerics", docs/ACCURACY.md for
-// what each choice costs in accuracy). The defaults are the double formula as written.
-enum class Precision { double_, mixed };
-const char* to_string(Precision);
-struct Numerics {
-    Precision precision = Precision::double_;  // numerics.precision: "double" | "mixed"
-    bool fma = false;                          // numerics.fma: fused multiply-adds in the pair formula
-};
-
 struct Neighbours {
     double skin = 0;  // neighbours.skin, m
+};
+
+// [numerics]: the arithmetic of the pair forces and how the equations of motion are stepped
+// (docs/SCENE.md "Numerics", docs/ACCURACY.md for what each choice costs in accuracy). The
+// defaults are the double formula as written, stepped by velocity Verlet.
+// numerics.integrator: velocity Verlet (second order, the default) or semi-implicit (symplectic)
+// Euler (first order, one kick per step; physics/integrate.hpp).
+enum class Precision { double_, mixed };
+const char* to_string(Precision);
+enum class Integrator { verlet, symplectic_euler };
+const char* to_string(Integrator);
+struct Numerics {
+    Precision precision = Precision::double_;    // numerics.precision: "double" | "mixed"
+    bool fma = false;                            // numerics.fma: fused multiply-adds in the pair formula
+    Integrator integrator = Integrator::verlet;  // numerics.integrator
 };
 
 // The pictures of an event the run finds as it goes (the dense-state onset, a clog), with the
