@@ -18,6 +18,10 @@ add_executable(test_core
 )
 target_link_libraries(test_core PRIVATE granflow_measure GTest::gtest_main granflow_warnings)
 gtest_discover_tests(test_core DISCOVERY_TIMEOUT 60)
+# The tangential spring (contact.tangential = "spring"), its own program.
+add_executable(test_spring test_spring.cpp)
+target_link_libraries(test_spring PRIVATE granflow_measure GTest::gtest_main granflow_warnings)
+gtest_discover_tests(test_spring DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
 # The AVX-512 object defines nothing that baseline code could link to, and (portable build) the
 # binary has AVX instructions only in the AVX-512 kernel: it runs on any x86-64 CPU.

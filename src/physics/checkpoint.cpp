@@ -147,6 +147,11 @@ std::string Checkpoint::record(const World& w, const Sources& src) {
     o.put(src.inserted_);
     o.put(src.dropped_);
     o.put_vec(src.exits_);
+    // Version 3: the spring's history (empty for the viscous law), as save_history keeps it.
+    std::vector<HistoryEntry> pairs, walls;
+    if (w.cfg_.laws.spring) w.history_entries(pairs, walls);
+    o.put_vec(pairs);
+    o.put_vec(walls);
     return o.finish();
 }
 
@@ -160,8 +165,16 @@ void Checkpoint::load(std::istream& in, World& w, Sources& src) {
     load(read_all(in), w, src);
 }
 
+namespace {
+// The format of a record: version 2 when its magic says so, else this build's (whose reader then
+// says what is wrong).
+const RecordFormat& format_of(std::string_view record) {
+    return record.substr(0, 8) == "GFPHYS02" ? Checkpoint::kFormatV2 : Checkpoint::kFormat;
+}
+}  // namespace
+
 Checkpoint::Info Checkpoint::info(std::string_view record) {
-    RecordReader in(kFormat, record);
+    RecordReader in(format_of(record), record);
     Info i;
     i.time = in.get<double>();
     i.steps = in.get<std::uint64_t>();
@@ -170,7 +183,8 @@ Checkpoint::Info Checkpoint::info(std::string_view record) {
 
 void Checkpoint::load(std::string_view record, World& w, Sources& src) {
     // Everything is read into copies first: w and src change only once all of it has been read.
-    RecordReader in(kFormat, record);
+    const RecordFormat& format = format_of(record);
+    RecordReader in(format, record);
     const auto time = in.get<double>();
     const auto steps = in.get<std::uint64_t>();
     const auto generation = in.get<std::uint64_t>();
@@ -197,6 +211,13 @@ void Checkpoint::load(std::string_view record, World& w, Sources& src) {
     const auto dropped = in.get<std::uint64_t>();
     decltype(src.exits_) exits;
     in.get_vec(exits);
+    std::vector<HistoryEntry> hist_pairs, hist_walls;
+    if (format.version >= 3) {
+        in.get_vec(hist_pairs);
+        in.get_vec(hist_walls);
+        if ((!hist_pairs.empty() || !hist_walls.empty()) && !w.cfg_.laws.spring)
+            in.fail("a tangential spring's contact history, for a scene without the spring");
+    }
     in.finish();
 
     // The gates the writing run had removed by then (World::finish_step) are gone here too.
@@ -234,6 +255,11 @@ void Checkpoint::load(std::string_view record, World& w, Sources& src) {
         nl.generation_ = ~0ULL;  // rebuilt at the next step, as in the run that wrote it
     }
     w.min_y_ = -std::numeric_limits<double>::infinity();
+    // The history, put on the list now when it is current, else at the next step's build.
+    w.saved_pairs_ = std::move(hist_pairs);
+    w.saved_walls_ = std::move(hist_walls);
+    w.history_pending_ = w.cfg_.laws.spring;
+    if (w.cfg_.laws.spring && current) w.remap_history();
     src.inflow_rng_ = inflow_rng;
     src.fill_rng_ = fill_rng;
     src.next_arrival_ = next_arrival;

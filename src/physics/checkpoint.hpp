@@ -24,8 +24,11 @@
 // 0xCBF43926 for the nine bytes "123456789". It detects every error burst of up to 32 bits (and
 // so any one damaged byte) and misses other damage with probability 2^-32.
 //
-// Format history: version 1 (magic GFPHYS01) had no length and no CRC; version 2 adds them. The
-// run record's own versions are listed at kRunFormat (measure/run.cpp).
+// Format history: version 1 (magic GFPHYS01) had no length and no CRC; version 2 adds them;
+// version 3 adds, at the end, the tangential spring's contact history (World::save_history: the
+// pairs' and the wall contacts' keys and displacements; empty for the viscous law). Version 2 is
+// still read (as a state without history, which is what the viscous law it was written with has).
+// The run record's own versions are listed at kRunFormat (measure/run.cpp).
 #pragma once
 #include <cstdint>
 #include <cstring>
@@ -126,7 +129,8 @@ class RecordReader {
 std::string read_all(std::istream& in);
 
 struct Checkpoint {
-    static constexpr RecordFormat kFormat{"GFPHYS", 2, "physics checkpoint"};
+    static constexpr RecordFormat kFormat{"GFPHYS", 3, "physics checkpoint"};
+    static constexpr RecordFormat kFormatV2{"GFPHYS", 2, "physics checkpoint"};
 
     // The record of the state (see the top of this file).
     static std::string record(const World& w, const Sources& src);

@@ -92,6 +92,12 @@ Config config_of(const scene::Scene& s) {
     // Friction (the tangential force and spin) is on when either cap is: wall.mu > 0 with
     // contact.mu = 0 still needs the spin (as a general wall's own mu does, build_walls).
     c.friction = (s.contact.mu > 0 || s.wall.mu > 0) && s.contact.gamma_s > 0;
+    if (s.contact.tangential == scene::TangentialLaw::spring) {
+        // The spring acts without a dashpot too (k_t > 0), so only the caps turn it off.
+        c.laws.spring = true;
+        c.laws.kt_ratio = s.contact.k_t_ratio;
+        c.friction = s.contact.mu > 0 || s.wall.mu > 0;
+    }
     c.r_max = s.grains.diameter * (1 + s.grains.polydispersity) / 2;
     c.skin = s.neighbours.skin;
 

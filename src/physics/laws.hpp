@@ -38,6 +38,9 @@ struct HertzB {
         using std::sqrt;
         return positive(sqrt(delta) * (T(k) * delta - T(gamma) * vn));
     }
+    // The spring's stiffness dF/d(delta) without its constant factor p: k delta^(p-1) (the
+    // Cundall-Strack spring's Mindlin scaling, tangential_spring below).
+    double stiffness(double delta) const { return k * std::sqrt(delta); }
 };
 
 // Reading A ("hertz_literal"), the scanned text as written: F = k delta^2 - gamma v_n delta.
@@ -48,6 +51,7 @@ struct HertzA {
     T operator()(T delta, T vn) const {
         return positive(delta * (T(k) * delta - T(gamma) * vn));
     }
+    double stiffness(double delta) const { return k * delta; }  // k delta^(p-1), p = 2
 };
 
 // Linear spring-dashpot: F = k delta - gamma v_n. Also the wall's normal law (paper's F_wall
@@ -59,6 +63,7 @@ struct Linear {
     T operator()(T delta, T vn) const {
         return positive(T(k) * delta - T(gamma) * vn);
     }
+    double stiffness(double) const { return k; }  // k delta^(p-1), p = 1
 };
 
 // The force never turns attractive (max(0, .)): the grains are cohesionless. With the paper's
@@ -72,6 +77,36 @@ T tangential(T vs, double gamma_s, double mu, T fn) {
     const T visc = T(gamma_s) * vs;
     const T cap = T(mu) * fn;
     return -clamp_sym(visc, cap);
+}
+
+// Tangential law "spring" (contact.tangential = "spring"): the Cundall-Strack spring-dashpot with
+// history (P. A. Cundall and O. D. L. Strack, Geotechnique 29 (1979) 47-65, eqs. for the shear
+// force increment; the form of LAMMPS's pair gran/hertz/history, documentation of pair_style
+// granular "hertz/history"). Each contact carries its accumulated tangential displacement xi, a
+// scalar along t in 2D (so always on the current tangent line): at each force evaluation
+//   xi' = xi + v_s dt,  F_t = -(k_t xi' + gamma_s v_s),
+// and when |k_t xi' + gamma_s v_s| > mu F_n the contact slides: the spring is truncated,
+//   xi' = (sign(k_t xi' + gamma_s v_s) mu F_n - gamma_s v_s) / k_t,
+// so that |F_t| = mu F_n (Cundall-Strack's Coulomb slider; LAMMPS rescales the shear displacement
+// the same way). xi' is what the contact stores. The dashpot is the viscous law's gamma_s (a
+// force per sliding speed, not scaled with the overlap). k_t follows the normal law's stiffness
+// (Mindlin's scaling for Hertz, k_t ~ sqrt(delta), as gran/hertz/history multiplies k_t by
+// sqrt(delta R_eff)): k_t = ratio k_n delta^(p-1), ratio = contact.k_t_ratio (default 2/7, the
+// LAMMPS documentation's default k_t = 2/7 k_n, as in L. E. Silbert et al., Phys. Rev. E 64 (2001)
+// 051302). The history is zero when the contact opens.
+//
+// spring_update: the stored displacement after this evaluation, from the stored one before.
+inline double spring_update(double xi, double vs, double dt, double kt, double gs, double cap) {
+    const double trial = xi + vs * dt;
+    const double f = kt * trial + gs * vs;
+    if (!(f > cap || f < -cap)) return trial;
+    return ((f > 0 ? cap : -cap) - gs * vs) / kt;
+}
+// spring_force: F_t from the stored displacement; the clamp only removes the rounding of the
+// truncation (so the cap holds exactly), and the contact list (World::contact_forces) gets the same
+// bits from the stored xi as the force loop did.
+inline double spring_force(double xi, double vs, double kt, double gs, double cap) {
+    return -clamp_sym(kt * xi + gs * vs, cap);
 }
 
 // Exponents of the law (p of the spring, q of the damping).

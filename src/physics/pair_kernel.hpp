@@ -230,6 +230,80 @@ int pair_kernel_portable(const PairArrays<Normal>& a, int k0, int k1) {
     return coincident;
 }
 
+// The pair kernel of the Cundall-Strack spring (contact.tangential = "spring", laws.hpp): the same
+// normal force and lever arms as pair_math, the tangential force from the contact's stored
+// displacement. Scalar code only (the AVX-512 kernel serves the viscous law; this law runs the
+// portable code on every CPU, so GRANFLOW_PAIR_KERNEL changes nothing for it). Update: the force
+// loop (xi_out = spring_update(xi_in, ...)); otherwise the contact list, where xi_in is the stored
+// displacement of the last force evaluation and xi_out = xi_in. A pair apart gives zeros and
+// xi_out = 0: the history of an open contact is zero.
+template <bool Update, class Normal, class Detail = NoPairDetail>
+inline PairForce<double> pair_math_spring(double xi, double yi, double ri, double pxi, double pyi,
+                                          double pwi, double xj, double yj, double rj, double pxj,
+                                          double pyj, double pwj, const Normal& law, double gs,
+                                          double mu, double kt_ratio, double dt, double xi_in,
+                                          double& xi_out, bool& bad, Detail&& detail = Detail{}) {
+    PairForce<double> o{0.0, 0.0, 0.0, 0.0};
+    const double dx = xi - xj, dy = yi - yj;
+    const double rs = ri + rj;
+    const double d2 = dx * dx + dy * dy;
+    bad = d2 < rs * rs && d2 == 0;
+    xi_out = 0;
+    if (!(d2 < rs * rs) || d2 == 0) {
+        detail.keep(0.0, 0.0, 0.0, 0.0, 0.0);
+        return o;
+    }
+    const double dist = std::sqrt(d2);
+    const double nx = dx / dist, ny = dy / dist;
+    const double dvx = pxi - pxj, dvy = pyi - pyj;
+    const double delta = rs - dist;
+    const double fn = law(delta, dvx * nx + dvy * ny);
+    const double ai = ri - 0.5 * delta, aj = rj - 0.5 * delta;  // as pair_math
+    const double tx = -ny, ty = nx;
+    const double vs = dvx * tx + dvy * ty - (ai * pwi + aj * pwj);
+    const double kt = kt_ratio * law.stiffness(delta);
+    const double cap = mu * fn;
+    const double s = Update ? spring_update(xi_in, vs, dt, kt, gs, cap) : xi_in;
+    const double ft = spring_force(s, vs, kt, gs, cap);
+    xi_out = s;
+    o.fx = fn * nx + ft * tx;
+    o.fy = fn * ny + ft * ty;
+    o.ti = -ai * ft;
+    o.tj = -aj * ft;
+    detail.keep(nx, ny, delta, fn, ft);
+    return o;
+}
+
+// The history arrays of the spring kernel: pair k's stored displacement is xi_in[pair[k]] (pair
+// null: xi_in[k]; a team's cross pairs name the list pair they repeat), its new one goes to
+// xi_out[k], beside the pair's force.
+struct SpringHistory {
+    const double* xi_in;
+    const int* pair;
+    double* xi_out;
+    double kt_ratio, dt;
+};
+
+// Forces of pairs [k0, k1) with the spring; returns 1 if two touching grains share a centre.
+template <class Normal>
+int pair_kernel_spring(const PairArrays<Normal>& a, const SpringHistory& h, int k0, int k1) {
+    int coincident = 0;
+    for (int k = k0; k < k1; ++k) {
+        const int i = a.first[k], j = a.nbr[k];
+        bool bad = false;
+        const PairForce<double> o = pair_math_spring<true>(
+            a.x[i], a.y[i], a.r[i], a.px[i], a.py[i], a.pw[i], a.x[j], a.y[j], a.r[j], a.px[j],
+            a.py[j], a.pw[j], a.law, a.gs, a.mu, h.kt_ratio, h.dt, h.xi_in[h.pair ? h.pair[k] : k],
+            h.xi_out[k], bad);
+        coincident |= bad ? 1 : 0;
+        a.pfx[k] = o.fx;
+        a.pfy[k] = o.fy;
+        a.pti[k] = o.ti;
+        a.ptj[k] = o.tj;
+    }
+    return coincident;
+}
+
 #if defined(GRANFLOW_SIMD_AVX512) && defined(__AVX512VL__)
 #define GRANFLOW_PAIR_KERNEL_AVX512_BODY 1
 // The same forces, eight pairs at a time. The first grains of eight consecutive pairs are

@@ -33,6 +33,22 @@ World::World(Config cfg) : cfg_(std::move(cfg)) {
         list_.set_wall_radii(std::move(radii));
     }
     const bool f = cfg_.friction;
+    if (f && cfg_.laws.spring) {
+        switch (cfg_.laws.normal) {
+            case NormalLaw::hertz:
+                advance_fn_ = &World::advance_impl<HertzB, true, true>;
+                forces_fn_ = &World::forces_impl<HertzB, true, true>;
+                return;
+            case NormalLaw::hertz_literal:
+                advance_fn_ = &World::advance_impl<HertzA, true, true>;
+                forces_fn_ = &World::forces_impl<HertzA, true, true>;
+                return;
+            case NormalLaw::linear:
+                advance_fn_ = &World::advance_impl<Linear, true, true>;
+                forces_fn_ = &World::forces_impl<Linear, true, true>;
+                return;
+        }
+    }
     switch (cfg_.laws.normal) {
         case NormalLaw::hertz:
             advance_fn_ =
@@ -68,11 +84,90 @@ void World::ensure_neighbours(double max_disp2) {
 }
 
 void World::rebuild_neighbours() {
+    if (cfg_.laws.spring) save_history();
     list_.build(grains, cfg_.bounds, cfg_.r_max, cfg_.brute_force ? 0.0 : cfg_.skin,
                 cfg_.brute_force, cfg_.walls);
+    if (cfg_.laws.spring) remap_history();
 }
 
-template <class Normal, bool Friction>
+// The history of the current list's contacts, by key (the grains' ids, the walls' indices), sorted:
+// what remap_history() reads after the next build. Only contacts with a history are kept. When
+// the saved entries are still pending (loaded from a checkpoint, not yet put on a list), they are
+// the history.
+void World::save_history() {
+    if (history_pending_) return;
+    history_entries(saved_pairs_, saved_walls_);
+    history_pending_ = true;
+}
+
+void World::history_entries(std::vector<HistoryEntry>& pairs, std::vector<HistoryEntry>& walls) const {
+    if (history_pending_) {
+        pairs = saved_pairs_;
+        walls = saved_walls_;
+        return;
+    }
+    pairs.clear();
+    walls.clear();
+    for (std::size_t k = 0; k < hkey_.size(); ++k)
+        if (hxi_[k] != 0) pairs.push_back({hkey_[k].first, hkey_[k].second, hxi_[k]});
+    for (std::size_t q = 0; q < wkey_.size(); ++q)
+        if (wxi_[q] != 0) walls.push_back({wkey_[q].first, wkey_[q].second, wxi_[q]});
+    auto by_key = [](const HistoryEntry& u, const HistoryEntry& v) {
+        return u.a < v.a || (u.a == v.a && u.b < v.b);
+    };
+    std::sort(pairs.begin(), pairs.end(), by_key);
+    std::sort(walls.begin(), walls.end(), by_key);
+}
+
+namespace {
+double find_history(const std::vector<HistoryEntry>& v, std::uint64_t a, std::uint64_t b) {
+    auto it = std::lower_bound(v.begin(), v.end(), std::pair{a, b},
+                               [](const HistoryEntry& e, const std::pair<std::uint64_t, std::uint64_t>& k) {
+                                   return e.a < k.first || (e.a == k.first && e.b < k.second);
+                               });
+    return it != v.end() && it->a == a && it->b == b ? it->xi : 0.0;
+}
+}  // namespace
+
+// The keys of the list just built and the saved history put on them (0 for a new contact).
+void World::remap_history() {
+    const Grains& g = grains;
+    const std::size_t np = list_.nbr_.size(), nw = list_.wall_.size();
+    hkey_.resize(np);
+    hxi_.assign(np, 0.0);
+    for (std::size_t k = 0; k < np; ++k) {
+        const std::uint64_t a = g.id[list_.first_[k]], b = g.id[list_.nbr_[k]];
+        hkey_[k] = {std::min(a, b), std::max(a, b)};
+        if (!saved_pairs_.empty()) hxi_[k] = find_history(saved_pairs_, hkey_[k].first, hkey_[k].second);
+    }
+    wkey_.resize(nw);
+    wxi_.assign(nw, 0.0);
+    for (std::size_t q = 0; q < nw; ++q) {
+        wkey_[q] = {g.id[list_.wall_first_[q]], static_cast<std::uint64_t>(list_.wall_[q])};
+        if (!saved_walls_.empty()) wxi_[q] = find_history(saved_walls_, wkey_[q].first, wkey_[q].second);
+    }
+    saved_pairs_.clear();
+    saved_walls_.clear();
+    history_pending_ = false;
+    size_history(0);
+}
+
+// Room for the new values of the list's pairs and `extra` more (a team's cross pairs) and of its
+// wall candidates.
+void World::size_history(std::size_t extra) {
+    const std::size_t np = list_.nbr_.size() + extra, nw = list_.wall_.size();
+    if (hxi_next_.size() < np) hxi_next_.resize(np);
+    if (hxi_.size() < np) hxi_.resize(np);
+    if (wxi_next_.size() < nw) wxi_next_.resize(nw);
+}
+
+double World::history(std::uint64_t a, std::uint64_t b, bool wall) const {
+    std::vector<HistoryEntry> pairs, walls;
+    history_entries(pairs, walls);
+    return wall ? find_history(walls, a, b) : find_history(pairs, std::min(a, b), std::max(a, b));
+}
+
+template <class Normal, bool Friction, bool Spring>
 int World::pair_forces(int k0, int k1, bool cross) {
     Grains& g = grains;
     const std::size_t out = cross ? list_.nbr_.size() : 0;
@@ -82,6 +177,11 @@ int World::pair_forces(int k0, int k1, bool cross) {
         pti_.data() + (cfg_.friction ? out : 0), ptj_.data() + (cfg_.friction ? out : 0),
         Normal{cfg_.laws.k_n, cfg_.laws.gamma_n}, cfg_.laws.gamma_s, cfg_.laws.mu,
         use_records_ ? rec_.data() : nullptr);
+    if constexpr (Spring) {
+        const SpringHistory h{hxi_.data(), cross ? cross_pair_.data() : nullptr,
+                              hxi_next_.data() + out, cfg_.laws.kt_ratio, cfg_.dt};
+        return pair_kernel_spring<Normal>(pa, h, k0, k1);
+    }
     return pair_kernel<Normal, Friction>(pa, k0, k1);
 }
 
@@ -186,23 +286,25 @@ void World::sum_gather(int b, int e, const int* in_pair_of) {
     }
 }
 
-template <class Normal, bool Friction>
+template <class Normal, bool Friction, bool Spring>
 int World::forces_impl() {
     // Pass 1: every listed pair, one flat loop without branches (non-contacts give exact zeros),
     // so that the compiler can vectorise it; each pair's force on its first grain and the torques
     // on both are stored by pair. Same arithmetic in every lane and in the scalar remainder, so
     // how the pairs are split between threads and lanes does not change any bit.
     size_pair_arrays();
+    if constexpr (Spring) size_history(0);
     use_records_ = records_pay();
     if (use_records_) {
         size_records();
         pack_records(0, static_cast<int>(grains.size()));
     }
-    const int coincident = pair_forces<Normal, Friction>(0, static_cast<int>(list_.nbr_.size()));
+    const int coincident =
+        pair_forces<Normal, Friction, Spring>(0, static_cast<int>(list_.nbr_.size()));
     // Pass 2: each grain sums the forces of its pairs in ascending pair order, then its walls.
     // (A coincident pair is reported after the step's kick, where a team learns of it.)
     sum_serial<Friction>();
-    crossed_ = walls_of<Friction>(0, static_cast<int>(grains.size()));
+    crossed_ = walls_of<Friction, Spring>(0, static_cast<int>(grains.size()));
     return coincident;
 }
 
@@ -222,9 +324,15 @@ struct WallHit {
     double dist_ft;  // dist * ft: the grain's torque is -dist_ft
 };
 
-template <bool Friction>
+// With Spring the tangential law is the Cundall-Strack spring (laws.hpp) of stiffness kt_ratio
+// wall.k: Update, the force loop's (*xi_out = spring_update(xi_in)); otherwise the contact list's
+// (xi_in is the stored displacement). *xi_out is 0 when they do not touch.
+template <bool Friction, bool Spring = false, bool Update = true>
 inline bool wall_contact(const Segment& sg, double xj, double yj, double rj, double vx, double vy,
-                         double pwj, const Linear& wall, double gs, double mu, WallHit& h) {
+                         double pwj, const Linear& wall, double gs, double mu, WallHit& h,
+                         double kt_ratio = 0, double dt = 0, double xi_in = 0,
+                         double* xi_out = nullptr) {
+    if constexpr (Spring) *xi_out = 0;
     double dx, dy;
     const double d2 = nearest_on_segment(sg, xj, yj, dx, dy);
     if (d2 >= rj * rj) return false;
@@ -248,7 +356,15 @@ inline bool wall_contact(const Segment& sg, double xj, double yj, double rj, dou
         const double tx = -ny, ty = nx;
         // Lever arm: centre to the touched wall point.
         const double vs = vx * tx + vy * ty - dist * pwj;
-        const double ft = tangential(vs, gs, mu, fn);
+        double ft;
+        if constexpr (Spring) {
+            const double kt = kt_ratio * wall.stiffness(rj - dist), cap = mu * fn;
+            const double s = Update ? spring_update(xi_in, vs, dt, kt, gs, cap) : xi_in;
+            ft = spring_force(s, vs, kt, gs, cap);
+            *xi_out = s;
+        } else {
+            ft = tangential(vs, gs, mu, fn);
+        }
         fxx += ft * tx;
         fyy += ft * ty;
         h.ft = ft;
@@ -267,7 +383,7 @@ inline bool wall_contact(const Segment& sg, double xj, double yj, double rj, dou
 
 }  // namespace
 
-template <bool Friction>
+template <bool Friction, bool Spring>
 void World::wall_forces(int b, int e) {
     Grains& g = grains;
     const Linear wall{cfg_.laws.wall_k, cfg_.laws.wall_gamma};
@@ -281,19 +397,28 @@ void World::wall_forces(int b, int e) {
     for (int q = wall_row[b]; q < wall_row[e]; ++q) {
         const int j = wall_grain[q];
         WallHit h;
-        if (!wall_contact<Friction>(walls[wall_seg[q]], g.x[j], g.y[j], g.r[j], g.px[j], g.py[j],
-                                    Friction ? g.pw[j] : 0.0, wall, gs, mu, h))
-            continue;
+        bool touch;
+        if constexpr (Spring)
+            touch = wall_contact<Friction, true>(walls[wall_seg[q]], g.x[j], g.y[j], g.r[j], g.px[j],
+                                                 g.py[j], g.pw[j], wall, gs, mu, h, cfg_.laws.kt_ratio,
+                                                 cfg_.dt, wxi_[q], &wxi_next_[q]);
+        else
+            touch = wall_contact<Friction>(walls[wall_seg[q]], g.x[j], g.y[j], g.r[j], g.px[j],
+                                           g.py[j], Friction ? g.pw[j] : 0.0, wall, gs, mu, h);
+        if (!touch) continue;
         if constexpr (Friction) g.tq[j] -= h.dist_ft;
         g.fx[j] += h.fx;
         g.fy[j] += h.fy;
     }
 }
 
-template <class Normal, bool Friction>
+template <class Normal, bool Friction, bool Spring>
 std::vector<ContactForce> World::contacts_impl() const {
     const Grains& g = grains;
     std::vector<ContactForce> out;
+    // The spring's stored displacements (those of the last committed step), by key.
+    std::vector<HistoryEntry> pairs_xi, walls_xi;
+    if constexpr (Spring) history_entries(pairs_xi, walls_xi);
     const Normal law{cfg_.laws.k_n, cfg_.laws.gamma_n};
     const double gs = cfg_.laws.gamma_s, mu = cfg_.laws.mu;
     // Pairs: the cell list of measure::contact_pairs (the same bounds and reach, so the same
@@ -307,9 +432,18 @@ std::vector<ContactForce> World::contacts_impl() const {
         const double pwi = Friction ? g.pw[i] : 0.0, pwj = Friction ? g.pw[j] : 0.0;
         bool bad = false;
         PairDetail<double> d;
-        const PairForce<double> o =
-            pair_math<Friction>(g.x[i], g.y[i], g.r[i], g.px[i], g.py[i], pwi, g.x[j], g.y[j],
-                                g.r[j], g.px[j], g.py[j], pwj, law, gs, mu, bad, d);
+        PairForce<double> o;
+        if constexpr (Spring) {
+            const std::uint64_t ida = g.id[i], idb = g.id[j];
+            const double xi = find_history(pairs_xi, std::min(ida, idb), std::max(ida, idb));
+            double unused = 0;
+            o = pair_math_spring<false>(g.x[i], g.y[i], g.r[i], g.px[i], g.py[i], pwi, g.x[j],
+                                        g.y[j], g.r[j], g.px[j], g.py[j], pwj, law, gs, mu,
+                                        cfg_.laws.kt_ratio, cfg_.dt, xi, unused, bad, d);
+        } else {
+            o = pair_math<Friction>(g.x[i], g.y[i], g.r[i], g.px[i], g.py[i], pwi, g.x[j], g.y[j],
+                                    g.r[j], g.px[j], g.py[j], pwj, law, gs, mu, bad, d);
+        }
         ContactForce c;
         c.i = i;
         c.j = j;
@@ -335,12 +469,25 @@ std::vector<ContactForce> World::contacts_impl() const {
         for (std::size_t k = 0; k < cfg_.walls.size(); ++k) {
             WallHit h;
             const double pwi = Friction ? g.pw[i] : 0.0;
-            const bool touch =
-                general ? general_wall_contact<Friction>(cfg_.walls.data(), cfg_.wall_props.data(), static_cast<int>(k),
-                                                         g.x[i], g.y[i], g.r[i], g.px[i], g.py[i], pwi,
-                                                         cfg_.laws.wall_k, gs, h)
-                        : wall_contact<Friction>(cfg_.walls[k], g.x[i], g.y[i], g.r[i], g.px[i], g.py[i], pwi, wall,
-                                                 gs, cfg_.laws.wall_mu, h);
+            bool touch;
+            if constexpr (Spring) {
+                const double xi = find_history(walls_xi, g.id[i], k);
+                double unused = 0;
+                const double ktr = cfg_.laws.kt_ratio;
+                touch = general ? general_wall_contact<Friction, true, false>(
+                                      cfg_.walls.data(), cfg_.wall_props.data(), static_cast<int>(k),
+                                      g.x[i], g.y[i], g.r[i], g.px[i], g.py[i], pwi, cfg_.laws.wall_k,
+                                      gs, h, ktr, cfg_.dt, xi, &unused)
+                                : wall_contact<Friction, true, false>(
+                                      cfg_.walls[k], g.x[i], g.y[i], g.r[i], g.px[i], g.py[i], pwi,
+                                      wall, gs, cfg_.laws.wall_mu, h, ktr, cfg_.dt, xi, &unused);
+            } else {
+                touch = general ? general_wall_contact<Friction>(cfg_.walls.data(), cfg_.wall_props.data(), static_cast<int>(k),
+                                                               g.x[i], g.y[i], g.r[i], g.px[i], g.py[i], pwi,
+                                                               cfg_.laws.wall_k, gs, h)
+                              : wall_contact<Friction>(cfg_.walls[k], g.x[i], g.y[i], g.r[i], g.px[i], g.py[i], pwi, wall,
+                                                       gs, cfg_.laws.wall_mu, h);
+            }
             if (!touch) continue;
             ContactForce c;
             c.i = static_cast<int>(i);
@@ -363,6 +510,11 @@ std::vector<ContactForce> World::contacts_impl() const {
 std::vector<ContactForce> World::contact_forces() const {
     using scene::NormalLaw;
     const bool f = cfg_.friction;
+    if (f && cfg_.laws.spring) switch (cfg_.laws.normal) {
+            case NormalLaw::hertz: return contacts_impl<HertzB, true, true>();
+            case NormalLaw::hertz_literal: return contacts_impl<HertzA, true, true>();
+            case NormalLaw::linear: return contacts_impl<Linear, true, true>();
+        }
     switch (cfg_.laws.normal) {
         case NormalLaw::hertz:
             return f ? contacts_impl<HertzB, true>() : contacts_impl<HertzB, false>();
@@ -385,10 +537,12 @@ std::string World::wall_name(std::size_t k) const {
 // dashpot and Coulomb cap. h.dist is the lever arm dist - R (the centre to the touched surface
 // point), h.dx, h.dy that arm along the normal. False when the grain does not touch it, or when
 // the touched point is a polyline vertex counted by the neighbouring segment.
-template <bool Friction>
+template <bool Friction, bool Spring = false, bool Update = true>
 inline bool general_wall_contact(const Segment* walls, const WallProps* props, int k, double xj, double yj,
                                  double rj, double vx, double vy, double pwj, double kwall, double gs,
-                                 WallHit& h) {
+                                 WallHit& h, double kt_ratio = 0, double dt = 0, double xi_in = 0,
+                                 double* xi_out = nullptr) {
+    if constexpr (Spring) *xi_out = 0;
     const Segment& sg = walls[k];
     const WallProps& wp = props[k];
     const double ex = sg.x1 - sg.x0, ey = sg.y1 - sg.y0, len2 = ex * ex + ey * ey;
@@ -428,7 +582,15 @@ inline bool general_wall_contact(const Segment* walls, const WallProps* props, i
     if constexpr (Friction) {
         const double tx = -ny, ty = nx;
         const double vs = vx * tx + vy * ty - arm * pwj;
-        const double ft = tangential(vs, gs, wp.mu, fn);
+        double ft;
+        if constexpr (Spring) {  // as wall_contact
+            const double kt = kt_ratio * kwall, cap = wp.mu * fn;
+            const double s = Update ? spring_update(xi_in, vs, dt, kt, gs, cap) : xi_in;
+            ft = spring_force(s, vs, kt, gs, cap);
+            *xi_out = s;
+        } else {
+            ft = tangential(vs, gs, wp.mu, fn);
+        }
         fxx += ft * tx;
         fyy += ft * ty;
         h.ft = ft;
@@ -452,7 +614,7 @@ inline bool general_wall_contact(const Segment* walls, const WallProps* props, i
 // Coulomb cap. A grain whose centre is on the other side of a line segment (R = 0) than at the
 // list build, with its projection inside the segment, has crossed it: within one list period a
 // centre moves at most skin / 2, so it cannot have gone round the segment's end instead.
-template <bool Friction>
+template <bool Friction, bool Spring>
 int World::general_wall_forces(int b, int e) {
     Grains& g = grains;
     const double k = cfg_.laws.wall_k, gs = cfg_.laws.gamma_s;
@@ -474,9 +636,15 @@ int World::general_wall_forces(int b, int e) {
             if (u > 0 && u < 1 && (cross >= 0 ? 1 : -1) != side[q]) crossed = q;
         }
         WallHit h;
-        if (!general_wall_contact<Friction>(walls, props, wall_seg[q], xj, yj, rj, g.px[j], g.py[j],
-                                            Friction ? g.pw[j] : 0.0, k, gs, h))
-            continue;
+        bool touch;
+        if constexpr (Spring)
+            touch = general_wall_contact<Friction, true>(walls, props, wall_seg[q], xj, yj, rj, g.px[j],
+                                                         g.py[j], g.pw[j], k, gs, h, cfg_.laws.kt_ratio,
+                                                         cfg_.dt, wxi_[q], &wxi_next_[q]);
+        else
+            touch = general_wall_contact<Friction>(walls, props, wall_seg[q], xj, yj, rj, g.px[j],
+                                                   g.py[j], Friction ? g.pw[j] : 0.0, k, gs, h);
+        if (!touch) continue;
         if constexpr (Friction) g.tq[j] -= h.dist_ft;
         g.fx[j] += h.fx;
         g.fy[j] += h.fy;
@@ -490,8 +658,13 @@ bool World::remove_due_walls(double t) {
     std::vector<WallProps> props;
     std::vector<double> radii;
     next_gate_ = kInf;
+    // The spring's wall history is keyed by wall index: renumbered with the walls that stay, and
+    // dropped for those removed (their contacts are gone).
+    constexpr std::uint64_t kGone = ~0ULL;
+    std::vector<std::uint64_t> renumber(cfg_.walls.size(), kGone);
     for (std::size_t k = 0; k < cfg_.walls.size(); ++k) {
         if (cfg_.wall_props[k].remove_at <= t) continue;
+        renumber[k] = walls.size();
         walls.push_back(cfg_.walls[k]);
         props.push_back(cfg_.wall_props[k]);
         radii.push_back(cfg_.wall_props[k].radius);
@@ -500,6 +673,16 @@ bool World::remove_due_walls(double t) {
     cfg_.walls = std::move(walls);
     cfg_.wall_props = std::move(props);
     list_.set_wall_radii(std::move(radii));
+    if (cfg_.laws.spring) {
+        for (std::size_t q = 0; q < wkey_.size(); ++q) {
+            wkey_[q].second = renumber[wkey_[q].second];
+            if (wkey_[q].second == kGone) wxi_[q] = 0;
+        }
+        std::vector<HistoryEntry> kept;  // still sorted: the renumbering keeps the order
+        for (HistoryEntry e : saved_walls_)
+            if ((e.b = renumber[e.b]) != kGone) kept.push_back(e);
+        saved_walls_ = std::move(kept);
+    }
     return true;
 }
 
@@ -513,7 +696,7 @@ StepArrays step_arrays(Grains& g, const NeighbourList& list) {
 
 }  // namespace
 
-template <class Normal, bool Friction>
+template <class Normal, bool Friction, bool Spring>
 void World::step_impl() {
     Grains& g = grains;
     const int n = static_cast<int>(g.size());
@@ -528,7 +711,8 @@ void World::step_impl() {
             drift_any<Friction, false>(a, 0, n, dt, grav);
     }
     ensure_neighbours(disp2);  // may reorder the grains
-    const int coincident = forces_impl<Normal, Friction>();
+    const int coincident = forces_impl<Normal, Friction, Spring>();
+    if constexpr (Spring) commit_history();
     const KickOut out = kick_any<Friction>(step_arrays(g, list_), 0, n, dt, grav, cfg_.container,
                                                  cfg_.open_below);
     if (coincident) throw_coincident();
@@ -575,6 +759,7 @@ void World::balance(int nt, const double* busy) {
     team_in_pair_.assign(in_pair.begin(), in_pair.end());
     cross_first_.clear();
     cross_nbr_.clear();
+    cross_pair_.clear();
     cross_at_.assign(nt + 1, 0);
     std::vector<std::pair<int, int>> cross;  // (pair, its place in in_pair)
     for (int t = 1; t < nt; ++t) {
@@ -588,6 +773,7 @@ void World::balance(int nt, const double* busy) {
             team_in_pair_[q] = np + static_cast<int>(cross_first_.size());
             cross_first_.push_back(list_.first_[k]);
             cross_nbr_.push_back(list_.nbr_[k]);
+            cross_pair_.push_back(k);
         }
         cross_at_[t + 1] = static_cast<int>(cross_first_.size());
     }
@@ -605,14 +791,14 @@ void World::balance(int nt, const double* busy) {
 // rethrown on the caller's after the team has stopped. One hot loop kept whole (about 200 lines):
 // the phases and their barriers read in order, and splitting it would pass the team's shared
 // state through every call.
-template <class Normal, bool Friction>
+template <class Normal, bool Friction, bool Spring>
 std::uint64_t World::advance_impl(std::uint64_t n, const std::function<bool()>& after) {
     std::uint64_t done = 0;
     // One step, or one thread: no team (starting one costs more than a step of most systems).
     const int threads = n > 1 ? std::clamp(cfg_.threads, 1, kMaxThreads) : 1;
     if (threads == 1) {
         while (done < n) {
-            step_impl<Normal, Friction>();
+            step_impl<Normal, Friction, Spring>();
             ++done;
             if (after && !after()) break;
         }
@@ -658,7 +844,7 @@ std::uint64_t World::advance_impl(std::uint64_t n, const std::function<bool()>& 
                 if (t == 0) {
                     try {
                         do {
-                            step_impl<Normal, Friction>();
+                            step_impl<Normal, Friction, Spring>();
                             ++done;
                             const bool go_on = !after || after();
                             stop[cur] = !go_on || done >= n;
@@ -715,6 +901,7 @@ std::uint64_t World::advance_impl(std::uint64_t n, const std::function<bool()>& 
                 };
                 if (t == 0)
                     guarded([&] {
+                        if constexpr (Spring) save_history();
                         list_.begin(grains, cfg_.bounds, cfg_.r_max, cfg_.skin, cfg_.walls, nt);
                         grains.permute_begin(list_.order());
                     });
@@ -734,11 +921,14 @@ std::uint64_t World::advance_impl(std::uint64_t n, const std::function<bool()>& 
                         for (int q = 0; q < nt; ++q)
                             if (part[q].error) std::rethrow_exception(part[q].error);
                         if (rebuild && cfg_.brute_force) rebuild_neighbours();
+                        if constexpr (Spring)
+                            if (rebuild && !cfg_.brute_force) remap_history();
                         std::array<double, kMaxThreads> busy{};
                         for (int q = 0; q < nt; ++q) busy[q] = std::exchange(part[q].busy, 0.0);
                         balance(nt, first_split ? nullptr : busy.data());
                         first_split = false;
                         size_pair_arrays(cross_first_.size());
+                        if constexpr (Spring) size_history(cross_first_.size());
                         // The drift packed the records if they were in use; a rebuild may have
                         // reordered the grains, and a new list may start using them.
                         const bool had = use_records_;
@@ -757,10 +947,10 @@ std::uint64_t World::advance_impl(std::uint64_t n, const std::function<bool()>& 
                 const int gb = split_.at[t], ge = split_.at[t + 1];
                 const int* row = list_.row_.data();
                 part[t].coincident =
-                    pair_forces<Normal, Friction>(row[gb], row[ge]) |
-                    pair_forces<Normal, Friction>(cross_at_[t], cross_at_[t + 1], true);
+                    pair_forces<Normal, Friction, Spring>(row[gb], row[ge]) |
+                    pair_forces<Normal, Friction, Spring>(cross_at_[t], cross_at_[t + 1], true);
                 sum_gather<Friction>(gb, ge, team_in_pair_.data());
-                part[t].crossed = walls_of<Friction>(gb, ge);
+                part[t].crossed = walls_of<Friction, Spring>(gb, ge);
                 const KickOut out = kick_any<Friction>(step_arrays(grains, list_), gb, ge, dt, grav,
                                                        cfg_.container, cfg_.open_below);
                 part[t].ymin = out.ymin;
@@ -791,6 +981,7 @@ std::uint64_t World::advance_impl(std::uint64_t n, const std::function<bool()>& 
                         if (crossed_ < 0) crossed_ = part[q].crossed;
                     }
                     bad |= crossed_ >= 0;
+                    if constexpr (Spring) commit_history();
                     finish_step(ymin, bad);
                     ++done;
                     const bool go_on = !after || after();  // after() runs after every step

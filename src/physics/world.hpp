@@ -39,6 +39,10 @@ struct Laws {
     double k_n = 0, gamma_n = 0, gamma_s = 0, mu = 0;
     double wall_k = 0, wall_gamma = 0;
     double wall_mu = 0;  // Coulomb cap of the channel's walls (wall.mu; general walls: WallProps::mu)
+    // contact.tangential = "spring": the Cundall-Strack spring with history (laws.hpp), k_t =
+    // kt_ratio k_n delta^(p-1) between grains and kt_ratio wall_k at the walls.
+    bool spring = false;
+    double kt_ratio = 0;
 };
 
 inline constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -93,6 +97,12 @@ struct ContactForce {
     double ti = 0, tj = 0;  // N m: the torques on i and on j (0 for a wall)
 };
 
+// One saved contact history of the spring (World::save_history).
+struct HistoryEntry {
+    std::uint64_t a, b;  // grain ids (pairs, lower first), or grain id and wall index (walls)
+    double xi;           // stored tangential displacement, m
+};
+
 class World {
   public:
     explicit World(Config cfg);
@@ -131,19 +141,29 @@ class World {
     // paper's channel).
     const std::vector<Segment>& walls() const { return cfg_.walls; }
     const std::vector<WallProps>& wall_props() const { return cfg_.wall_props; }
+    // The spring's stored tangential displacement (m) of the contact of grains with ids a and b, or
+    // of grain id a with wall index b (wall = true); 0 when it has none. For tests and outputs.
+    double history(std::uint64_t a, std::uint64_t b, bool wall = false) const;
+    // How many contacts (pairs and walls) have a stored displacement.
+    std::size_t history_count() const {
+        std::vector<HistoryEntry> p, w;
+        history_entries(p, w);
+        return p.size() + w.size();
+    }
 
   private:
     friend struct Checkpoint;
-    template <class Normal, bool Friction>
+    // Spring: the Cundall-Strack tangential spring (Laws::spring; only with Friction).
+    template <class Normal, bool Friction, bool Spring = false>
     std::uint64_t advance_impl(std::uint64_t n, const std::function<bool()>& after);
-    template <class Normal, bool Friction>
+    template <class Normal, bool Friction, bool Spring = false>
     void step_impl();
-    template <class Normal, bool Friction>
+    template <class Normal, bool Friction, bool Spring = false>
     int forces_impl();  // returns 1 when two touching grains share a centre
     // Pairs [k0, k1) of the list, or with `cross` of the team's cross-pair list (balance()).
-    template <class Normal, bool Friction>
+    template <class Normal, bool Friction, bool Spring = false>
     int pair_forces(int k0, int k1, bool cross = false);
-    template <class Normal, bool Friction>
+    template <class Normal, bool Friction, bool Spring = false>
     std::vector<ContactForce> contacts_impl() const;
     void size_pair_arrays(std::size_t extra = 0);
     [[noreturn]] void throw_coincident() const;
@@ -151,19 +171,42 @@ class World {
     void sum_serial();
     template <bool Friction>
     void sum_gather(int b, int e, const int* in_pair);
-    template <bool Friction>
+    template <bool Friction, bool Spring = false>
     void wall_forces(int b, int e);
     // The general wall loop (Config::wall_props): capsules, each wall's own law, and the crossing
     // guard. Returns the first wall candidate (list index) of grains [b, e) whose centre has
     // crossed its segment's line since the list was built, or -1.
-    template <bool Friction>
+    template <bool Friction, bool Spring = false>
     int general_wall_forces(int b, int e);
-    template <bool Friction>
+    template <bool Friction, bool Spring = false>
     int walls_of(int b, int e) {
-        if (general_walls_) return general_wall_forces<Friction>(b, e);
-        wall_forces<Friction>(b, e);
+        if (general_walls_) return general_wall_forces<Friction, Spring>(b, e);
+        wall_forces<Friction, Spring>(b, e);
         return -1;
     }
+    // The spring's contact history (Laws::spring; laws.hpp). Per listed pair k: hkey_[k], the ids
+    // of its grains (lower first), and its stored tangential displacement hxi_[k]; per wall
+    // candidate q of the list: wkey_[q] (grain id, wall index) and wxi_[q]. A force evaluation
+    // reads hxi_/wxi_ and writes the new values to hxi_next_/wxi_next_ (a team's cross pairs, read
+    // through cross_pair_, write theirs after the list's own slots, where nothing reads them), and
+    // a step's end swaps the two (commit_history), so every thread reads the last step's values and
+    // each value is written once: the bits do not depend on the thread count. At a list build the
+    // history is carried over by key (save_history, then remap_history), so it survives the
+    // reordering of the grains, their removal at the sink and a gate's removal.
+    void save_history();
+    // The history of the current contacts by key, sorted (save_history's entries).
+    void history_entries(std::vector<HistoryEntry>& pairs, std::vector<HistoryEntry>& walls) const;
+    void remap_history();
+    void size_history(std::size_t extra);
+    void commit_history() {
+        hxi_.swap(hxi_next_);
+        wxi_.swap(wxi_next_);
+    }
+    std::vector<std::pair<std::uint64_t, std::uint64_t>> hkey_, wkey_;
+    std::vector<double> hxi_, hxi_next_, wxi_, wxi_next_;
+    std::vector<HistoryEntry> saved_pairs_, saved_walls_;  // sorted by key; between save and remap
+    bool history_pending_ = false;  // saved_* hold the history (a checkpoint's, or a save's)
+    std::vector<int> cross_pair_;   // the list pair each cross pair repeats
     // Removes the gates due by time t (Config::wall_props[k].remove_at <= t); true if any.
     bool remove_due_walls(double t);
     void finish_step(double ymin, int bad);
@@ -182,7 +225,8 @@ class World {
     GrainRecords rec_;
     bool use_records_ = false;
     bool records_pay() const {
-        return pair_kernel_reads_records() && !grains.x.empty() && list_.pairs() >= grains.size();
+        return pair_kernel_reads_records() && !cfg_.laws.spring && !grains.x.empty() &&
+               list_.pairs() >= grains.size();
     }
     void size_records() {
         if (pair_kernel_reads_records()) rec_.resize(grains.size());

@@ -34,6 +34,7 @@ const char* to_string(ColourBy c) {
     }
     return "?";
 }
+const char* to_string(TangentialLaw t) { return t == TangentialLaw::viscous ? "viscous" : "spring"; }
 const char* to_string(ForceUnit u) { return u == ForceUnit::newton ? "N" : "mg"; }
 
 bool parse_hex_colour(const std::string& text, std::array<int, 3>& out) {
@@ -867,6 +868,21 @@ void read_contact(Reader& r, Scene& s) {
     s.contact.gamma_s = r.number(s, "contact.gamma_s", Dim{0, 1, -1}, nonnegative(),
                                  reduced_default(r, s, 40, Dim{0, 1, -1}), "the paper's 40 reduced");
     s.contact.mu = r.number(s, "contact.mu", kDimless, nonnegative(), 0.4, "the paper's 0.4");
+    s.contact.tangential = r.choice<TangentialLaw>(
+        s, "contact.tangential", {{"viscous", TangentialLaw::viscous}, {"spring", TangentialLaw::spring}},
+        TangentialLaw::viscous);
+    // k_t / k_n of the Cundall-Strack spring (physics/laws.hpp): LAMMPS's default 2/7 (Silbert et
+    // al. 2001), for which a stuck bead's tangential oscillation (k_t (1/m + r^2/I) = 3.5 k_t/m)
+    // has the normal one's frequency; up to 1, where it is sqrt(3.5) faster than the normal
+    // oscillation that the time-step check (time.dt) measures, so larger ratios are refused.
+    const bool spring = s.contact.tangential == TangentialLaw::spring;
+    const bool given = r.present("contact.k_t_ratio");
+    s.contact.k_t_ratio = r.number(s, "contact.k_t_ratio", kDimless,
+                                   {[](double v) { return v > 0 && v <= 1; }, "must be in (0, 1]"},
+                                   2.0 / 7.0, "LAMMPS's and Silbert et al.'s 2/7");
+    if (given && !spring)
+        r.fail_value(s, "contact.k_t_ratio", s.contact.k_t_ratio,
+                     "only meaningful with contact.tangential = \"spring\"");
 }
 
 // [wall]: the grain-wall law, damped by wall.gamma or by wall.restitution (not both).
@@ -1298,14 +1314,14 @@ toml::table geometry_table(const Geometry& g) {
 toml::table to_table(const Scene& s) {
     toml::array times;
     for (double t : s.snapshots.times) times.push_back(t);
-    return toml::table{
+    toml::table t{
         {"grains", toml::table{{"diameter", s.grains.diameter}, {"mass", s.grains.mass},
                                {"shape", to_string(s.grains.shape)},
                                {"polydispersity", s.grains.polydispersity}}},
         {"gravity", toml::table{{"g", s.gravity}}},
         {"contact", toml::table{{"normal", to_string(s.contact.normal)}, {"k_n", s.contact.k_n},
                                 {"gamma_n", s.contact.gamma_n}, {"gamma_s", s.contact.gamma_s},
-                                {"mu", s.contact.mu}}},
+                                {"mu", s.contact.mu}, {"tangential", to_string(s.contact.tangential)}}},
         {"wall", toml::table{{"k_n", s.wall.k_n}, {"gamma", s.wall.gamma},
                              {"damping_from_restitution", s.wall.damping_from_restitution},
                              {"restitution", s.wall.restitution},
@@ -1349,6 +1365,9 @@ toml::table to_table(const Scene& s) {
         {"vtk", toml::table{{"enabled", s.vtk.enabled}, {"interval", s.vtk.interval}}},
         {"contacts", toml::table{{"enabled", s.contact_list.enabled}, {"interval", s.contact_list.interval}}},
     };
+    if (s.contact.tangential == TangentialLaw::spring)
+        t["contact"].as_table()->insert("k_t_ratio", s.contact.k_t_ratio);
+    return t;
 }
 
 }  // namespace granflow::scene

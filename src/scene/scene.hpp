@@ -18,6 +18,8 @@ public:
 };
 
 enum class NormalLaw { hertz, hertz_literal, linear };
+// contact.tangential: the paper's viscous law capped by Coulomb, or a Cundall-Strack spring.
+enum class TangentialLaw { viscous, spring };
 enum class Shape { bead, disk };
 enum class FillKind { none, lattice, random, file };
 // How the renderer colours grains (render.color); the app maps it onto render::ColourMode, since
@@ -27,6 +29,7 @@ enum class ColourBy { contact, contacts, chain, speed, none, force };
 enum class ForceUnit { newton, mg };
 
 const char* to_string(NormalLaw);
+const char* to_string(TangentialLaw);
 const char* to_string(Shape);
 const char* to_string(FillKind);
 const char* to_string(ColourBy);
@@ -46,6 +49,8 @@ struct Contact {
     double gamma_n = 0;  // contact.gamma_n: F = gamma_n v_n delta^q
     double gamma_s = 0;  // contact.gamma_s: tangential viscous coefficient, kg/s
     double mu = 0.4;     // contact.mu: Coulomb cap
+    TangentialLaw tangential = TangentialLaw::viscous;  // contact.tangential
+    double k_t_ratio = 2.0 / 7.0;  // contact.k_t_ratio: k_t / k_n of the spring (physics/laws.hpp)
 };
 
 // Grain-wall contact: linear spring, linear dashpot, tangential law as between grains.
