@@ -253,9 +253,10 @@ struct Flow {
         w.compute_forces();
     }
     static std::vector<std::string> with_flow(std::vector<std::string> sets) {
-        // As test_checkpoint's busy scene: inflow, sink, polydispersity, and a fill past kMinTeam.
+        // As test_checkpoint's busy scene (inflow, sink) with a fill past kMinTeam, equal grains
+        // (so that dt = 5e-4 tau passes the tangential damping's check).
         for (const char* k : {"inflow.rate=4000", "inflow.speed=0.4", "fill.kind=\"lattice\"",
-                              "fill.count=1200", "grains.polydispersity=0.15", "run.seed=9"})
+                              "fill.count=1200", "run.seed=9"})
             sets.emplace_back(k);
         return sets;
     }

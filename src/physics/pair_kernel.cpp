@@ -33,13 +33,16 @@ bool avx512_kernel() {
     return yes;
 }
 
+// The spring law (contact.tangential = "spring") has only the portable kernel
+// (pair_kernel_spring), whatever the line says of the viscous law's.
 std::string pair_kernel_description() {
-    if (avx512_kernel()) return "avx512 (AVX-512 F/CD/VL/DQ/BW, chosen at run time)";
+    const std::string spring = "; contact.tangential = \"spring\": portable always)";
+    if (avx512_kernel()) return "avx512 (AVX-512 F/CD/VL/DQ/BW, chosen at run time" + spring;
 #if defined(GRANFLOW_HAVE_AVX512_KERNEL)
-    if (avx512_kernel_supported()) return "portable (GRANFLOW_PAIR_KERNEL=portable)";
-    return "portable (this CPU has no AVX-512)";
+    if (avx512_kernel_supported()) return "portable (GRANFLOW_PAIR_KERNEL=portable" + spring;
+    return "portable (this CPU has no AVX-512" + spring;
 #else
-    return "portable (built without the AVX-512 kernel: not an x86-64 build)";
+    return "portable (built without the AVX-512 kernel: not an x86-64 build" + spring;
 #endif
 }
 
