@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -102,6 +103,38 @@ bool has(const std::string& text, const std::string& part) {
 // is changed: a flipped bit anywhere (header, every array, the trailer), a truncation at any
 // length, bytes after the end, another format version. The same world then loads the good
 // checkpoint and continues bit-identically.
+// A format 2 checkpoint (before the tangential spring's history) still loads and resumes with the
+// same bits: format 3 of a viscous-law state is format 2's payload followed by two empty history
+// arrays (two zero counts, 16 bytes), so format 2's record is made from it by hand here (magic,
+// length, payload without those 16 bytes, CRC-32), as the build before format 3 wrote it.
+TEST(Checkpoint, FormatTwoStillLoads) {
+    const auto s = busy_scene();
+    const auto cfg = physics::configure(s);
+    physics::World a(cfg);
+    physics::Sources sa(s, a);
+    a.compute_forces();
+    advance(a, sa, 2000);
+    std::stringstream ck;
+    physics::Checkpoint::save(ck, a, sa);
+    const std::string v3 = ck.str();
+    ASSERT_EQ(v3.substr(0, 8), "GFPHYS03");
+    const std::string tail = v3.substr(v3.size() - 4 - 16, 16);
+    ASSERT_EQ(tail, std::string(16, '\0'));  // the empty history of the viscous law
+    std::string v2 = "GFPHYS02" + std::string(8, '\0') + v3.substr(16, v3.size() - 16 - 4 - 16);
+    const std::uint64_t length = v2.size() + 4;
+    std::memcpy(v2.data() + 8, &length, 8);
+    const std::uint32_t crc = physics::crc32(v2);
+    v2.append(reinterpret_cast<const char*>(&crc), 4);
+    advance(a, sa, 2000);
+    physics::World b(cfg);
+    physics::Sources sb(s, b);
+    physics::Checkpoint::load(v2, b, sb);
+    advance(b, sb, 2000);
+    EXPECT_EQ(a.grains.x, b.grains.x);
+    EXPECT_EQ(a.grains.w, b.grains.w);
+    EXPECT_EQ(a.steps, b.steps);
+}
+
 TEST(Checkpoint, AnyDamageIsFoundBeforeTheStateIsTouched) {
     const auto s = busy_scene();
     const auto cfg = physics::configure(s);
@@ -154,7 +187,9 @@ TEST(Checkpoint, AnyDamageIsFoundBeforeTheStateIsTouched) {
         ASSERT_TRUE(untouched());
     }
     // Another version of the format (the version digits close the 8-byte magic).
-    for (const char* version : {"01", "03", "99"}) {
+    // (02 is read too, as a state without a spring's history; the flip of the magic then shows
+    // as damage, since the CRC covers it: Checkpoint.FormatTwoStillLoads reads a real one.)
+    for (const char* version : {"01", "04", "99"}) {
         std::string other = full;
         other.replace(6, 2, version);
         const std::string e = load_error(other, b, sb);

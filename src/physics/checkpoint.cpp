@@ -82,7 +82,10 @@ RecordReader::RecordReader(const RecordFormat& f, std::string_view rec) : what_(
     if (rec.substr(0, kMagicBytes) != magic)
         throw CheckpointError(std::string("written by another version of granflow (") + f.what +
                               " " + version_of(rec.substr(tag, kMagicBytes - tag)) +
-                              "; this build reads format " + std::to_string(f.version) +
+                              "; this build reads " +
+                              (f.oldest && f.oldest < f.version
+                                   ? "formats " + std::to_string(f.oldest) + " to " + std::to_string(f.version)
+                                   : "format " + std::to_string(f.version)) +
                               " only): resume it with the build that wrote it");
     std::uint64_t length = 0;
     std::memcpy(&length, rec.data() + kMagicBytes, sizeof length);

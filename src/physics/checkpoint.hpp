@@ -60,6 +60,7 @@ struct RecordFormat {
     const char* tag;   // "GFPHYS"; 1 to 7 characters
     unsigned version;  // written in the 8 - strlen(tag) digits after the tag, zero-padded
     const char* what;  // for messages: "physics checkpoint"
+    unsigned oldest = 0;  // the oldest version this build also reads (for messages; 0: only `version`)
 };
 
 // Builds one record in memory: the header first, the payload as put, the CRC at finish().
@@ -129,7 +130,7 @@ class RecordReader {
 std::string read_all(std::istream& in);
 
 struct Checkpoint {
-    static constexpr RecordFormat kFormat{"GFPHYS", 3, "physics checkpoint"};
+    static constexpr RecordFormat kFormat{"GFPHYS", 3, "physics checkpoint", 2};
     static constexpr RecordFormat kFormatV2{"GFPHYS", 2, "physics checkpoint"};
 
     // The record of the state (see the top of this file).
