@@ -292,6 +292,42 @@ TEST(Spring, SameBitsForOneTwoAndThreeThreads) {
     EXPECT_NE(a, state_of(visc.w));
 }
 
+// The general wall loop with the spring (capsules, a disk obstacle, per-wall laws, the gate
+// removed after 40 steps, which renumbers the walls the wall history is keyed by): the same bits
+// on 1, 2 and 3 threads, and wall contacts with a history after the gate has gone.
+TEST(Spring, GeneralWallsAndAGateGiveTheSameBitsOnOneTwoAndThreeThreads) {
+    const scene::Scene s = scene::parse_scene(
+        "[contact]\ntangential = \"spring\"\n"
+        "[geometry]\nshape = \"hopper\"\nwidth = { reduced = 40 }\n"
+        "opening = { reduced = 7 }\nangle = 60\nvertical = { reduced = 20 }\ngate = 0.0004\n"
+        "[[obstacles]]\ndisk = { x = { reduced = 20 }, y = { reduced = 10 }, diameter = { reduced = 4 } }\n"
+        "[window]\nenabled = false\n[fill]\nkind = \"lattice\"\nheight = { reduced = 46 }\n"
+        "[time]\ndt = { reduced = 5e-4 }\nuntil = 0.1\n",
+        "hopper.toml");
+    std::vector<double> x[3];
+    for (int t = 1; t <= 3; ++t) {
+        physics::Config c = physics::configure(s);
+        c.threads = t;
+        physics::World w(c);
+        physics::Sources src(s, w);
+        ASSERT_GT(w.grains.size(), 1000u);
+        w.compute_forces();
+        // 0.05 s: the lattice, laid out in rows above the slopes, has fallen onto them (3 d).
+        w.advance(5000, [&] {
+            src.after_step(w);
+            return true;
+        });
+        EXPECT_EQ(w.walls().size(), 4u + 1u);  // the gate is gone, the disk stays
+        std::size_t wall_contacts = 0;
+        for (const auto& k : w.contact_forces())
+            if (k.wall >= 0 && k.ft != 0) ++wall_contacts;
+        EXPECT_GT(wall_contacts, 10u);
+        x[t - 1].assign(w.grains.x.begin(), w.grains.x.end());
+    }
+    EXPECT_EQ(x[0], x[1]);
+    EXPECT_EQ(x[0], x[2]);
+}
+
 // The history survives the list rebuilds: a list rebuilt at every step (brute force, every pair
 // within reach) gives the same trajectory as the Verlet list with its skin. Rebuilt at every
 // step, the pairs' order and the grains' order change, but each contact's displacement goes with
