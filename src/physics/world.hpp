@@ -9,7 +9,8 @@
 // velocity v* = v(t+dt/2) + a(t) dt/2, which equals v(t+dt) up to O(dt^2), so the scheme stays
 // second order for the dissipative forces as well; it stays explicit and costs one extra array.
 //
-// The force loop is a template over the normal law and over friction (spin) on/off, chosen once
+// The force loop is a template over the normal law, over friction (spin) on/off and over the
+// tangential law (viscous, or the Cundall-Strack spring with its contact history), chosen once
 // when the world is built; with friction off no torque is computed and spins are not integrated.
 //
 // Forces are computed in two passes so that every grain sums its contacts in one fixed order
