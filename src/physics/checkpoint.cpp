@@ -152,7 +152,7 @@ std::string Checkpoint::record(const World& w, const Sources& src) {
     o.put_vec(src.exits_);
     // Version 3: the spring's history (empty for the viscous law), as save_history keeps it.
     std::vector<HistoryEntry> pairs, walls;
-    if (w.cfg_.laws.spring) w.history_entries(pairs, walls);
+    if (w.cfg_.spring) w.history_entries(pairs, walls);
     o.put_vec(pairs);
     o.put_vec(walls);
     return o.finish();
@@ -218,7 +218,7 @@ void Checkpoint::load(std::string_view record, World& w, Sources& src) {
     if (format.version >= 3) {
         in.get_vec(hist_pairs);
         in.get_vec(hist_walls);
-        if ((!hist_pairs.empty() || !hist_walls.empty()) && !w.cfg_.laws.spring)
+        if ((!hist_pairs.empty() || !hist_walls.empty()) && !w.cfg_.spring)
             in.fail("a tangential spring's contact history, for a scene without the spring");
     }
     in.finish();
@@ -261,8 +261,8 @@ void Checkpoint::load(std::string_view record, World& w, Sources& src) {
     // The history, put on the list now when it is current, else at the next step's build.
     w.saved_pairs_ = std::move(hist_pairs);
     w.saved_walls_ = std::move(hist_walls);
-    w.history_pending_ = w.cfg_.laws.spring;
-    if (w.cfg_.laws.spring && current) w.remap_history();
+    w.history_pending_ = w.cfg_.spring;
+    if (w.cfg_.spring && current) w.remap_history();
     src.inflow_rng_ = inflow_rng;
     src.fill_rng_ = fill_rng;
     src.next_arrival_ = next_arrival;

@@ -94,8 +94,8 @@ Config config_of(const scene::Scene& s) {
     c.friction = (s.contact.mu > 0 || s.wall.mu > 0) && s.contact.gamma_s > 0;
     if (s.contact.tangential == scene::TangentialLaw::spring) {
         // The spring acts without a dashpot too (k_t > 0), so only the caps turn it off.
-        c.laws.spring = true;
-        c.laws.kt_ratio = s.contact.k_t_ratio;
+        c.spring = true;
+        c.kt_ratio = s.contact.k_t_ratio;
         c.friction = s.contact.mu > 0 || s.wall.mu > 0;
     }
     c.r_max = s.grains.diameter * (1 + s.grains.polydispersity) / 2;

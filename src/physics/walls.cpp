@@ -206,7 +206,7 @@ void build_walls(const scene::Scene& s, Config& c) {
     add_specs(s, c, s.geometry.obstacles, true);
     // A wall with its own friction turns the tangential force on even when contact.mu is 0.
     for (const WallProps& p : c.wall_props)
-        if (p.mu > 0 && (s.contact.gamma_s > 0 || c.laws.spring)) c.friction = true;
+        if (p.mu > 0 && (s.contact.gamma_s > 0 || c.spring)) c.friction = true;
     // The bounding box of everything (walls, obstacles, the frame the inflow and fill use).
     double x0 = s.geometry.x0, y0 = s.geometry.y0;
     double x1 = x0 + s.channel.width, y1 = y0 + s.channel.length, low = kInf;

@@ -33,7 +33,7 @@ World::World(Config cfg) : cfg_(std::move(cfg)) {
         list_.set_wall_radii(std::move(radii));
     }
     const bool f = cfg_.friction;
-    if (f && cfg_.laws.spring) {
+    if (f && cfg_.spring) {
         switch (cfg_.laws.normal) {
             case NormalLaw::hertz:
                 advance_fn_ = &World::advance_impl<HertzB, true, true>;
@@ -84,10 +84,10 @@ void World::ensure_neighbours(double max_disp2) {
 }
 
 void World::rebuild_neighbours() {
-    if (cfg_.laws.spring) save_history();
+    if (cfg_.spring) save_history();
     list_.build(grains, cfg_.bounds, cfg_.r_max, cfg_.brute_force ? 0.0 : cfg_.skin,
                 cfg_.brute_force, cfg_.walls);
-    if (cfg_.laws.spring) remap_history();
+    if (cfg_.spring) remap_history();
 }
 
 // The history of the current list's contacts, by key (the grains' ids, the walls' indices), sorted:
@@ -179,7 +179,7 @@ int World::pair_forces(int k0, int k1, bool cross) {
         use_records_ ? rec_.data() : nullptr);
     if constexpr (Spring) {
         const SpringHistory h{hxi_.data(), cross ? cross_pair_.data() : nullptr,
-                              hxi_next_.data() + out, cfg_.laws.kt_ratio, cfg_.dt};
+                              hxi_next_.data() + out, cfg_.kt_ratio, cfg_.dt};
         return pair_kernel_spring<Normal>(pa, h, k0, k1);
     }
     return pair_kernel<Normal, Friction>(pa, k0, k1);
@@ -400,7 +400,7 @@ void World::wall_forces(int b, int e) {
         bool touch;
         if constexpr (Spring)
             touch = wall_contact<Friction, true>(walls[wall_seg[q]], g.x[j], g.y[j], g.r[j], g.px[j],
-                                                 g.py[j], g.pw[j], wall, gs, mu, h, cfg_.laws.kt_ratio,
+                                                 g.py[j], g.pw[j], wall, gs, mu, h, cfg_.kt_ratio,
                                                  cfg_.dt, wxi_[q], &wxi_next_[q]);
         else
             touch = wall_contact<Friction>(walls[wall_seg[q]], g.x[j], g.y[j], g.r[j], g.px[j],
@@ -439,7 +439,7 @@ std::vector<ContactForce> World::contacts_impl() const {
             double unused = 0;
             o = pair_math_spring<false>(g.x[i], g.y[i], g.r[i], g.px[i], g.py[i], pwi, g.x[j],
                                         g.y[j], g.r[j], g.px[j], g.py[j], pwj, law, gs, mu,
-                                        cfg_.laws.kt_ratio, cfg_.dt, xi, unused, bad, d);
+                                        cfg_.kt_ratio, cfg_.dt, xi, unused, bad, d);
         } else {
             o = pair_math<Friction>(g.x[i], g.y[i], g.r[i], g.px[i], g.py[i], pwi, g.x[j], g.y[j],
                                     g.r[j], g.px[j], g.py[j], pwj, law, gs, mu, bad, d);
@@ -473,7 +473,7 @@ std::vector<ContactForce> World::contacts_impl() const {
             if constexpr (Spring) {
                 const double xi = find_history(walls_xi, g.id[i], k);
                 double unused = 0;
-                const double ktr = cfg_.laws.kt_ratio;
+                const double ktr = cfg_.kt_ratio;
                 touch = general ? general_wall_contact<Friction, true, false>(
                                       cfg_.walls.data(), cfg_.wall_props.data(), static_cast<int>(k),
                                       g.x[i], g.y[i], g.r[i], g.px[i], g.py[i], pwi, cfg_.laws.wall_k,
@@ -510,7 +510,7 @@ std::vector<ContactForce> World::contacts_impl() const {
 std::vector<ContactForce> World::contact_forces() const {
     using scene::NormalLaw;
     const bool f = cfg_.friction;
-    if (f && cfg_.laws.spring) switch (cfg_.laws.normal) {
+    if (f && cfg_.spring) switch (cfg_.laws.normal) {
             case NormalLaw::hertz: return contacts_impl<HertzB, true, true>();
             case NormalLaw::hertz_literal: return contacts_impl<HertzA, true, true>();
             case NormalLaw::linear: return contacts_impl<Linear, true, true>();
@@ -639,7 +639,7 @@ int World::general_wall_forces(int b, int e) {
         bool touch;
         if constexpr (Spring)
             touch = general_wall_contact<Friction, true>(walls, props, wall_seg[q], xj, yj, rj, g.px[j],
-                                                         g.py[j], g.pw[j], k, gs, h, cfg_.laws.kt_ratio,
+                                                         g.py[j], g.pw[j], k, gs, h, cfg_.kt_ratio,
                                                          cfg_.dt, wxi_[q], &wxi_next_[q]);
         else
             touch = general_wall_contact<Friction>(walls, props, wall_seg[q], xj, yj, rj, g.px[j],
@@ -673,7 +673,7 @@ bool World::remove_due_walls(double t) {
     cfg_.walls = std::move(walls);
     cfg_.wall_props = std::move(props);
     list_.set_wall_radii(std::move(radii));
-    if (cfg_.laws.spring) {
+    if (cfg_.spring) {
         for (std::size_t q = 0; q < wkey_.size(); ++q) {
             wkey_[q].second = renumber[wkey_[q].second];
             if (wkey_[q].second == kGone) wxi_[q] = 0;

@@ -40,10 +40,6 @@ struct Laws {
     double k_n = 0, gamma_n = 0, gamma_s = 0, mu = 0;
     double wall_k = 0, wall_gamma = 0;
     double wall_mu = 0;  // Coulomb cap of the channel's walls (wall.mu; general walls: WallProps::mu)
-    // contact.tangential = "spring": the Cundall-Strack spring with history (laws.hpp), k_t =
-    // kt_ratio k_n delta^(p-1) between grains and kt_ratio wall_k at the walls.
-    bool spring = false;
-    double kt_ratio = 0;
 };
 
 inline constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -73,6 +69,11 @@ struct Config {
     // grain leaving a wide opening fast can pass under the floor beyond the side walls' x).
     double open_below = -kInf;
     double r_max = 0;
+    // contact.tangential = "spring": the Cundall-Strack spring with history (laws.hpp), k_t =
+    // kt_ratio k_n delta^(p-1) between grains and kt_ratio wall_k at the walls. (Here, after the
+    // fields the step reads, so that adding them moved none of those.)
+    bool spring = false;
+    double kt_ratio = 0;
 };
 
 // A run-time failure inside the physics: coincident grains, or, from the guard run on every
@@ -154,7 +155,7 @@ class World {
 
   private:
     friend struct Checkpoint;
-    // Spring: the Cundall-Strack tangential spring (Laws::spring; only with Friction).
+    // Spring: the Cundall-Strack tangential spring (Config::spring; only with Friction).
     template <class Normal, bool Friction, bool Spring = false>
     std::uint64_t advance_impl(std::uint64_t n, const std::function<bool()>& after);
     template <class Normal, bool Friction, bool Spring = false>
@@ -185,7 +186,7 @@ class World {
         wall_forces<Friction, Spring>(b, e);
         return -1;
     }
-    // The spring's contact history (Laws::spring; laws.hpp). Per listed pair k: hkey_[k], the ids
+    // The spring's contact history (Config::spring; laws.hpp). Per listed pair k: hkey_[k], the ids
     // of its grains (lower first), and its stored tangential displacement hxi_[k]; per wall
     // candidate q of the list: wkey_[q] (grain id, wall index) and wxi_[q]. A force evaluation
     // reads hxi_/wxi_ and writes the new values to hxi_next_/wxi_next_ (a team's cross pairs, read
@@ -203,11 +204,6 @@ class World {
         hxi_.swap(hxi_next_);
         wxi_.swap(wxi_next_);
     }
-    std::vector<std::pair<std::uint64_t, std::uint64_t>> hkey_, wkey_;
-    std::vector<double> hxi_, hxi_next_, wxi_, wxi_next_;
-    std::vector<HistoryEntry> saved_pairs_, saved_walls_;  // sorted by key; between save and remap
-    bool history_pending_ = false;  // saved_* hold the history (a checkpoint's, or a save's)
-    std::vector<int> cross_pair_;   // the list pair each cross pair repeats
     // Removes the gates due by time t (Config::wall_props[k].remove_at <= t); true if any.
     bool remove_due_walls(double t);
     void finish_step(double ymin, int bad);
@@ -226,7 +222,7 @@ class World {
     GrainRecords rec_;
     bool use_records_ = false;
     bool records_pay() const {
-        return pair_kernel_reads_records() && !cfg_.laws.spring && !grains.x.empty() &&
+        return pair_kernel_reads_records() && !cfg_.spring && !grains.x.empty() &&
                list_.pairs() >= grains.size();
     }
     void size_records() {
@@ -249,6 +245,13 @@ class World {
     std::uint64_t split_build_ = ~0ULL;
     std::uint64_t (World::*advance_fn_)(std::uint64_t, const std::function<bool()>&) = nullptr;
     int (World::*forces_fn_)() = nullptr;
+    // The spring's history (see save_history above); last, so that the members the viscous law's
+    // step reads keep their places.
+    std::vector<std::pair<std::uint64_t, std::uint64_t>> hkey_, wkey_;
+    std::vector<double> hxi_, hxi_next_, wxi_, wxi_next_;
+    std::vector<HistoryEntry> saved_pairs_, saved_walls_;  // sorted by key; between save and remap
+    bool history_pending_ = false;  // saved_* hold the history (a checkpoint's, or a save's)
+    std::vector<int> cross_pair_;   // the list pair each cross pair repeats
 };
 
 }  // namespace granflow::physics
