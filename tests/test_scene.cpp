@@ -391,3 +391,15 @@ TEST(Scene, NumericsChoicesAreValidatedAndReachTheConfig) {
     EXPECT_TRUE(c.mixed);
     EXPECT_TRUE(c.fma);
 }
+
+// The spring's kernel is double and unfused only (pair_kernel_spring): the choices it would not
+// honour are refused, naming the key, its value and the law; its double, unfused default and the
+// integrators are accepted.
+TEST(Scene, TheSpringRefusesMixedPrecisionAndFma) {
+    expect_has(error_of(test::paper_text(), {"contact.tangential=\"spring\"", "numerics.precision=\"mixed\""}),
+               {"numerics.precision", "mixed", "contact.tangential = \"spring\"", "double precision only"});
+    expect_has(error_of(test::paper_text(), {"contact.tangential=\"spring\"", "numerics.fma=true"}),
+               {"numerics.fma", "true", "contact.tangential = \"spring\"", "no fused multiply-adds"});
+    EXPECT_EQ(error_of(test::paper_text(), {"contact.tangential=\"spring\"", "numerics.integrator=\"symplectic_euler\""}), "");
+    EXPECT_EQ(error_of(test::paper_text(), {"numerics.precision=\"mixed\"", "numerics.fma=true"}), "");
+}

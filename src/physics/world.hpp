@@ -14,7 +14,8 @@
 // (first order; integrate.hpp): one kick in the drift, the forces at x(t+dt) with v(t+dt), the
 // guard alone after them. Same structure, same meetings of the team, same determinism.
 //
-// The force loop is a template over the normal law and over friction (spin) on/off, chosen once
+// The force loop is a template over the normal law, over friction (spin) on/off and over the
+// tangential law (viscous, or the Cundall-Strack spring with its contact history), chosen once
 // when the world is built; with friction off no torque is computed and spins are not integrated.
 //
 // Forces are computed in two passes so that every grain sums its contacts in one fixed order
@@ -83,6 +84,11 @@ struct Config {
     double r_max = 0;
     // numerics.integrator: velocity Verlet (above) or symplectic Euler (integrate.hpp).
     scene::Integrator integrator = scene::Integrator::verlet;
+    // contact.tangential = "spring": the Cundall-Strack spring with history (laws.hpp), k_t =
+    // kt_ratio k_n delta^(p-1) between grains and kt_ratio wall_k at the walls. (Here, after the
+    // fields the step reads, so that adding them moved none of those.)
+    bool spring = false;
+    double kt_ratio = 0;
 };
 
 // A run-time failure inside the physics: coincident grains, or, from the guard run on every
@@ -106,6 +112,12 @@ struct ContactForce {
     double fn = 0, ft = 0;  // N
     double fx = 0, fy = 0;  // N: the force on i, as the force loop adds it
     double ti = 0, tj = 0;  // N m: the torques on i and on j (0 for a wall)
+};
+
+// One saved contact history of the spring (World::save_history).
+struct HistoryEntry {
+    std::uint64_t a, b;  // grain ids (pairs, lower first), or grain id and wall index (walls)
+    double xi;           // stored tangential displacement, m
 };
 
 class World {
@@ -146,19 +158,29 @@ class World {
     // paper's channel).
     const std::vector<Segment>& walls() const { return cfg_.walls; }
     const std::vector<WallProps>& wall_props() const { return cfg_.wall_props; }
+    // The spring's stored tangential displacement (m) of the contact of grains with ids a and b, or
+    // of grain id a with wall index b (wall = true); 0 when it has none. For tests and outputs.
+    double history(std::uint64_t a, std::uint64_t b, bool wall = false) const;
+    // How many contacts (pairs and walls) have a stored displacement.
+    std::size_t history_count() const {
+        std::vector<HistoryEntry> p, w;
+        history_entries(p, w);
+        return p.size() + w.size();
+    }
 
   private:
     friend struct Checkpoint;
-    template <class Normal, bool Friction>
+    // Spring: the Cundall-Strack tangential spring (Config::spring; only with Friction).
+    template <class Normal, bool Friction, bool Spring = false>
     std::uint64_t advance_impl(std::uint64_t n, const std::function<bool()>& after);
-    template <class Normal, bool Friction>
+    template <class Normal, bool Friction, bool Spring = false>
     void step_impl();
-    template <class Normal, bool Friction>
+    template <class Normal, bool Friction, bool Spring = false>
     int forces_impl();  // returns 1 when two touching grains share a centre
     // Pairs [k0, k1) of the list, or with `cross` of the team's cross-pair list (balance()).
-    template <class Normal, bool Friction>
+    template <class Normal, bool Friction, bool Spring = false>
     int pair_forces(int k0, int k1, bool cross = false);
-    template <class Normal, bool Friction>
+    template <class Normal, bool Friction, bool Spring = false>
     std::vector<ContactForce> contacts_impl() const;
     void size_pair_arrays(std::size_t extra = 0);
     [[noreturn]] void throw_coincident() const;
@@ -195,18 +217,36 @@ class World {
         else
             return {pfx_.data(), pfy_.data(), pti_.data(), ptj_.data()};
     }
-    template <bool Friction>
+    template <bool Friction, bool Spring = false>
     void wall_forces(int b, int e);
     // The general wall loop (Config::wall_props): capsules, each wall's own law, and the crossing
     // guard. Returns the first wall candidate (list index) of grains [b, e) whose centre has
     // crossed its segment's line since the list was built, or -1.
-    template <bool Friction>
+    template <bool Friction, bool Spring = false>
     int general_wall_forces(int b, int e);
-    template <bool Friction>
+    template <bool Friction, bool Spring = false>
     int walls_of(int b, int e) {
-        if (general_walls_) return general_wall_forces<Friction>(b, e);
-        wall_forces<Friction>(b, e);
+        if (general_walls_) return general_wall_forces<Friction, Spring>(b, e);
+        wall_forces<Friction, Spring>(b, e);
         return -1;
+    }
+    // The spring's contact history (Config::spring; laws.hpp). Per listed pair k: hkey_[k], the ids
+    // of its grains (lower first), and its stored tangential displacement hxi_[k]; per wall
+    // candidate q of the list: wkey_[q] (grain id, wall index) and wxi_[q]. A force evaluation
+    // reads hxi_/wxi_ and writes the new values to hxi_next_/wxi_next_ (a team's cross pairs, read
+    // through cross_pair_, write theirs after the list's own slots, where nothing reads them), and
+    // a step's end swaps the two (commit_history), so every thread reads the last step's values and
+    // each value is written once: the bits do not depend on the thread count. At a list build the
+    // history is carried over by key (save_history, then remap_history), so it survives the
+    // reordering of the grains, their removal at the sink and a gate's removal.
+    void save_history();
+    // The history of the current contacts by key, sorted (save_history's entries).
+    void history_entries(std::vector<HistoryEntry>& pairs, std::vector<HistoryEntry>& walls) const;
+    void remap_history();
+    void size_history(std::size_t extra);
+    void commit_history() {
+        hxi_.swap(hxi_next_);
+        wxi_.swap(wxi_next_);
     }
     // Removes the gates due by time t (Config::wall_props[k].remove_at <= t); true if any.
     bool remove_due_walls(double t);
@@ -228,7 +268,8 @@ class World {
     GrainRecords rec_;
     bool use_records_ = false;
     bool records_pay() const {
-        return pair_kernel_reads_records() && !grains.x.empty() && list_.pairs() >= grains.size();
+        return pair_kernel_reads_records() && !cfg_.spring && !grains.x.empty() &&
+               list_.pairs() >= grains.size();
     }
     void size_records() {
         if (pair_kernel_reads_records()) rec_.resize(grains.size());
@@ -250,6 +291,13 @@ class World {
     std::uint64_t split_build_ = ~0ULL;
     std::uint64_t (World::*advance_fn_)(std::uint64_t, const std::function<bool()>&) = nullptr;
     int (World::*forces_fn_)() = nullptr;
+    // The spring's history (see save_history above); last, so that the members the viscous law's
+    // step reads keep their places.
+    std::vector<std::pair<std::uint64_t, std::uint64_t>> hkey_, wkey_;
+    std::vector<double> hxi_, hxi_next_, wxi_, wxi_next_;
+    std::vector<HistoryEntry> saved_pairs_, saved_walls_;  // sorted by key; between save and remap
+    bool history_pending_ = false;  // saved_* hold the history (a checkpoint's, or a save's)
+    std::vector<int> cross_pair_;   // the list pair each cross pair repeats
 };
 
 }  // namespace granflow::physics

@@ -37,6 +37,7 @@ const char* to_string(ColourBy c) {
     }
     return "?";
 }
+const char* to_string(TangentialLaw t) { return t == TangentialLaw::viscous ? "viscous" : "spring"; }
 const char* to_string(ForceUnit u) { return u == ForceUnit::newton ? "N" : "mg"; }
 
 bool parse_hex_colour(const std::string& text, std::array<int, 3>& out) {
@@ -871,6 +872,21 @@ void read_contact(Reader& r, Scene& s) {
     s.contact.gamma_s = r.number(s, "contact.gamma_s", Dim{0, 1, -1}, nonnegative(),
                                  reduced_default(r, s, 40, Dim{0, 1, -1}), "the paper's 40 reduced");
     s.contact.mu = r.number(s, "contact.mu", kDimless, nonnegative(), 0.4, "the paper's 0.4");
+    s.contact.tangential = r.choice<TangentialLaw>(
+        s, "contact.tangential", {{"viscous", TangentialLaw::viscous}, {"spring", TangentialLaw::spring}},
+        TangentialLaw::viscous);
+    // k_t / k_n of the Cundall-Strack spring (physics/laws.hpp): LAMMPS's default 2/7 (Silbert et
+    // al. 2001), for which a stuck bead's tangential oscillation (k_t (1/m + r^2/I) = 3.5 k_t/m)
+    // has the normal one's frequency; up to 1, where it is sqrt(3.5) faster than the normal
+    // oscillation that the time-step check (time.dt) measures, so larger ratios are refused.
+    const bool spring = s.contact.tangential == TangentialLaw::spring;
+    const bool given = r.present("contact.k_t_ratio");
+    s.contact.k_t_ratio = r.number(s, "contact.k_t_ratio", kDimless,
+                                   {[](double v) { return v > 0 && v <= 1; }, "must be in (0, 1]"},
+                                   2.0 / 7.0, "LAMMPS's and Silbert et al.'s 2/7");
+    if (given && !spring)
+        r.fail_value(s, "contact.k_t_ratio", s.contact.k_t_ratio,
+                     "only meaningful with contact.tangential = \"spring\"");
 }
 
 // [wall]: the grain-wall law, damped by wall.gamma or by wall.restitution (not both).
@@ -1085,11 +1101,21 @@ void read_run_settings(Reader& r, Scene& s) {
 }
 
 // [numerics]: the pair arithmetic (physics/pair_kernel.hpp) and the integrator (physics/integrate.hpp).
-void read_numerics(Reader& r, Scene& s) {
+void read_numerics(Reader& r, toml::table& root, Scene& s) {
     s.numerics.precision = r.choice(s, "numerics.precision",
                                     {{"double", Precision::double_}, {"mixed", Precision::mixed}},
                                     Precision::double_);
     s.numerics.fma = r.boolean(s, "numerics.fma", false);
+    // The spring's pair kernel (physics/pair_kernel.hpp, pair_kernel_spring) is the double formula
+    // as written: a choice it would not honour is refused rather than ignored.
+    if (s.contact.tangential == TangentialLaw::spring) {
+        if (s.numerics.precision != Precision::double_)
+            r.fail("numerics.precision", root.at_path("numerics.precision").node(),
+                   "contact.tangential = \"spring\" is computed in double precision only: use \"double\"");
+        if (s.numerics.fma)
+            r.fail("numerics.fma", root.at_path("numerics.fma").node(),
+                   "contact.tangential = \"spring\" has no fused multiply-adds: use false");
+    }
     s.numerics.integrator = r.choice<Integrator>(
         s, "numerics.integrator",
         {{"verlet", Integrator::verlet}, {"symplectic_euler", Integrator::symplectic_euler}}, Integrator::verlet);
@@ -1152,7 +1178,7 @@ Scene read(toml::table& root, const std::string& source,
     s.sink.enabled = r.boolean(s, "sink.enabled", true);
     read_window(r, s);
     read_run_settings(r, s);
-    read_numerics(r, s);
+    read_numerics(r, root, s);
     read_time(r, root, s);
     check_gate_times(r, root, s);
     read_clog(r, root, s);
@@ -1314,14 +1340,14 @@ toml::table geometry_table(const Geometry& g) {
 toml::table to_table(const Scene& s) {
     toml::array times;
     for (double t : s.snapshots.times) times.push_back(t);
-    return toml::table{
+    toml::table t{
         {"grains", toml::table{{"diameter", s.grains.diameter}, {"mass", s.grains.mass},
                                {"shape", to_string(s.grains.shape)},
                                {"polydispersity", s.grains.polydispersity}}},
         {"gravity", toml::table{{"g", s.gravity}}},
         {"contact", toml::table{{"normal", to_string(s.contact.normal)}, {"k_n", s.contact.k_n},
                                 {"gamma_n", s.contact.gamma_n}, {"gamma_s", s.contact.gamma_s},
-                                {"mu", s.contact.mu}}},
+                                {"mu", s.contact.mu}, {"tangential", to_string(s.contact.tangential)}}},
         {"wall", toml::table{{"k_n", s.wall.k_n}, {"gamma", s.wall.gamma},
                              {"damping_from_restitution", s.wall.damping_from_restitution},
                              {"restitution", s.wall.restitution},
@@ -1368,6 +1394,9 @@ toml::table to_table(const Scene& s) {
         {"vtk", toml::table{{"enabled", s.vtk.enabled}, {"interval", s.vtk.interval}}},
         {"contacts", toml::table{{"enabled", s.contact_list.enabled}, {"interval", s.contact_list.interval}}},
     };
+    if (s.contact.tangential == TangentialLaw::spring)
+        t["contact"].as_table()->insert("k_t_ratio", s.contact.k_t_ratio);
+    return t;
 }
 
 }  // namespace granflow::scene
