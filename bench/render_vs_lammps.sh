@@ -9,7 +9,7 @@
 #    (draw with OSMesa/llvmpipe + glReadPixels + RGBA->RGB, into a reused Image, as the run's
 #    picture worker draws), of write_png() (libpng, zlib, the file written), and the MP4 encoder's
 #    cost per frame (Mp4Sink frame() of all frames + end(), over the frames: swscale and x264
-#    preset medium, whose threads share the pinned CPU). "still" = render + png; "movie" = render
+#    at PRESET, whose threads share the pinned CPU). "still" = render + png; "movie" = render
 #    + mp4.
 #  - LAMMPS: bench/lammps/in.dump_image: the atoms read, nothing computed, a PNG `dump image`
 #    (type colour, each atom its diameter) every step of FRAMES - 1 steps (FRAMES images, step 0
@@ -18,11 +18,13 @@
 #    shaded spheres and the box, granflow flat discs, walls, the window and the overlay text.
 # Prints each round, then per state the medians and the ratio LAMMPS / granflow.
 #
-# Usage: bench/render_vs_lammps.sh [ROUNDS=5] [FRAMES=20]
+# Usage: bench/render_vs_lammps.sh [ROUNDS=5] [FRAMES=20] [PRESET=ultrafast]   (PRESET: the x264
+# preset of the movie column; ultrafast is movie.preset's default since issue 18)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 rounds=${1:-5}
 frames=${2:-20}
+preset=${3:-ultrafast}
 cpu=$(($(nproc) - 1))
 export OMP_NUM_THREADS=1
 command -v lmp >/dev/null || { echo "render_vs_lammps.sh: lmp (Debian's lammps) not found" >&2; exit 2; }
@@ -43,7 +45,7 @@ for ((r = 1; r <= rounds; r++)); do
         state=()
         zoom=1.9
         if [ "$s" = A ]; then state=(--state bench/states/A.csv); zoom=2.0; fi
-        taskset -c "$cpu" build/render_bench "$frames" contact medium "$tmp/gf.mp4" "${state[@]}" >"$tmp/gf_${s}_$r.txt"
+        taskset -c "$cpu" build/render_bench "$frames" contact "$preset" "$tmp/gf.mp4" "${state[@]}" >"$tmp/gf_${s}_$r.txt"
         rm -f "$tmp"/img/*
         taskset -c "$cpu" lmp -in bench/lammps/in.dump_image -var data "$tmp/$s.data" -var out "$tmp/img" \
             -var steps $((frames - 1)) -var zoom "$zoom" -log "$tmp/lmp_${s}_$r.log" -screen none -nocite >/dev/null

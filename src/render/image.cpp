@@ -50,6 +50,10 @@ void write_png(const std::string& path, const Image& image) {
     png.width = static_cast<png_uint_32>(image.width);
     png.height = static_cast<png_uint_32>(image.height);
     png.format = PNG_FORMAT_RGB;
+    // libpng's fast setting (png.h, PNG_IMAGE_FLAG_FAST: "cheaper compression, larger file"): the
+    // same pixels, zlib's fastest level and no per-row filter search; measured on 1280x720
+    // contact pictures in bench/RESULTS.md (issue 18).
+    png.flags = PNG_IMAGE_FLAG_FAST;
     const std::string part = path + ".part";
     const int ok = png_image_write_to_file(&png, part.c_str(), 0, image.pixels.data(),
                                            image.width * 3, nullptr);

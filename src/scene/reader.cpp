@@ -540,7 +540,7 @@ void read_outputs(Reader& r, toml::table& root, Scene& s) {
         s, "movie.preset",
         {{"ultrafast", "ultrafast"}, {"superfast", "superfast"}, {"veryfast", "veryfast"}, {"faster", "faster"},
          {"fast", "fast"}, {"medium", "medium"}, {"slow", "slow"}, {"slower", "slower"}, {"veryslow", "veryslow"}},
-        "veryfast");
+        "ultrafast");  // the cheapest to encode: docs/SCENE.md gives the measured trade-off
 
     s.snapshots.times = r.numbers(s, "snapshots.times", kTime, nonnegative());
     std::sort(s.snapshots.times.begin(), s.snapshots.times.end());

@@ -256,7 +256,7 @@ struct Movie {
     double interval = 0.01;       // movie.interval, s of simulated time between frames
     double fps = 30;              // movie.fps
     int crf = 20;                 // movie.crf, x264 quality 0 (lossless) .. 51
-    std::string preset = "veryfast";  // movie.preset, x264 speed/size trade-off
+    std::string preset = "ultrafast";  // movie.preset, x264 speed/size trade-off
 };
 
 // DIR/snapshot_t<time>.png at listed times ([snapshots]).
