@@ -14,25 +14,15 @@ tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 fail=0
 err() { echo "FAIL $*"; fail=1; }
+. "$(dirname "$0")/sweep_lib.sh"
 # As root (CI), in a container: shared memory between the ranks of this one machine.
 mpi() {  # mpi N ARGS...: granflow ARGS on N ranks
     local n=$1
     shift
     "$mpiexec" --allow-run-as-root --oversubscribe --mca btl self,vader -n "$n" "$bin" "$@"
 }
-runs=(000_width-reduced20_seed1 001_width-reduced20_seed2 002_width-reduced30_seed1 003_width-reduced30_seed2)
 until=1.0  # s: long enough (about 1.5 s of wall per run) that the SIGTERM mpirun forwards lands inside a run
-cp "$scene" "$tmp/scene.toml"
-cat >"$tmp/s.toml" <<EOF
-scene = "scene.toml"
-seeds = [1, 2]
-until = $until
-stats_from = 0.3
-set = ["movie.enabled=false", "snapshots.times=[]", "dump.enabled=false", "checkpoint.interval=0.1"]
-[[vary]]
-key = "channel.width"
-values = [{ reduced = 20 }, { reduced = 30 }]
-EOF
+small_sweep "$tmp" "$until"
 
 # What a sweep given again must find in DIR, from the run folders themselves: a run is complete
 # (summary not interrupted), to continue (a checkpoint, not complete) or to start. Which runs the
@@ -59,23 +49,6 @@ interrupted_mid_run() {  # interrupted_mid_run SUMMARY: interrupted before its e
         "$1" 2>/dev/null
 }
 
-# The run folders of two sweeps are the same bits, but for the summary's timings.
-same_runs() {  # same_runs WHAT DIR_A DIR_B
-    cmp -s "$2/sweep.csv" "$3/sweep.csv" || { err "$1: sweep.csv differs from the local sweep's"; diff "$2/sweep.csv" "$3/sweep.csv"; }
-    for r in "${runs[@]}"; do
-        for f in timeseries.csv state.csv exits.csv; do
-            cmp -s "$2/$r/$f" "$3/$r/$f" || err "$1: $r/$f differs from the local sweep's"
-        done
-        python3 - "$2/$r/summary.json" "$3/$r/summary.json" <<'PY' || err "$1: $r/summary.json differs from the local sweep's"
-import json, sys
-a, b = (json.load(open(p)) for p in sys.argv[1:])
-for s in (a, b):
-    for k in ("wall_seconds", "capture_seconds", "grain_steps_per_second"):
-        s.pop(k)
-sys.exit(0 if a == b else 1)
-PY
-    done
-}
 
 # 1. The local sweep, then the same sweep on 3 ranks: the same bits.
 "$bin" sweep "$tmp/s.toml" --out "$tmp/local" --jobs 2 >"$tmp/out" 2>"$tmp/err"

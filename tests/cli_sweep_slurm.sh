@@ -30,6 +30,7 @@ cleanup() {
 trap cleanup EXIT
 fail=0
 err() { echo "FAIL $*"; fail=1; }
+. "$(dirname "$0")/sweep_lib.sh"
 
 # --- The private cluster: one node (this machine), ports away from Slurm's 6817/6818.
 node=$(hostname -s)
@@ -88,34 +89,7 @@ fi
 echo "private Slurm up: $(sinfo -h -o '%P %D %t %N')"
 
 # --- The sweep: 4 runs of 1 s (about 1.5 s of wall each), as tests/cli_sweep_mpi.sh.
-runs=(000_width-reduced20_seed1 001_width-reduced20_seed2 002_width-reduced30_seed1 003_width-reduced30_seed2)
-cp "$scene" "$tmp/scene.toml"
-cat >"$tmp/s.toml" <<EOF
-scene = "scene.toml"
-seeds = [1, 2]
-until = 1.0
-stats_from = 0.3
-set = ["movie.enabled=false", "snapshots.times=[]", "dump.enabled=false", "checkpoint.interval=0.1"]
-[[vary]]
-key = "channel.width"
-values = [{ reduced = 20 }, { reduced = 30 }]
-EOF
-same_runs() {  # same_runs WHAT DIR_A DIR_B: the same bits but for the summaries' timings
-    cmp -s "$2/sweep.csv" "$3/sweep.csv" || { err "$1: sweep.csv differs from the local sweep's"; diff "$2/sweep.csv" "$3/sweep.csv"; }
-    for r in "${runs[@]}"; do
-        for f in timeseries.csv state.csv exits.csv; do
-            cmp -s "$2/$r/$f" "$3/$r/$f" || err "$1: $r/$f differs from the local sweep's"
-        done
-        python3 - "$2/$r/summary.json" "$3/$r/summary.json" <<'PY' || err "$1: $r/summary.json differs from the local sweep's"
-import json, sys
-a, b = (json.load(open(p)) for p in sys.argv[1:])
-for s in (a, b):
-    for k in ("wall_seconds", "capture_seconds", "grain_steps_per_second"):
-        s.pop(k)
-sys.exit(0 if a == b else 1)
-PY
-    done
-}
+small_sweep "$tmp" 1.0
 submit() {  # submit OUT LOG: the job id (the job runs in $tmp, writes the sweep into OUT, its output into LOG)
     (cd "$tmp" && GRANFLOW=$bin sbatch --parsable --ntasks=3 --overcommit --time=10 --output="$2" "$job" "$tmp/s.toml" "$1")
 }
