@@ -21,6 +21,7 @@
 #include <cstdint>
 #include <string>
 #include <utility>
+#include <type_traits>
 #include <vector>
 
 #include "physics/grains.hpp"
@@ -242,10 +243,13 @@ inline PairForce<float> pair_math_mixed(double xi, double yi, double ri, double 
         static_cast<float>(pwi), static_cast<float>(pwj), law, gs, mu, bad);
 }
 
-// Forces of pairs [k0, k1) of the list, portable: returns 1 if two touching grains share a
-// centre.
-template <class Normal, bool Friction, bool Fma = false>
-int pair_kernel_portable(const PairArrays<Normal>& a, int k0, int k1) {
+// Forces of pairs [k0, k1) of the list, portable, with the outputs in P: double (pair_math, into
+// a.pfx .. a.ptj) or float (numerics.precision = "mixed": pair_math_mixed, into a.qfx .. a.qtj,
+// the scalar reference of the sixteen-lane kernel, the same bits). Returns 1 if two touching
+// grains share a centre.
+template <class P, class Normal, bool Friction, bool Fma>
+int pair_kernel_portable_in(const PairArrays<Normal>& a, int k0, int k1) {
+    constexpr bool mixed = std::is_same_v<P, float>;
     const double* __restrict x = a.x;
     const double* __restrict y = a.y;
     const double* __restrict px = a.px;
@@ -254,10 +258,15 @@ int pair_kernel_portable(const PairArrays<Normal>& a, int k0, int k1) {
     const double* __restrict r = a.r;
     const int* __restrict first = a.first;
     const int* __restrict nbr = a.nbr;
-    double* __restrict pfx = a.pfx;
-    double* __restrict pfy = a.pfy;
-    double* __restrict pti = a.pti;
-    double* __restrict ptj = a.ptj;
+    P* __restrict pfx;
+    P* __restrict pfy;
+    P* __restrict pti;
+    P* __restrict ptj;
+    if constexpr (mixed) {
+        pfx = a.qfx, pfy = a.qfy, pti = a.qti, ptj = a.qtj;
+    } else {
+        pfx = a.pfx, pfy = a.pfy, pti = a.pti, ptj = a.ptj;
+    }
     const Normal law = a.law;
     const double gs = a.gs, mu = a.mu;
     int coincident = 0;
@@ -267,9 +276,13 @@ int pair_kernel_portable(const PairArrays<Normal>& a, int k0, int k1) {
         // Without friction the spins are not read.
         const double pwi = Friction ? pw[i] : 0.0, pwj = Friction ? pw[j] : 0.0;
         bool bad = false;
-        const PairForce<double> o =
-            pair_math<Friction, Fma>(x[i], y[i], r[i], px[i], py[i], pwi, x[j], y[j], r[j], px[j],
-                                     py[j], pwj, law, gs, mu, bad);
+        PairForce<P> o;
+        if constexpr (mixed)
+            o = pair_math_mixed<Friction, Fma>(x[i], y[i], r[i], px[i], py[i], pwi, x[j], y[j], r[j],
+                                               px[j], py[j], pwj, law, gs, mu, bad);
+        else
+            o = pair_math<Friction, Fma>(x[i], y[i], r[i], px[i], py[i], pwi, x[j], y[j], r[j], px[j],
+                                         py[j], pwj, law, gs, mu, bad);
         coincident |= bad ? 1 : 0;
         if constexpr (Friction) {
             pti[k] = o.ti;
@@ -280,43 +293,13 @@ int pair_kernel_portable(const PairArrays<Normal>& a, int k0, int k1) {
     }
     return coincident;
 }
-
-// The mixed-precision forces of pairs [k0, k1), portable (pair_math_mixed per pair; the outputs in
-// float, a.qfx .. a.qtj): the scalar reference of the sixteen-lane kernel, the same bits.
+template <class Normal, bool Friction, bool Fma = false>
+int pair_kernel_portable(const PairArrays<Normal>& a, int k0, int k1) {
+    return pair_kernel_portable_in<double, Normal, Friction, Fma>(a, k0, k1);
+}
 template <class Normal, bool Friction, bool Fma>
 int pair_kernel_portable_mixed(const PairArrays<Normal>& a, int k0, int k1) {
-    const double* __restrict x = a.x;
-    const double* __restrict y = a.y;
-    const double* __restrict px = a.px;
-    const double* __restrict py = a.py;
-    const double* __restrict pw = a.pw;
-    const double* __restrict r = a.r;
-    const int* __restrict first = a.first;
-    const int* __restrict nbr = a.nbr;
-    float* __restrict qfx = a.qfx;
-    float* __restrict qfy = a.qfy;
-    float* __restrict qti = a.qti;
-    float* __restrict qtj = a.qtj;
-    const Normal law = a.law;
-    const double gs = a.gs, mu = a.mu;
-    int coincident = 0;
-#pragma omp simd reduction(| : coincident)
-    for (int k = k0; k < k1; ++k) {
-        const int i = first[k], j = nbr[k];
-        const double pwi = Friction ? pw[i] : 0.0, pwj = Friction ? pw[j] : 0.0;
-        bool bad = false;
-        const PairForce<float> o =
-            pair_math_mixed<Friction, Fma>(x[i], y[i], r[i], px[i], py[i], pwi, x[j], y[j], r[j],
-                                           px[j], py[j], pwj, law, gs, mu, bad);
-        coincident |= bad ? 1 : 0;
-        if constexpr (Friction) {
-            qti[k] = o.ti;
-            qtj[k] = o.tj;
-        }
-        qfx[k] = o.fx;
-        qfy[k] = o.fy;
-    }
-    return coincident;
+    return pair_kernel_portable_in<float, Normal, Friction, Fma>(a, k0, k1);
 }
 
 // The pair kernel of the Cundall-Strack spring (contact.tangential = "spring", laws.hpp): the same
