@@ -19,15 +19,11 @@ import tempfile
 
 import numpy as np
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from checks import check, done  # noqa: E402
+
 script = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "scripts", "avalanches.py")
-fail = 0
 
-
-def check(ok, what):
-    global fail
-    if not ok:
-        print("FAIL", what)
-        fail = 1
 
 
 def make(d, case_sizes):
@@ -73,6 +69,4 @@ with tempfile.TemporaryDirectory() as tmp:
     check(float(u["ks_p"]) < 0.01, "uniform sizes not rejected: p = %s" % u["ks_p"])
     check(abs(float(u["cv"]) - math.sqrt((21 ** 2 - 1) / 12) / 30) < 0.02, "uniform CV %s" % u["cv"])
     print(g["mean"], g["tail_q"], g["ks_p"], u["ks_p"], u["cv"])
-if fail == 0:
-    print("avalanches fit: all checks passed")
-sys.exit(fail)
+done("avalanches fit")

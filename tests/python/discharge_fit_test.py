@@ -25,6 +25,9 @@ import sys
 
 import numpy as np
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from checks import check, done  # noqa: E402
+
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "scripts"))
 import discharge_fit as df  # noqa: E402
 
@@ -38,13 +41,7 @@ def law(D):
     return C_true * rho * math.sqrt(g) * (D - k_true * d) ** 1.5
 
 
-failures = []
 
-
-def check(ok, what):
-    print(("ok   " if ok else "FAIL ") + what)
-    if not ok:
-        failures.append(what)
 
 
 # 1. Exact data.
@@ -80,6 +77,4 @@ check(abs(r2 - r * r) < 1e-12, f"equal weights: R^2 = {r2:.12f}, Pearson r^2 = {
 n = np.arange(1, 201)
 check(abs(df.slope(0.35 + n / 800.0, n) - 800.0) < 1e-9, "slope of constant-rate exits = 800 beads/s")
 
-if failures:
-    sys.exit(f"{len(failures)} check(s) failed")
-print("all checks passed")
+done("discharge fit")

@@ -18,16 +18,12 @@ import tempfile
 
 import numpy as np
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from checks import check, done  # noqa: E402
+
 here = os.path.dirname(os.path.abspath(__file__))
 script = os.path.join(here, "..", "..", "scripts", "phase_diagram.py")
-fail = 0
 
-
-def check(ok, what):
-    global fail
-    if not ok:
-        print("FAIL", what)
-        fail = 1
 
 
 def write_sweep(d, rows):
@@ -89,6 +85,4 @@ with tempfile.TemporaryDirectory() as tmp:
         pts = list(csv.DictReader(f))
     check(all(p["dense"] == "0" for p in pts), "--by 4.5: onsets at 6 s counted dense: %s" % pts)
 
-if fail == 0:
-    print("phase diagram fit: all checks passed")
-sys.exit(fail)
+done("phase diagram fit")
