@@ -11,23 +11,11 @@ tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 fail=0
 err() { echo "FAIL $*"; fail=1; }
+. "$(dirname "$0")/sweep_lib.sh"
 runs=(000_width-reduced20_seed1 001_width-reduced20_seed2 002_width-reduced30_seed1 003_width-reduced30_seed2)
 until=0.6
 # The base scene is a copy, changed at the end to check that a changed base scene is refused too.
 cp "$scene" "$tmp/scene.toml"
-sweep_file() {  # sweep_file FILE UNTIL SEEDS
-    cat >"$1" <<EOF
-scene = "scene.toml"
-seeds = $3
-until = $2
-stats_from = 0.3
-# A checkpoint every 0.1 s: its first one shows the test that a run is under way.
-set = ["movie.enabled=false", "snapshots.times=[]", "dump.enabled=false", "checkpoint.interval=0.1"]
-[[vary]]
-key = "channel.width"
-values = [{ reduced = 20 }, { reduced = 30 }]
-EOF
-}
 sweep_file "$tmp/s.toml" $until "[1, 2]"
 
 # 1. An uninterrupted sweep: complete, one row per run with the right values.

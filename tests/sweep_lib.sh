@@ -1,21 +1,27 @@
-# Shared by tests/cli_sweep_mpi.sh and tests/cli_sweep_slurm.sh (sourced): the small sweep both
-# run and the comparison of two sweeps' run folders. Needs $scene and an err() function.
+# Shared by tests/cli_sweep.sh, cli_sweep_mpi.sh and cli_sweep_slurm.sh (sourced): the small sweep
+# they run and the comparison of two sweeps' run folders. Needs $scene and an err() function.
 
-# small_sweep DIR UNTIL: DIR/scene.toml (a copy of $scene) and DIR/s.toml, a sweep of 4 runs
-# (widths 20 and 30 d, seeds 1 and 2) of UNTIL seconds with a checkpoint every 0.1 s; sets runs
-# to the names of their folders.
-small_sweep() {
-    cp "$scene" "$1/scene.toml"
-    cat >"$1/s.toml" <<EOF_SWEEP
+# sweep_file FILE UNTIL SEEDS: a sweep of the widths 20 and 30 d over SEEDS (a TOML list) of
+# UNTIL seconds, pictures off, a checkpoint every 0.1 s, on the base scene scene.toml beside it.
+sweep_file() {
+    cat >"$1" <<EOF_SWEEP
 scene = "scene.toml"
-seeds = [1, 2]
+seeds = $3
 until = $2
 stats_from = 0.3
+# A checkpoint every 0.1 s: its first one shows a test that a run is under way.
 set = ["movie.enabled=false", "snapshots.times=[]", "dump.enabled=false", "checkpoint.interval=0.1"]
 [[vary]]
 key = "channel.width"
 values = [{ reduced = 20 }, { reduced = 30 }]
 EOF_SWEEP
+}
+
+# small_sweep DIR UNTIL: DIR/scene.toml (a copy of $scene) and DIR/s.toml, the sweep_file of seeds
+# 1 and 2 (4 runs); sets runs to the names of their folders.
+small_sweep() {
+    cp "$scene" "$1/scene.toml"
+    sweep_file "$1/s.toml" "$2" "[1, 2]"
     runs=(000_width-reduced20_seed1 001_width-reduced20_seed2 002_width-reduced30_seed1 003_width-reduced30_seed2)
 }
 
