@@ -144,7 +144,11 @@ KickOut kick(const StepArrays& a, int b, int e, double dt, double grav, const Re
             }
         }
         bad |= static_cast<int>(!(guard_inside(x[i], y[i], box, open_below) & (ok == 0)));
-        ymin = std::min(ymin, y[i]);
+        // std::min's value, written as a select of values: std::min returns a reference, which
+        // GCC 12 vectorised as a masked gather from &ymin or &y[i] (half of this loop's time on
+        // state B, perf annotate); the same result for every y (a NaN keeps ymin, as before).
+        const double yi = y[i];
+        ymin = yi < ymin ? yi : ymin;
     }
     return {ymin, bad};
 }
