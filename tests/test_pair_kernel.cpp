@@ -12,6 +12,7 @@
 #include <random>
 #include <vector>
 
+#include "physics/neighbours.hpp"
 #include "physics/pair_kernel.hpp"
 
 using namespace granflow::physics;
@@ -21,6 +22,26 @@ namespace {
 struct Case {
     Grains g;
     std::vector<int> first, nbr;
+    // The mixed kernel's inputs: reference positions (as a neighbour list's x0, up to 0.05 from
+    // the positions, a skin's scale) and each pair's reference difference.
+    Doubles x0, y0;
+    std::vector<float> drx, dry;
+    void references(unsigned seed) {
+        std::mt19937_64 rng(seed);
+        std::uniform_real_distribution<double> u(-0.05, 0.05);
+        x0.resize(g.size());
+        y0.resize(g.size());
+        for (std::size_t i = 0; i < g.size(); ++i) {
+            x0[i] = g.x[i] + u(rng);
+            y0[i] = g.y[i] + u(rng);
+        }
+        drx.resize(first.size());
+        dry.resize(first.size());
+        for (std::size_t k = 0; k < first.size(); ++k) {
+            drx[k] = reference_difference(x0[first[k]], x0[nbr[k]]);
+            dry[k] = reference_difference(y0[first[k]], y0[nbr[k]]);
+        }
+    }
 };
 
 // n grains in a square of side L (diameter ~1), every pair closer than 1.3 listed in row order;
@@ -49,6 +70,7 @@ Case make_case(int n, double L, unsigned seed, int spread) {
                 c.nbr.push_back(j);
             }
         }
+    c.references(seed + 1);
     return c;
 }
 
@@ -62,18 +84,32 @@ PairArrays<Normal> arrays_of(const Case& c, const Normal& law, std::vector<doubl
                                   f.data() + 2 * np, f.data() + 3 * np, law, 0.7, 0.5, rec);
 }
 
-// The same for the mixed-precision kernels: float outputs in q (four blocks of the pair count).
+// The same for the mixed-precision kernels: float outputs in q (four blocks of the pair count),
+// the case's references, float records rec (nullptr: the kernel reads the double arrays).
 template <class Normal>
 PairArrays<Normal> mixed_arrays_of(const Case& c, const Normal& law, std::vector<float>& q,
-                                   const double* rec) {
+                                   const FloatRecords* rec) {
     const std::size_t np = c.first.size();
     PairArrays<Normal> pa = PairArrays<Normal>::of(c.g, c.first.data(), c.nbr.data(), nullptr,
-                                                   nullptr, nullptr, nullptr, law, 0.7, 0.5, rec);
+                                                   nullptr, nullptr, nullptr, law, 0.7, 0.5,
+                                                   nullptr);
     pa.qfx = q.data();
     pa.qfy = q.data() + np;
     pa.qti = q.data() + 2 * np;
     pa.qtj = q.data() + 3 * np;
+    pa.x0 = c.x0.data();
+    pa.y0 = c.y0.data();
+    pa.drx = c.drx.data();
+    pa.dry = c.dry.data();
+    pa.frec = rec;
     return pa;
+}
+
+FloatRecords float_records(const Case& c) {
+    FloatRecords fr;
+    fr.resize(c.g.size());
+    fr.pack(c.g, c.x0.data(), c.y0.data(), 0, static_cast<int>(c.g.size()));
+    return fr;
 }
 
 // The mixed-precision kernels (numerics.precision = "mixed", with and without fma): sixteen
@@ -81,15 +117,13 @@ PairArrays<Normal> mixed_arrays_of(const Case& c, const Normal& law, std::vector
 template <class Normal, bool Friction, bool Fma>
 void expect_same_bits_mixed(const Case& c, const Normal& law, int k0, int k1, bool records) {
     const int np = static_cast<int>(c.first.size());
-    GrainRecords rec;
-    rec.resize(c.g.size());
-    rec.pack(c.g, 0, static_cast<int>(c.g.size()));
+    const FloatRecords fr = float_records(c);
     std::vector<float> a(4 * static_cast<std::size_t>(np), -1.0f), b = a;
-    const double* r = records ? rec.data() : nullptr;
+    const FloatRecords* r = records ? &fr : nullptr;
     const int ca =
         pair_kernel_avx512<Normal, Friction, true, Fma>(mixed_arrays_of(c, law, a, r), k0, k1);
-    const int cb =
-        pair_kernel_portable_mixed<Normal, Friction, Fma>(mixed_arrays_of(c, law, b, r), k0, k1);
+    const int cb = pair_kernel_portable_mixed<Normal, Friction, Fma>(
+        mixed_arrays_of(c, law, b, nullptr), k0, k1);
     EXPECT_EQ(ca, cb);
     for (int k = 0; k < 4 * np; ++k)
         ASSERT_EQ(std::memcmp(&a[k], &b[k], sizeof(float)), 0)
@@ -210,4 +244,61 @@ TEST(PairKernel, ChoicesStayNearTheDoubleFormula) {
     check_choice_errors<HertzB, false>(HertzB{2.0e5, 3.0});
     check_choice_errors<HertzA, true>(HertzA{2.0e5, 3.0});
     check_choice_errors<Linear, true>(Linear{1.0e4, 2.0});
+}
+
+// FloatRecords::pack with AVX-512 (sixteen grains in registers, the records transposed there)
+// against its plain loop, byte for byte, over ranges starting and ending off the blocks of 16.
+TEST(PairKernel, FloatRecordsPackLikeThePlainLoop) {
+    if (!avx512_kernel_supported())
+        GTEST_SKIP() << "no AVX-512 kernel here: " << pair_kernel_description();
+    const Case c = make_case(203, 14.0, 11u, 1);
+    const int n = static_cast<int>(c.g.size());
+    for (auto [b, e] : {std::pair{0, n}, std::pair{3, n - 5}, std::pair{16, 48}, std::pair{5, 12}}) {
+        FloatRecords a, p;
+        a.resize(c.g.size());
+        p.resize(c.g.size());
+        for (FloatRecords* q : {&a, &p}) {  // every slot defined, so untouched ones compare too
+            std::fill(q->records(), q->records() + FloatRecords::kStride * n, -1.0f);
+            for (int k = 0; k < FloatRecords::kFields; ++k)
+                std::fill(q->field(k), q->field(k) + n, -1.0f);
+        }
+        a.pack(c.g, c.x0.data(), c.y0.data(), b, e);
+        p.pack_plain(c.g, c.x0.data(), c.y0.data(), b, e);
+        ASSERT_EQ(std::memcmp(a.records(), p.records(), sizeof(float) * FloatRecords::kStride * n), 0)
+            << "records, range " << b << ", " << e;
+        for (int k = 0; k < FloatRecords::kFields; ++k)
+            ASSERT_EQ(std::memcmp(a.field(k), p.field(k), sizeof(float) * n), 0)
+                << "field " << k << ", range " << b << ", " << e;
+    }
+}
+
+// The mixed kernel's relative position is the pair's reference difference plus the grains'
+// displacements since the list's build, each a float of the size of a diameter or of the skin,
+// so its precision does not depend on where the grains are. The same case moved by 3e4 diameters
+// (a float's spacing there, 2e-3, is larger than most of the case's overlaps): the mixed forces
+// stay within check_choice_errors' tolerance (1e-4 of the largest force) of the double formula
+// evaluated on the moved grains, and so do they at the origin. Rounding the coordinates to float
+// instead would miss by up to the force of a 2e-3 overlap (checked: the test fails when
+// mixed_grain rounds x and x0 separately).
+TEST(PairKernel, MixedPrecisionDoesNotDependOnTheCoordinates) {
+    const HertzB law{2.0e5, 3.0};
+    for (double shift : {0.0, 3.0e4}) {
+        Case c = make_case(400, 14.0, 3u, 1);
+        for (std::size_t i = 0; i < c.g.size(); ++i) {
+            c.g.x[i] += shift;
+            c.g.y[i] += shift;
+        }
+        c.references(4u);
+        const int np = static_cast<int>(c.first.size());
+        std::vector<double> d(4 * static_cast<std::size_t>(np));
+        std::vector<float> q(4 * static_cast<std::size_t>(np));
+        pair_kernel_portable<HertzB, true>(arrays_of(c, law, d, nullptr), 0, np);
+        pair_kernel_portable_mixed<HertzB, true, false>(mixed_arrays_of(c, law, q, nullptr), 0, np);
+        double scale = 0;
+        for (double v : d) scale = std::max(scale, std::abs(v));
+        ASSERT_GT(scale, 0);
+        for (int k = 0; k < 4 * np; ++k)
+            ASSERT_NEAR(static_cast<double>(q[k]), d[k], 1e-4 * scale)
+                << "shift " << shift << ", array " << k / np << ", pair " << k % np;
+    }
 }

@@ -6,6 +6,8 @@
 // by the linker for every caller of that name, so this file defines only names that involve AVX-512
 // (simd::, avx512, isa_avx512), never an inline function baseline code also calls
 // (tests/check_avx512_symbols.sh checks the object's symbols).
+#include <algorithm>
+
 #include "physics/integrate.hpp"
 #include "physics/pair_kernel.hpp"
 
@@ -18,7 +20,7 @@ namespace granflow::physics {
 template <class Normal, bool Friction, bool Mixed, bool Fma>
 int pair_kernel_avx512(const PairArrays<Normal>& a, int k0, int k1) {
     if constexpr (Mixed)
-        return a.rec ? pair_kernel_avx512_mixed_impl<Normal, Friction, true, Fma>(a, k0, k1)
+        return a.frec ? pair_kernel_avx512_mixed_impl<Normal, Friction, true, Fma>(a, k0, k1)
                      : pair_kernel_avx512_mixed_impl<Normal, Friction, false, Fma>(a, k0, k1);
     else
         return a.rec ? pair_kernel_avx512_impl<Normal, Friction, true, Fma>(a, k0, k1)
@@ -60,6 +62,41 @@ void pack_records_avx512(double* q, const Grains& g, int b, int e) {
         o[4] = pw[i];
         o[5] = r[i];
     }
+}
+
+void pack_frecords_avx512(FloatRecords& q, const Grains& g, const double* x0, const double* y0,
+                          int b, int e) {
+    using simd::V16;
+    const double* __restrict x = g.x.data();
+    const double* __restrict y = g.y.data();
+    const double* __restrict px = g.px.data();
+    const double* __restrict py = g.py.data();
+    const double* __restrict pw = g.pw.data();
+    const double* __restrict r = g.r.data();
+    float* __restrict rec = q.records();
+    float* __restrict out[FloatRecords::kFields];
+    for (int k = 0; k < FloatRecords::kFields; ++k) out[k] = q.field(k);
+    // Up to the first multiple of 16 one by one, so that the records (32 bytes each) are stored
+    // aligned by sixteen; then sixteen grains per round; the rest one by one.
+    int i = b;
+    const int head = std::min(e, (b + 15) / 16 * 16);
+    q.pack_plain(g, x0, y0, i, head);
+    i = head;
+    auto cvt = [](const double* p, int at) {
+        return simd::to_float(simd::V8(_mm512_loadu_pd(p + at)), simd::V8(_mm512_loadu_pd(p + at + 8)));
+    };
+    auto cvt_diff = [](const double* p, const double* p0, int at) {
+        return simd::to_float(
+            simd::V8(_mm512_sub_pd(_mm512_loadu_pd(p + at), _mm512_loadu_pd(p0 + at))),
+            simd::V8(_mm512_sub_pd(_mm512_loadu_pd(p + at + 8), _mm512_loadu_pd(p0 + at + 8))));
+    };
+    for (; i + 16 <= e; i += 16) {
+        const V16 f[6] = {cvt_diff(x, x0, i), cvt_diff(y, y0, i), cvt(px, i),
+                          cvt(py, i),         cvt(pw, i),         cvt(r, i)};
+        for (int k = 0; k < FloatRecords::kFields; ++k) _mm512_storeu_ps(out[k] + i, f[k].v);
+        simd::store_frecords(rec + static_cast<std::ptrdiff_t>(FloatRecords::kStride) * i, f);
+    }
+    q.pack_plain(g, x0, y0, i, e);
 }
 
 }  // namespace granflow::physics

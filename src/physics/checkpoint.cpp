@@ -238,6 +238,7 @@ void Checkpoint::load(std::string_view record, World& w, Sources& src) {
     // would sort the grains differently) changes nothing either; then that list is the World's.
     NeighbourList built;
     built.set_wall_radii(w.list_.wall_radii());
+    built.set_reference_differences(w.list_.reference_differences());
     if (current && !rebuild(built, g))
         throw CheckpointError(
             "checkpoint does not fit this scene (the neighbour list did not rebuild in order)");

@@ -144,6 +144,17 @@ void NeighbourList::finish(const Grains& g) {
 
     x0_ = g.x;
     y0_ = g.y;
+    drx_.clear();
+    dry_.clear();
+    if (reference_differences_) {
+        drx_.resize(nbr_.size());
+        dry_.resize(nbr_.size());
+        for (std::size_t k = 0; k < nbr_.size(); ++k) {
+            const int i = first_[k], j = nbr_[k];
+            drx_[k] = reference_difference(x0_[i], x0_[j]);
+            dry_[k] = reference_difference(y0_[i], y0_[j]);
+        }
+    }
     generation_ = g.generation;
     ++builds_;
 }

@@ -109,6 +109,12 @@ class CellList {
     std::vector<int> start_, fill_, items_, cell_;
 };
 
+// The reference difference of a pair from its grains' reference positions: the double
+// difference rounded to float once (NeighbourList::drx_, the team's cross pairs).
+inline float reference_difference(double a, double b) {
+    return static_cast<float>(a - b);
+}
+
 class NeighbourList {
   public:
     // Sorts the grains by cell (unless brute force) and lists every pair within r_i + r_j + skin.
@@ -148,6 +154,13 @@ class NeighbourList {
     // Transpose: for grain j, in_pair_[in_row_[j] .. in_row_[j+1]) are the pair indices k with
     // nbr_[k] == j, ascending.
     std::vector<int> in_row_, in_pair_;
+    // Per pair k, with reference_differences(true) (numerics.precision = "mixed"): the pair's
+    // relative position at the build rounded to float, drx_[k] = fl(x0_i - x0_j), dry_[k] =
+    // fl(y0_i - y0_j) for (i, j) = (first_[k], nbr_[k]) (reference_difference): the mixed kernel
+    // adds the grains' float displacements since the build to it (FloatRecords). Empty otherwise.
+    std::vector<float> drx_, dry_;
+    void set_reference_differences(bool on) { reference_differences_ = on; }
+    bool reference_differences() const { return reference_differences_; }
     // Walls within r_i + skin of grain i: wall_[wall_row_[i] .. wall_row_[i+1]) (segment indices);
     // wall_first_[q] is the grain of candidate q.
     std::vector<int> wall_row_, wall_, wall_first_;
@@ -185,6 +198,7 @@ class NeighbourList {
     const std::vector<Segment>* walls_ = nullptr;
     std::vector<double> wall_radius_;
     Doubles x0_, y0_;
+    bool reference_differences_ = false;
     double skin_ = 0;
     std::uint64_t generation_ = ~0ULL, builds_ = 0;
 };

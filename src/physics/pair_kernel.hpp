@@ -96,6 +96,88 @@ class GrainRecords {
     double* base_ = nullptr;
 };
 
+class FloatRecords;
+// FloatRecords::pack of grains [b, e) with AVX-512 (avx512.cpp; only when
+// avx512_kernel_supported()).
+void pack_frecords_avx512(FloatRecords& q, const Grains& g, const double* x0, const double* y0,
+                          int b, int e);
+
+// What the mixed-precision kernel (numerics.precision = "mixed") reads of each grain, in float:
+// its displacement since the neighbour list's build u = (x - x0, y - y0), its predicted velocity
+// (px, py, pw) and its radius r, each rounded from the double value once. Held twice: as 32-byte
+// records of eight floats (the six fields and two unused slots), read for the second grain of
+// each pair (sixteen records and a transpose in registers), and as six arrays of floats, read for
+// the first grains (consecutive rows of the list: two contiguous loads and a permute per field).
+// The pair's relative position is then the list's per-pair reference difference
+// fl(x0_i - x0_j) (NeighbourList::drx_) plus u_i - u_j, each term a float of the size of a
+// diameter or of the skin: its precision does not depend on how far from the origin the grains
+// are (docs/ACCURACY.md, "Where single precision is safe"). Packed after the drift or a list
+// build, when the list has more pairs than grains (as GrainRecords); read by the AVX-512 kernel.
+class FloatRecords {
+  public:
+    static constexpr int kStride = 8;  // floats per record
+    static constexpr int kFields = 6;  // ux, uy, px, py, pw, r
+    void resize(std::size_t n) {
+        // The arrays are read in windows of 32 floats from any first grain up to n - 32, and
+        // each starts on a cache line.
+        soa_n_ = (n + 15) / 16 * 16;
+        soa_at_ = (kStride * n + 15) / 16 * 16;
+        const std::size_t need = soa_at_ + kFields * soa_n_ + 16;
+        if (buf_.size() < need) buf_.resize(need);
+    }
+    // Grains [b, e) of g, displacements against the reference positions x0, y0.
+    void pack(const Grains& g, const double* x0, const double* y0, int b, int e) {
+#if defined(GRANFLOW_HAVE_AVX512_KERNEL)
+        // Sixteen grains at a time in registers (avx512.cpp), the same values; the loop below
+        // was a sixth of a step on state A.
+        if (avx512_kernel_supported()) {
+            pack_frecords_avx512(*this, g, x0, y0, b, e);
+            return;
+        }
+#endif
+        pack_plain(g, x0, y0, b, e);
+    }
+    void pack_plain(const Grains& g, const double* x0, const double* y0, int b, int e) {
+        const double* __restrict x = g.x.data();
+        const double* __restrict y = g.y.data();
+        const double* __restrict px = g.px.data();
+        const double* __restrict py = g.py.data();
+        const double* __restrict pw = g.pw.data();
+        const double* __restrict r = g.r.data();
+        float* __restrict q = records();
+        float* __restrict f[kFields];
+        for (int k = 0; k < kFields; ++k) f[k] = field(k);
+        for (int i = b; i < e; ++i) {
+            const float v[kFields] = {static_cast<float>(x[i] - x0[i]),
+                                      static_cast<float>(y[i] - y0[i]),
+                                      static_cast<float>(px[i]),
+                                      static_cast<float>(py[i]),
+                                      static_cast<float>(pw[i]),
+                                      static_cast<float>(r[i])};
+            float* __restrict o = q + static_cast<std::ptrdiff_t>(kStride) * i;
+            for (int k = 0; k < kFields; ++k) {
+                o[k] = v[k];
+                f[k][i] = v[k];
+            }
+            o[6] = o[7] = 0.0f;
+        }
+    }
+    // The records from the buffer's first cache line on (found from the buffer on each call, so
+    // that a copy points into its own buffer).
+    const float* records() const { return const_cast<FloatRecords*>(this)->records(); }
+    float* records() {
+        const auto addr = reinterpret_cast<std::uintptr_t>(buf_.data());
+        return buf_.data() + ((64 - addr % 64) % 64) / sizeof(float);
+    }
+    // Field k (0 ux, 1 uy, 2 px, 3 py, 4 pw, 5 r) of every grain.
+    const float* field(int k) const { return records() + soa_at_ + k * soa_n_; }
+    float* field(int k) { return records() + soa_at_ + k * soa_n_; }
+
+  private:
+    std::vector<float> buf_;
+    std::size_t soa_at_ = 0, soa_n_ = 0;  // where the arrays start, and each one's length
+};
+
 template <class Normal>
 struct PairArrays {
     const double *x, *y, *px, *py, *pw, *r;
@@ -108,6 +190,13 @@ struct PairArrays {
     // The outputs of the mixed-precision kernels (numerics.precision = "mixed"), per pair in
     // single precision, instead of pfx .. ptj; set by the caller after of().
     float *qfx = nullptr, *qfy = nullptr, *qti = nullptr, *qtj = nullptr;
+    // Their inputs besides the grains' arrays: the neighbour list's reference positions (x0, y0,
+    // NeighbourList::x0()), each pair's reference difference (drx[k], dry[k] = fl(x0_i - x0_j),
+    // fl(y0_i - y0_j): NeighbourList::drx_), and the FloatRecords of the grains for the AVX-512
+    // kernel (or nullptr: it reads the double arrays, as without GrainRecords).
+    const double *x0 = nullptr, *y0 = nullptr;
+    const float *drx = nullptr, *dry = nullptr;
+    const FloatRecords* frec = nullptr;
 
     // The arrays of grains g, pairs (first[k], nbr[k]), outputs per pair.
     static PairArrays of(const Grains& g, const int* first, const int* nbr, double* fx, double* fy,
@@ -229,23 +318,33 @@ inline PairForce<T> pair_math(T xi, T yi, T ri, T pxi, T pyi, T pwi, T xj, T yj,
                                         law, gs, mu, bad, std::forward<Detail>(detail));
 }
 
-// The mixed-precision pair of grains i and j: differences in double, rounded to float, and the
-// rest of the formula in float (pair_math_rel). The portable kernel's arithmetic, and the test's
-// reference for the sixteen-lane kernel.
+// The mixed-precision pair of grains i and j (numerics.precision = "mixed"): each grain's
+// displacement since the list's build and its predicted velocity, spin and radius rounded to
+// float (what FloatRecords holds), the relative position as the pair's reference difference
+// (drx, dry: fl(x0_i - x0_j), fl(y0_i - y0_j)) plus the difference of the displacements, the
+// relative velocity as the difference of the rounded velocities, and the rest of the formula in
+// float (pair_math_rel). The portable kernel's arithmetic, and the tests' reference for the
+// sixteen-lane kernel.
+struct MixedGrain {
+    float ux, uy, px, py, pw, r;
+};
+inline MixedGrain mixed_grain(double x, double y, double x0, double y0, double px, double py,
+                              double pw, double r) {
+    return {static_cast<float>(x - x0), static_cast<float>(y - y0), static_cast<float>(px),
+            static_cast<float>(py),     static_cast<float>(pw),     static_cast<float>(r)};
+}
 template <bool Friction, bool Fma, class Normal>
-inline PairForce<float> pair_math_mixed(double xi, double yi, double ri, double pxi, double pyi,
-                                        double pwi, double xj, double yj, double rj, double pxj,
-                                        double pyj, double pwj, const Normal& law, double gs,
-                                        double mu, bool& bad) {
-    return pair_math_rel<Friction, Fma>(
-        static_cast<float>(xi - xj), static_cast<float>(yi - yj), static_cast<float>(ri),
-        static_cast<float>(rj), static_cast<float>(pxi - pxj), static_cast<float>(pyi - pyj),
-        static_cast<float>(pwi), static_cast<float>(pwj), law, gs, mu, bad);
+inline PairForce<float> pair_math_mixed(const MixedGrain& i, const MixedGrain& j, float drx,
+                                        float dry, const Normal& law, double gs, double mu,
+                                        bool& bad) {
+    return pair_math_rel<Friction, Fma>(drx + (i.ux - j.ux), dry + (i.uy - j.uy), i.r, j.r,
+                                        i.px - j.px, i.py - j.py, i.pw, j.pw, law, gs, mu, bad);
 }
 
 // Forces of pairs [k0, k1) of the list, portable, with the outputs in P: double (pair_math, into
-// a.pfx .. a.ptj) or float (numerics.precision = "mixed": pair_math_mixed, into a.qfx .. a.qtj,
-// the scalar reference of the sixteen-lane kernel, the same bits). Returns 1 if two touching
+// a.pfx .. a.ptj) or float (numerics.precision = "mixed": pair_math_mixed from the double arrays
+// and a.x0, a.y0, a.drx, a.dry, into a.qfx .. a.qtj, the scalar reference of the sixteen-lane
+// kernel, the same bits). Returns 1 if two touching
 // grains share a centre.
 template <class P, class Normal, bool Friction, bool Fma>
 int pair_kernel_portable_in(const PairArrays<Normal>& a, int k0, int k1) {
@@ -258,6 +357,10 @@ int pair_kernel_portable_in(const PairArrays<Normal>& a, int k0, int k1) {
     const double* __restrict r = a.r;
     const int* __restrict first = a.first;
     const int* __restrict nbr = a.nbr;
+    const double* __restrict x0 = a.x0;
+    const double* __restrict y0 = a.y0;
+    const float* __restrict drx = a.drx;
+    const float* __restrict dry = a.dry;
     P* __restrict pfx;
     P* __restrict pfy;
     P* __restrict pti;
@@ -278,8 +381,10 @@ int pair_kernel_portable_in(const PairArrays<Normal>& a, int k0, int k1) {
         bool bad = false;
         PairForce<P> o;
         if constexpr (mixed)
-            o = pair_math_mixed<Friction, Fma>(x[i], y[i], r[i], px[i], py[i], pwi, x[j], y[j], r[j],
-                                               px[j], py[j], pwj, law, gs, mu, bad);
+            o = pair_math_mixed<Friction, Fma>(
+                mixed_grain(x[i], y[i], x0[i], y0[i], px[i], py[i], pwi, r[i]),
+                mixed_grain(x[j], y[j], x0[j], y0[j], px[j], py[j], pwj, r[j]), drx[k], dry[k],
+                law, gs, mu, bad);
         else
             o = pair_math<Friction, Fma>(x[i], y[i], r[i], px[i], py[i], pwi, x[j], y[j], r[j], px[j],
                                          py[j], pwj, law, gs, mu, bad);
@@ -437,13 +542,15 @@ int pair_kernel_avx512_impl(const PairArrays<Normal>& a, int k0, int k1) {
     return coincident != 0;
 }
 
-// Fields 0-5 of the first and second grains of pairs [b, b + 8) restricted to [k0, k1) (the
-// active lanes, returned; none when the block misses the range), loaded as the eight-lane kernel
-// above loads them: a window or gathers for the first grains, records or gathers for the second.
-// Inactive lanes repeat an active pair's grains (or pair k0's), computed and never stored.
-template <bool Friction, bool Records, class Normal>
-[[gnu::always_inline]] inline __mmask8 load_pairs8_avx512(const PairArrays<Normal>& a, int b, int k0, int k1, simd::Fields6& i,
-                            simd::Fields6& j) {
+// The grains of pairs [b, b + 8) restricted to [k0, k1), N fields from the double arrays `from`
+// (each indexed by grain): the first grains from a window of 16 or gathered, the second grains
+// gathered, as pair_kernel_avx512_impl loads them without records. Returns the active lanes (none
+// when the block misses the range); inactive lanes repeat an active pair's grains (or pair k0's).
+template <int N, class Normal>
+[[gnu::always_inline]] inline __mmask8 load_pairs8_doubles(const PairArrays<Normal>& a,
+                                                           const double* const (&from)[N], int b,
+                                                           int k0, int k1, simd::V8 (&i)[N],
+                                                           simd::V8 (&j)[N]) {
     using simd::V8;
     const int lo_k = b < k0 ? k0 : b, hi_k = b + 8 < k1 ? b + 8 : k1;
     const bool any = lo_k < hi_k;
@@ -452,55 +559,78 @@ template <bool Friction, bool Records, class Normal>
         any ? ((1u << (last - b + 1)) - 1) & ~((1u << (k - b)) - 1) : 0u);
     const __m256i vi = _mm256_mask_loadu_epi32(_mm256_set1_epi32(a.first[k]), m, a.first + b);
     const __m256i vj = _mm256_mask_loadu_epi32(_mm256_set1_epi32(a.nbr[k]), m, a.nbr + b);
-    const double* arrays[6] = {a.x, a.y, a.px, a.py, a.pw, a.r};
-    auto fields = [&](auto&& load) {
-        simd::Fields6 o;
-        for (int f = 0; f < 6; ++f) o.f[f] = (f == 4 && !Friction) ? V8(0.0) : load(arrays[f]);
-        return o;
-    };
     const int n = a.n;
     const int lo = a.first[k] < n - 16 ? a.first[k] : n - 16;  // window [lo, lo + 16)
     if (lo >= 0 && a.first[last] - lo < 16) {
         const __m512i idx = simd::widen(_mm256_sub_epi32(vi, _mm256_set1_epi32(lo)));
-        i = fields([&](const double* p) {
-            return V8(_mm512_permutex2var_pd(_mm512_loadu_pd(p + lo), idx,
-                                             _mm512_loadu_pd(p + lo + 8)));
-        });
+        for (int f = 0; f < N; ++f)
+            i[f] = V8(_mm512_permutex2var_pd(_mm512_loadu_pd(from[f] + lo), idx,
+                                             _mm512_loadu_pd(from[f] + lo + 8)));
     } else {
-        i = fields([&](const double* p) { return simd::gather(p, vi); });
+        for (int f = 0; f < N; ++f) i[f] = simd::gather(from[f], vi);
     }
-    j = Records ? simd::transpose_records(a.rec, vj)
-                : fields([&](const double* p) { return simd::gather(p, vj); });
+    for (int f = 0; f < N; ++f) j[f] = simd::gather(from[f], vj);
     return m;
 }
 
-// The mixed-precision forces (numerics.precision = "mixed"), sixteen pairs at a time: each half
-// of a block loaded as the double kernel loads eight pairs (load_pairs8_avx512), the relative position
-// and velocity taken in double and rounded to float with the radii and spins, then pair_math_rel
-// on simd::V16, and sixteen floats stored per output (one cache line: blocks start at multiples
-// of 16 pairs). Each lane computes pair_math_mixed's bits.
+// The mixed-precision forces (numerics.precision = "mixed", pair_math_mixed), sixteen pairs at a
+// time, in float from the start: with records (a.frec) the first grains' six fields come from
+// FloatRecords' arrays (a window of 32 floats and a permute per field, or gathers) and the second
+// grains' from its records (sixteen 32-byte loads and a transpose in registers); without, both
+// from the double arrays and the list's reference positions, rounded here as FloatRecords::pack
+// rounds them (load_pairs8_doubles, eight pairs at a time). Then the pairs' reference differences
+// (a.drx, a.dry), pair_math_rel on simd::V16, and sixteen floats stored per output (one cache
+// line: blocks start at multiples of 16 pairs). Each lane computes pair_math_mixed's bits.
 template <class Normal, bool Friction, bool Records, bool Fma>
 int pair_kernel_avx512_mixed_impl(const PairArrays<Normal>& a, int k0, int k1) {
     using simd::to_float;
     using simd::V16;
+    using simd::V8;
     __mmask16 coincident = 0;
     if (k0 >= k1) return 0;
     for (int b = k0 / 16 * 16; b < k1; b += 16) {
-        simd::Fields6 i0, j0, i1, j1;
-        const __mmask8 m0 = load_pairs8_avx512<Friction, Records>(a, b, k0, k1, i0, j0);
-        const __mmask8 m1 = load_pairs8_avx512<Friction, Records>(a, b + 8, k0, k1, i1, j1);
-        const auto m = static_cast<__mmask16>(m0 | (static_cast<unsigned>(m1) << 8));
-        // Fields: 0 x, 1 y, 2 px, 3 py, 4 pw, 5 r.
-        const V16 dx = to_float(i0.f[0] - j0.f[0], i1.f[0] - j1.f[0]);
-        const V16 dy = to_float(i0.f[1] - j0.f[1], i1.f[1] - j1.f[1]);
-        const V16 dvx = to_float(i0.f[2] - j0.f[2], i1.f[2] - j1.f[2]);
-        const V16 dvy = to_float(i0.f[3] - j0.f[3], i1.f[3] - j1.f[3]);
-        const V16 ri = to_float(i0.f[5], i1.f[5]), rj = to_float(j0.f[5], j1.f[5]);
-        const V16 pwi = Friction ? to_float(i0.f[4], i1.f[4]) : V16(0.0);
-        const V16 pwj = Friction ? to_float(j0.f[4], j1.f[4]) : V16(0.0);
+        const int k = b < k0 ? k0 : b, last = (b + 16 < k1 ? b + 16 : k1) - 1;  // active lanes
+        const auto m = static_cast<__mmask16>(((1u << (last - b + 1)) - 1) & ~((1u << (k - b)) - 1));
+        // Fields 0 ux, 1 uy, 2 px, 3 py, 4 pw, 5 r of the first (gi) and second (gj) grains.
+        V16 gi[6], gj[6];
+        if constexpr (Records) {
+            const FloatRecords& fr = *a.frec;
+            const __m512i vi = _mm512_mask_loadu_epi32(_mm512_set1_epi32(a.first[k]), m, a.first + b);
+            const __m512i vj = _mm512_mask_loadu_epi32(_mm512_set1_epi32(a.nbr[k]), m, a.nbr + b);
+            const int n = a.n;
+            const int lo = a.first[k] < n - 32 ? a.first[k] : n - 32;  // window [lo, lo + 32)
+            if (lo >= 0 && a.first[last] - lo < 32) {
+                const __m512i idx = _mm512_sub_epi32(vi, _mm512_set1_epi32(lo));
+                for (int f = 0; f < 6; ++f) {
+                    const float* p = fr.field(f) + lo;
+                    gi[f] = V16(_mm512_permutex2var_ps(_mm512_loadu_ps(p), idx, _mm512_loadu_ps(p + 16)));
+                }
+            } else {
+                for (int f = 0; f < 6; ++f)
+                    gi[f] = V16(_mm512_mask_i32gather_ps(_mm512_setzero_ps(), 0xFFFF, vi, fr.field(f), 4));
+            }
+            const simd::Fields6F t = simd::transpose_frecords(fr.records(), vj);
+            for (int f = 0; f < 6; ++f) gj[f] = t.f[f];
+        } else {
+            const double* const from[8] = {a.x, a.y, a.px, a.py, a.pw, a.r, a.x0, a.y0};
+            V8 i0[8], j0[8], i1[8], j1[8];
+            load_pairs8_doubles<8>(a, from, b, k0, k1, i0, j0);
+            load_pairs8_doubles<8>(a, from, b + 8, k0, k1, i1, j1);
+            gi[0] = to_float(i0[0] - i0[6], i1[0] - i1[6]);
+            gi[1] = to_float(i0[1] - i0[7], i1[1] - i1[7]);
+            gj[0] = to_float(j0[0] - j0[6], j1[0] - j1[6]);
+            gj[1] = to_float(j0[1] - j0[7], j1[1] - j1[7]);
+            for (int f = 2; f < 6; ++f) {
+                gi[f] = to_float(i0[f], i1[f]);
+                gj[f] = to_float(j0[f], j1[f]);
+            }
+        }
+        const V16 drx(_mm512_maskz_loadu_ps(m, a.drx + b)), dry(_mm512_maskz_loadu_ps(m, a.dry + b));
+        const V16 pwi = Friction ? gi[4] : V16(0.0), pwj = Friction ? gj[4] : V16(0.0);
         __mmask16 bad = 0;
-        const PairForce<V16> o = pair_math_rel<Friction, Fma>(dx, dy, ri, rj, dvx, dvy, pwi, pwj,
-                                                              a.law, a.gs, a.mu, bad);
+        const PairForce<V16> o = pair_math_rel<Friction, Fma>(
+            drx + (gi[0] - gj[0]), dry + (gi[1] - gj[1]), gi[5], gj[5], gi[2] - gj[2],
+            gi[3] - gj[3], pwi, pwj, a.law, a.gs, a.mu, bad);
         coincident |= bad & m;
         _mm512_mask_storeu_ps(a.qfx + b, m, o.fx.v);
         _mm512_mask_storeu_ps(a.qfy + b, m, o.fy.v);

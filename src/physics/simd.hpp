@@ -155,6 +155,75 @@ inline Fields6 transpose_records(const double* rec, __m256i idx) {
     return o;
 }
 
+// Fields 0-5 of the sixteen 32-byte float records rec + 8 idx[l] (FloatRecords), lane l of f[k]
+// being field k of record idx[l]: records l and l + 8 loaded into the halves of one register,
+// then the 8 x 8 transpose of both halves at once (8 unpacks, 8 shuffles) and one two-source
+// permute per field to put the four-record groups in lane order.
+struct Fields6F {
+    V16 f[6];
+};
+inline Fields6F transpose_frecords(const float* rec, __m512i idx) {
+    alignas(64) int at[16];
+    _mm512_store_si512(reinterpret_cast<__m512i*>(at), idx);
+    __m512 z[8];
+    for (int l = 0; l < 8; ++l)
+        z[l] = _mm512_maskz_insertf32x8(0xFFFF, 
+            _mm512_castps256_ps512(_mm256_load_ps(rec + 8 * static_cast<long>(at[l]))),
+            _mm256_load_ps(rec + 8 * static_cast<long>(at[l + 8])), 1);
+    // (The masked forms with every lane on, as above.) In each 128-bit lane of z: fields 0-3 (lanes 0, 2) or 4-7 (lanes 1, 3) of one record.
+    __m512 t[8];
+    for (int p = 0; p < 4; ++p) {
+        t[2 * p] = _mm512_maskz_unpacklo_ps(0xFFFF, z[2 * p], z[2 * p + 1]);
+        t[2 * p + 1] = _mm512_maskz_unpackhi_ps(0xFFFF, z[2 * p], z[2 * p + 1]);
+    }
+    // s[q] (q = 0..3): field q (lanes 0, 2) and q + 4 (lanes 1, 3) of records 0-3 | 8-11; s[4 + q]
+    // the same of records 4-7 | 12-15.
+    __m512 s[8];
+    for (int h = 0; h < 2; ++h) {
+        s[4 * h + 0] = _mm512_maskz_shuffle_ps(0xFFFF, t[4 * h], t[4 * h + 2], 0x44);
+        s[4 * h + 1] = _mm512_maskz_shuffle_ps(0xFFFF, t[4 * h], t[4 * h + 2], 0xEE);
+        s[4 * h + 2] = _mm512_maskz_shuffle_ps(0xFFFF, t[4 * h + 1], t[4 * h + 3], 0x44);
+        s[4 * h + 3] = _mm512_maskz_shuffle_ps(0xFFFF, t[4 * h + 1], t[4 * h + 3], 0xEE);
+    }
+    const __m512i lo = _mm512_setr_epi32(0, 1, 2, 3, 16, 17, 18, 19, 8, 9, 10, 11, 24, 25, 26, 27);
+    const __m512i hi = _mm512_setr_epi32(4, 5, 6, 7, 20, 21, 22, 23, 12, 13, 14, 15, 28, 29, 30, 31);
+    Fields6F o;
+    for (int q = 0; q < 4; ++q) o.f[q] = V16(_mm512_maskz_permutex2var_ps(0xFFFF, s[q], lo, s[4 + q]));
+    for (int q = 0; q < 2; ++q) o.f[4 + q] = V16(_mm512_maskz_permutex2var_ps(0xFFFF, s[q], hi, s[4 + q]));
+    return o;
+}
+
+// The inverse: records rec + 8 l of grains l = 0..15 (32-byte aligned) from their fields 0-5 in
+// lanes (slots 6 and 7 zero), by the steps of transpose_frecords backwards.
+inline void store_frecords(float* rec, const V16 (&f)[6]) {
+    const __m512i lo = _mm512_setr_epi32(0, 1, 2, 3, 16, 17, 18, 19, 8, 9, 10, 11, 24, 25, 26, 27);
+    const __m512i hi = _mm512_setr_epi32(4, 5, 6, 7, 20, 21, 22, 23, 12, 13, 14, 15, 28, 29, 30, 31);
+    const __m512 zero = _mm512_setzero_ps();
+    __m512 s[8];
+    for (int q = 0; q < 4; ++q) {
+        const __m512 upper = q < 2 ? f[4 + q].v : zero;  // field q + 4 (6 and 7 are zero)
+        s[q] = _mm512_maskz_permutex2var_ps(0xFFFF, f[q].v, lo, upper);
+        s[4 + q] = _mm512_maskz_permutex2var_ps(0xFFFF, f[q].v, hi, upper);
+    }
+    for (int h = 0; h < 2; ++h) {
+        const __m512 t0 = _mm512_maskz_shuffle_ps(0xFFFF, s[4 * h], s[4 * h + 1], 0x44);
+        const __m512 t2 = _mm512_maskz_shuffle_ps(0xFFFF, s[4 * h], s[4 * h + 1], 0xEE);
+        const __m512 t1 = _mm512_maskz_shuffle_ps(0xFFFF, s[4 * h + 2], s[4 * h + 3], 0x44);
+        const __m512 t3 = _mm512_maskz_shuffle_ps(0xFFFF, s[4 * h + 2], s[4 * h + 3], 0xEE);
+        // Records 4h + (0, 1) from (t0, t1), 4h + (2, 3) from (t2, t3), each with the record 8
+        // further in the upper half.
+        const __m512 z[4] = {_mm512_maskz_shuffle_ps(0xFFFF, t0, t1, 0x88),
+                             _mm512_maskz_shuffle_ps(0xFFFF, t0, t1, 0xDD),
+                             _mm512_maskz_shuffle_ps(0xFFFF, t2, t3, 0x88),
+                             _mm512_maskz_shuffle_ps(0xFFFF, t2, t3, 0xDD)};
+        for (int l = 0; l < 4; ++l) {
+            const int at = 4 * h + l;
+            _mm256_store_ps(rec + 8 * at, _mm512_maskz_extractf32x8_ps(0xFF, z[l], 0));
+            _mm256_store_ps(rec + 8 * (at + 8), _mm512_maskz_extractf32x8_ps(0xFF, z[l], 1));
+        }
+    }
+}
+
 // The inverse: eight records at out (64-byte aligned) from fields 0-5 of eight consecutive grains
 // (a[k] + 0 .. 7 for field k); slots 6 and 7 are zero.
 inline void store_records(double* out, const double* f0, const double* f1, const double* f2,

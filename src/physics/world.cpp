@@ -23,6 +23,7 @@ namespace granflow::physics {
 
 World::World(Config cfg) : cfg_(std::move(cfg)) {
     using scene::NormalLaw;
+    list_.set_reference_differences(cfg_.mixed);  // the mixed kernel's per-pair inputs
     general_walls_ = !cfg_.wall_props.empty();
     if (general_walls_) {
         std::vector<double> radii;
@@ -179,7 +180,7 @@ int World::pair_forces(int k0, int k1, bool cross) {
         cross ? cross_nbr_.data() : list_.nbr_.data(), mixed ? nullptr : pfx_.data() + out,
         mixed ? nullptr : pfy_.data() + out, mixed ? nullptr : pti_.data() + tout,
         mixed ? nullptr : ptj_.data() + tout, Normal{cfg_.laws.k_n, cfg_.laws.gamma_n},
-        cfg_.laws.gamma_s, cfg_.laws.mu, use_records_ ? rec_.data() : nullptr);
+        cfg_.laws.gamma_s, cfg_.laws.mu, use_records_ && !mixed ? rec_.data() : nullptr);
     if constexpr (Spring) {
         // The spring's kernel is double only (numerics.precision = "mixed" and numerics.fma are
         // refused with it by the scene reader).
@@ -192,6 +193,11 @@ int World::pair_forces(int k0, int k1, bool cross) {
         pa.qfy = qfy_.data() + out;
         pa.qti = qti_.data() + tout;
         pa.qtj = qtj_.data() + tout;
+        pa.x0 = list_.x0();
+        pa.y0 = list_.y0();
+        pa.drx = cross ? cross_drx_.data() : list_.drx_.data();
+        pa.dry = cross ? cross_dry_.data() : list_.dry_.data();
+        pa.frec = use_records_ ? &frec_ : nullptr;
         return cfg_.fma ? pair_kernel<Normal, Friction, true, true>(pa, k0, k1)
                         : pair_kernel<Normal, Friction, true, false>(pa, k0, k1);
     }
@@ -805,6 +811,8 @@ void World::balance(int nt, const double* busy) {
     cross_first_.clear();
     cross_nbr_.clear();
     cross_pair_.clear();
+    cross_drx_.clear();
+    cross_dry_.clear();
     cross_at_.assign(nt + 1, 0);
     std::vector<std::pair<int, int>> cross;  // (pair, its place in in_pair)
     for (int t = 1; t < nt; ++t) {
@@ -819,6 +827,10 @@ void World::balance(int nt, const double* busy) {
             cross_first_.push_back(list_.first_[k]);
             cross_nbr_.push_back(list_.nbr_[k]);
             cross_pair_.push_back(k);
+            if (cfg_.mixed) {
+                cross_drx_.push_back(list_.drx_[k]);
+                cross_dry_.push_back(list_.dry_[k]);
+            }
         }
         cross_at_[t + 1] = static_cast<int>(cross_first_.size());
     }

@@ -265,17 +265,28 @@ class World {
     // The grains' data packed for the pair kernel, when it reads records and the list has more
     // pairs than grains (use_records_, decided at each list build): sized by size_records()
     // while one thread runs, packed after each drift and each list build.
+    // With Config::mixed the float records instead (FloatRecords: displacements since the list's
+    // build, so packed only while the list matches the grains; after a build all are packed).
     GrainRecords rec_;
+    FloatRecords frec_;
     bool use_records_ = false;
     bool records_pay() const {
         return pair_kernel_reads_records() && !cfg_.spring && !grains.x.empty() &&
                list_.pairs() >= grains.size();
     }
     void size_records() {
-        if (pair_kernel_reads_records()) rec_.resize(grains.size());
+        if (!pair_kernel_reads_records()) return;
+        if (cfg_.mixed)
+            frec_.resize(grains.size());
+        else
+            rec_.resize(grains.size());
     }
     void pack_records(int b, int e) {
-        if (use_records_) rec_.pack(grains, b, e);
+        if (!use_records_) return;
+        if (!cfg_.mixed)
+            rec_.pack(grains, b, e);
+        else if (list_.matches(grains))
+            frec_.pack(grains, list_.x0(), list_.y0(), b, e);
     }
     double min_y_ = -std::numeric_limits<double>::infinity();
     bool general_walls_ = false;  // Config::wall_props given: general_wall_forces
@@ -288,6 +299,7 @@ class World {
     // sums only forces it computed; team_in_pair_ is the list's in_pair_ pointing there.
     TeamSplit split_;
     std::vector<int> cross_first_, cross_nbr_, cross_at_, team_in_pair_;
+    std::vector<float> cross_drx_, cross_dry_;  // with Config::mixed: the cross pairs' drx_, dry_
     std::uint64_t split_build_ = ~0ULL;
     std::uint64_t (World::*advance_fn_)(std::uint64_t, const std::function<bool()>&) = nullptr;
     int (World::*forces_fn_)() = nullptr;
