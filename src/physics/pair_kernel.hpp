@@ -588,13 +588,18 @@ int pair_kernel_avx512_mixed_impl(const PairArrays<Normal>& a, int k0, int k1) {
     using simd::V8;
     __mmask16 coincident = 0;
     if (k0 >= k1) return 0;
+    const float* field[FloatRecords::kFields] = {};
+    const float* records = nullptr;
+    if constexpr (Records) {
+        for (int f = 0; f < FloatRecords::kFields; ++f) field[f] = a.frec->field(f);
+        records = a.frec->records();
+    }
     for (int b = k0 / 16 * 16; b < k1; b += 16) {
         const int k = b < k0 ? k0 : b, last = (b + 16 < k1 ? b + 16 : k1) - 1;  // active lanes
         const auto m = static_cast<__mmask16>(((1u << (last - b + 1)) - 1) & ~((1u << (k - b)) - 1));
         // Fields 0 ux, 1 uy, 2 px, 3 py, 4 pw, 5 r of the first (gi) and second (gj) grains.
         V16 gi[6], gj[6];
         if constexpr (Records) {
-            const FloatRecords& fr = *a.frec;
             const __m512i vi = _mm512_mask_loadu_epi32(_mm512_set1_epi32(a.first[k]), m, a.first + b);
             const __m512i vj = _mm512_mask_loadu_epi32(_mm512_set1_epi32(a.nbr[k]), m, a.nbr + b);
             const int n = a.n;
@@ -602,14 +607,14 @@ int pair_kernel_avx512_mixed_impl(const PairArrays<Normal>& a, int k0, int k1) {
             if (lo >= 0 && a.first[last] - lo < 32) {
                 const __m512i idx = _mm512_sub_epi32(vi, _mm512_set1_epi32(lo));
                 for (int f = 0; f < 6; ++f) {
-                    const float* p = fr.field(f) + lo;
+                    const float* p = field[f] + lo;
                     gi[f] = V16(_mm512_permutex2var_ps(_mm512_loadu_ps(p), idx, _mm512_loadu_ps(p + 16)));
                 }
             } else {
                 for (int f = 0; f < 6; ++f)
-                    gi[f] = V16(_mm512_mask_i32gather_ps(_mm512_setzero_ps(), 0xFFFF, vi, fr.field(f), 4));
+                    gi[f] = V16(_mm512_mask_i32gather_ps(_mm512_setzero_ps(), 0xFFFF, vi, field[f], 4));
             }
-            const simd::Fields6F t = simd::transpose_frecords(fr.records(), vj);
+            const simd::Fields6F t = simd::transpose_frecords(records, vj);
             for (int f = 0; f < 6; ++f) gj[f] = t.f[f];
         } else {
             const double* const from[8] = {a.x, a.y, a.px, a.py, a.pw, a.r, a.x0, a.y0};

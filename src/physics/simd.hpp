@@ -163,13 +163,14 @@ struct Fields6F {
     V16 f[6];
 };
 inline Fields6F transpose_frecords(const float* rec, __m512i idx) {
+    // The records' offsets in floats, 8 idx, taken in the register: each load then addresses
+    // rec + at[l] with the scale of a float, without a shift per record.
     alignas(64) int at[16];
-    _mm512_store_si512(reinterpret_cast<__m512i*>(at), idx);
+    _mm512_store_si512(reinterpret_cast<__m512i*>(at), _mm512_maskz_slli_epi32(0xFFFF, idx, 3));
     __m512 z[8];
     for (int l = 0; l < 8; ++l)
-        z[l] = _mm512_maskz_insertf32x8(0xFFFF, 
-            _mm512_castps256_ps512(_mm256_load_ps(rec + 8 * static_cast<long>(at[l]))),
-            _mm256_load_ps(rec + 8 * static_cast<long>(at[l + 8])), 1);
+        z[l] = _mm512_maskz_insertf32x8(0xFFFF, _mm512_castps256_ps512(_mm256_load_ps(rec + at[l])),
+                                        _mm256_load_ps(rec + at[l + 8]), 1);
     // (The masked forms with every lane on, as above.) In each 128-bit lane of z: fields 0-3 (lanes 0, 2) or 4-7 (lanes 1, 3) of one record.
     __m512 t[8];
     for (int p = 0; p < 4; ++p) {
