@@ -1,6 +1,7 @@
-// Grains as instanced quads. Each instance is a disc given in pixel coordinates (origin at the
-// image's top-left corner, y down); the quad is the disc's bounding square grown by one pixel so
-// the anti-aliased edge computed in grain.frag is not clipped.
+// Grains as quads, one per grain (its attributes on each of the four vertices). Each is a disc
+// given in pixel coordinates (origin at the image's top-left corner, y down); the quad is the
+// disc's bounding square grown by one pixel so the anti-aliased edge computed in grain.frag is not
+// clipped.
 #version 330 core
 layout(location = 0) in vec2 a_corner;    // unit square corner, (0,0)..(1,1)
 layout(location = 1) in vec4 a_disc;      // centre x, centre y, radius, outline width (px)

@@ -1,5 +1,5 @@
-// Thick line segments with round caps as instanced quads, in pixel coordinates (origin top-left,
-// y down). The quad covers the segment grown by half the width plus one pixel for the
+// Thick line segments with round caps as quads, one per segment, in pixel coordinates (origin
+// top-left, y down). The quad covers the segment grown by half the width plus one pixel for the
 // anti-aliased edge computed in line.frag. Used for walls, contact lines and the window outline.
 #version 330 core
 layout(location = 0) in vec2 a_corner;    // unit square corner: x along, y across

@@ -1,12 +1,13 @@
 // The OSMesa/OpenGL renderer (see renderer.hpp). All geometry is transformed to pixel
 // coordinates (origin top-left, y down) on the CPU in double precision through the Camera, then
-// drawn by four small instanced programs (shaders/*.vert|frag, embedded at build time): discs,
-// round-capped thick lines, solid rectangles and glyph quads. The image is drawn into an RGBA8
+// drawn as one quad per item by four small programs (shaders/*.vert|frag, embedded at build
+// time; see Batch): discs, round-capped thick lines, solid rectangles and glyph quads. The image is drawn into an RGBA8
 // framebuffer object and read back with glReadPixels, flipping rows to top-first.
 #include "render/renderer.hpp"
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <cstdio>
 #include <map>
 #include <numbers>
@@ -54,23 +55,62 @@ struct Attr {
     std::size_t offset;
 };
 
-// A vertex array with the shared unit-square corners at location 0 and one instance buffer.
+// The element buffer shared by every Batch: quad k's two triangles, 4k + {0, 1, 2} and
+// 4k + {2, 1, 3}, the triangles (and their order and winding) that a 4-vertex GL_TRIANGLE_STRIP
+// gives, so that the pixels are those of one instanced strip per quad. Grown, never shrunk.
+class QuadIndices {
+  public:
+    void init() { glGenBuffers(1, &ebo_); }
+    void release() {
+        if (ebo_) glDeleteBuffers(1, &ebo_);
+        ebo_ = 0;
+    }
+    GLuint buffer() const { return ebo_; }
+    // Makes the buffer hold at least `quads` quads' indices; binds it to the bound vertex array.
+    void reserve(std::size_t quads) {
+        glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, ebo_);
+        if (quads <= quads_) return;
+        std::vector<GLuint> idx(6 * quads);
+        for (std::size_t k = 0; k < quads; ++k) {
+            const auto v = static_cast<GLuint>(4 * k);
+            const GLuint q[6] = {v, v + 1, v + 2, v + 2, v + 1, v + 3};
+            std::copy(q, q + 6, idx.begin() + static_cast<std::ptrdiff_t>(6 * k));
+        }
+        glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(idx.size() * sizeof(GLuint)),
+                     idx.data(), GL_STATIC_DRAW);
+        quads_ = quads;
+    }
+
+  private:
+    GLuint ebo_ = 0;
+    std::size_t quads_ = 0;
+};
+
+// One kind of instanced quad, drawn without instancing: each instance's attributes are repeated
+// on its quad's four vertices, after the unit-square corner (location 0), and all quads go in one
+// indexed GL_TRIANGLES call. llvmpipe runs an instanced draw through its vertex pipeline once per
+// instance (4 vertices each); one call for all is about 0.45 ms faster on a 3000-grain frame with
+// its 4358 contact lines (10.0 -> 9.6 ms, bench/RESULTS.md, issue 18), the same pixels. The
+// shaders are the same as for instancing (each vertex carries its instance's attributes).
+template <class T>
 class Batch {
   public:
-    void init(GLuint unit_vbo, GLsizei stride, std::initializer_list<Attr> attrs) {
+    void init(QuadIndices& indices, std::initializer_list<Attr> attrs) {
+        indices_ = &indices;
         glGenVertexArrays(1, &vao_);
         glGenBuffers(1, &vbo_);
         glBindVertexArray(vao_);
-        glBindBuffer(GL_ARRAY_BUFFER, unit_vbo);
-        glEnableVertexAttribArray(0);
-        glVertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, 0, nullptr);
         glBindBuffer(GL_ARRAY_BUFFER, vbo_);
+        constexpr auto stride = static_cast<GLsizei>(sizeof(Vertex));
+        glEnableVertexAttribArray(0);
+        glVertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, stride, nullptr);
         for (const Attr& a : attrs) {
             glEnableVertexAttribArray(a.location);
             glVertexAttribPointer(a.location, a.size, a.type, a.normalised ? GL_TRUE : GL_FALSE,
-                                  stride, reinterpret_cast<const void*>(a.offset));
-            glVertexAttribDivisor(a.location, 1);
+                                  stride,
+                                  reinterpret_cast<const void*>(offsetof(Vertex, inst) + a.offset));
         }
+        glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, indices.buffer());
         glBindVertexArray(0);
     }
     void release() {
@@ -78,18 +118,31 @@ class Batch {
         if (vao_) glDeleteVertexArrays(1, &vao_);
         vbo_ = vao_ = 0;
     }
-    template <class T>
-    void draw(const std::vector<T>& instances) const {
+    void draw(const std::vector<T>& instances) {
         if (instances.empty()) return;
+        static constexpr float corners[4][2] = {{0.f, 0.f}, {1.f, 0.f}, {0.f, 1.f}, {1.f, 1.f}};
+        vertices_.resize(4 * instances.size());
+        for (std::size_t i = 0; i < instances.size(); ++i)
+            for (int c = 0; c < 4; ++c)
+                vertices_[4 * i + static_cast<std::size_t>(c)] = {corners[c][0], corners[c][1],
+                                                                 instances[i]};
         glBindVertexArray(vao_);
+        indices_->reserve(instances.size());
         glBindBuffer(GL_ARRAY_BUFFER, vbo_);
-        glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(instances.size() * sizeof(T)),
-                     instances.data(), GL_STREAM_DRAW);
-        glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, static_cast<GLsizei>(instances.size()));
+        glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(vertices_.size() * sizeof(Vertex)),
+                     vertices_.data(), GL_STREAM_DRAW);
+        glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(6 * instances.size()), GL_UNSIGNED_INT,
+                       nullptr);
     }
 
   private:
+    struct Vertex {
+        float corner_x, corner_y;  // the unit-square corner, (0,0)..(1,1)
+        T inst;
+    };
+    QuadIndices* indices_ = nullptr;
     GLuint vao_ = 0, vbo_ = 0;
+    std::vector<Vertex> vertices_;  // reused
 };
 
 constexpr Rgb k_black{0, 0, 0};
@@ -442,8 +495,11 @@ struct Renderer::Impl {
     GlContext ctx;  // first member: destroyed last, after every GL object
     std::string font_path;
     std::unique_ptr<ShaderProgram> grain_prog, line_prog, rect_prog, text_prog;
-    GLuint unit_vbo = 0;
-    Batch grains, lines, rects, texts;
+    QuadIndices quad_indices;
+    Batch<GrainInst> grains;
+    Batch<LineInst> lines;
+    Batch<RectInst> rects;
+    Batch<GlyphQuad> texts;
     GLuint fbo = 0, colour_rb = 0;
     int fb_w = 0, fb_h = 0;
     struct Font {
@@ -462,21 +518,18 @@ struct Renderer::Impl {
             std::make_unique<ShaderProgram>("rect", shader_src::rect_vert, shader_src::rect_frag);
         text_prog =
             std::make_unique<ShaderProgram>("text", shader_src::text_vert, shader_src::text_frag);
-        const float corners[] = {0.f, 0.f, 1.f, 0.f, 0.f, 1.f, 1.f, 1.f};
-        glGenBuffers(1, &unit_vbo);
-        glBindBuffer(GL_ARRAY_BUFFER, unit_vbo);
-        glBufferData(GL_ARRAY_BUFFER, sizeof corners, corners, GL_STATIC_DRAW);
-        grains.init(unit_vbo, sizeof(GrainInst),
+        quad_indices.init();
+        grains.init(quad_indices,
                     {{1, 4, GL_FLOAT, false, 0},
                      {2, 4, GL_UNSIGNED_BYTE, true, 16},
                      {3, 4, GL_UNSIGNED_BYTE, true, 20}});
-        lines.init(unit_vbo, sizeof(LineInst),
+        lines.init(quad_indices,
                    {{1, 4, GL_FLOAT, false, 0},
                     {2, 1, GL_FLOAT, false, 16},
                     {3, 4, GL_UNSIGNED_BYTE, true, 20}});
-        rects.init(unit_vbo, sizeof(RectInst),
+        rects.init(quad_indices,
                    {{1, 4, GL_FLOAT, false, 0}, {2, 4, GL_UNSIGNED_BYTE, true, 16}});
-        texts.init(unit_vbo, sizeof(GlyphQuad),
+        texts.init(quad_indices,
                    {{1, 4, GL_FLOAT, false, 0}, {2, 4, GL_FLOAT, false, 16}});
         glGenFramebuffers(1, &fbo);
         resize(w, h);
@@ -494,7 +547,7 @@ struct Renderer::Impl {
         lines.release();
         rects.release();
         texts.release();
-        glDeleteBuffers(1, &unit_vbo);
+        quad_indices.release();
         glDeleteRenderbuffers(1, &colour_rb);
         glDeleteFramebuffers(1, &fbo);
         grain_prog.reset();
