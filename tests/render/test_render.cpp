@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
@@ -446,6 +447,58 @@ TEST(RenderOptions, TopRowFirst) {
     EXPECT_LT(cam.py(0.9), 50);
     EXPECT_EQ(img.at(cam.px(0.5), cam.py(0.9)), (Rgb{255, 255, 255}));
     EXPECT_EQ(img.at(cam.px(0.5), 100 - 1 - cam.py(0.9)), o.background);
+}
+
+// The readback's RGBA -> RGB copy (4 bytes into each 3-byte slot, 3 for a row's last pixel):
+// in a picture of odd width, a free grain cut by the right edge shows white in the last column
+// and the background in the first, each row's pixels in their place.
+TEST(RenderReadback, LastColumnAndRowEndsInPlace) {
+    Frame f;
+    f.domain = {0.0, 0.0, 1.0, 1.0};
+    RenderOptions o;
+    o.mode = ColourMode::contact;
+    o.width = 37;
+    o.height = 31;
+    o.show_legend = false;
+    o.background = {10, 200, 30};
+    const TestCamera cam(f.domain, 37, 31);
+    const double right = cam.x0 + 37.0 / cam.s;  // the world x of the image's right edge
+    test::add_grain(f, right, 0.5, 0.2);
+    test::fill_contacts(f);
+    const Image img = shared_renderer().render(f, o);
+    const int row = cam.py(0.5);
+    EXPECT_EQ(img.at(36, row), (Rgb{255, 255, 255}));
+    EXPECT_EQ(img.at(0, row), o.background);
+    EXPECT_EQ(img.at(36, 0), o.background);
+    EXPECT_EQ(img.at(36, 30), o.background);
+}
+
+// Quads of every batch share one element buffer that grows with the largest batch: after a
+// frame of a few grains, a frame of 4000 draws its last grains too (their centres white, free
+// grains in the contact mode), and a few grains again afterwards.
+TEST(RenderBatches, ManyQuadsAfterFewAndFewAfterMany) {
+    auto grid = [](int n) {
+        Frame f;
+        f.domain = {0.0, 0.0, 1.0, 1.0};
+        const int side = static_cast<int>(std::ceil(std::sqrt(n)));
+        for (int k = 0; k < n; ++k)
+            test::add_grain(f, (k % side + 0.5) / side, (k / side + 0.5) / side, 0.3 / side);
+        test::fill_contacts(f);
+        return f;
+    };
+    RenderOptions o;
+    o.mode = ColourMode::contact;
+    o.width = 640;
+    o.height = 640;
+    o.show_legend = false;
+    const TestCamera cam({0.0, 0.0, 1.0, 1.0}, 640, 640);
+    for (const int n : {3, 4000, 5}) {
+        const Frame f = grid(n);
+        const Image img = shared_renderer().render(f, o);
+        for (std::size_t i = f.x.size() - 3; i < f.x.size(); ++i)
+            EXPECT_EQ(img.at(cam.px(f.x[i]), cam.py(f.y[i])), (Rgb{255, 255, 255}))
+                << n << " grains, grain " << i;
+    }
 }
 
 TEST(RenderOptions, ZeroSizeMeansTheRenderersSize) {
