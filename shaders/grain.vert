@@ -1,7 +1,8 @@
 // Grains as quads, one per grain (its attributes on each of the four vertices). Each is a disc
 // given in pixel coordinates (origin at the image's top-left corner, y down); the quad is the
-// disc's bounding square grown by one pixel so the anti-aliased edge computed in grain.frag is not
-// clipped.
+// disc's bounding square grown by half a pixel, as far as the anti-aliased edge of grain.frag
+// reaches (coverage 0 from r + 0.5 on), so that nothing is clipped and no fragment is shaded only
+// to be discarded beyond it (a quad grown by one pixel cost 1 ms more on a 3000-grain frame).
 #version 330 core
 layout(location = 0) in vec2 a_corner;    // unit square corner, (0,0)..(1,1)
 layout(location = 1) in vec4 a_disc;      // centre x, centre y, radius, outline width (px)
@@ -14,7 +15,7 @@ flat out vec4 v_fill;
 flat out vec4 v_edge;
 
 void main() {
-    float extent = a_disc.z + 1.0;
+    float extent = a_disc.z + 0.5;
     v_local = (a_corner * 2.0 - 1.0) * extent;
     vec2 p = a_disc.xy + v_local;
     v_radius_edge = a_disc.zw;

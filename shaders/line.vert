@@ -1,6 +1,7 @@
 // Thick line segments with round caps as quads, one per segment, in pixel coordinates (origin
-// top-left, y down). The quad covers the segment grown by half the width plus one pixel for the
-// anti-aliased edge computed in line.frag. Used for walls, contact lines and the window outline.
+// top-left, y down). The quad covers the segment grown by half the width plus half a pixel, as far
+// as the anti-aliased edge of line.frag reaches (coverage 0 from h + 0.5 on). Used for walls,
+// contact lines and the window outline.
 #version 330 core
 layout(location = 0) in vec2 a_corner;    // unit square corner: x along, y across
 layout(location = 1) in vec4 a_segment;   // x0, y0, x1, y1 (px)
@@ -17,7 +18,7 @@ void main() {
     float len = length(d);
     vec2 dir = len > 1e-6 ? d / len : vec2(1.0, 0.0);
     vec2 normal = vec2(-dir.y, dir.x);
-    float extent = a_half + 1.0;
+    float extent = a_half + 0.5;
     float along = mix(-extent, len + extent, a_corner.x);
     float across = (a_corner.y * 2.0 - 1.0) * extent;
     vec2 p = a_segment.xy + dir * along + normal * across;

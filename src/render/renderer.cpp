@@ -1,8 +1,9 @@
 // The OSMesa/OpenGL renderer (see renderer.hpp). All geometry is transformed to pixel
 // coordinates (origin top-left, y down) on the CPU in double precision through the Camera, then
 // drawn as one quad per item by four small programs (shaders/*.vert|frag, embedded at build
-// time; see Batch): discs, round-capped thick lines, solid rectangles and glyph quads. The image is drawn into an RGBA8
-// framebuffer object and read back with glReadPixels, flipping rows to top-first.
+// time; see Batch): discs, round-capped thick lines, solid rectangles and glyph quads. The image is
+// drawn into an RGBA8 framebuffer object and read back with glReadPixels, flipping rows to
+// top-first.
 #include "render/renderer.hpp"
 
 #include <algorithm>
@@ -126,7 +127,7 @@ class Batch {
         for (std::size_t i = 0; i < instances.size(); ++i)
             for (int c = 0; c < 4; ++c)
                 vertices_[4 * i + static_cast<std::size_t>(c)] = {corners[c][0], corners[c][1],
-                                                                 instances[i]};
+                                                                  instances[i]};
         glBindVertexArray(vao_);
         indices_->reserve(instances.size());
         glBindBuffer(GL_ARRAY_BUFFER, vbo_);
@@ -520,18 +521,14 @@ struct Renderer::Impl {
         text_prog =
             std::make_unique<ShaderProgram>("text", shader_src::text_vert, shader_src::text_frag);
         quad_indices.init();
-        grains.init(quad_indices,
-                    {{1, 4, GL_FLOAT, false, 0},
-                     {2, 4, GL_UNSIGNED_BYTE, true, 16},
-                     {3, 4, GL_UNSIGNED_BYTE, true, 20}});
-        lines.init(quad_indices,
-                   {{1, 4, GL_FLOAT, false, 0},
-                    {2, 1, GL_FLOAT, false, 16},
-                    {3, 4, GL_UNSIGNED_BYTE, true, 20}});
-        rects.init(quad_indices,
-                   {{1, 4, GL_FLOAT, false, 0}, {2, 4, GL_UNSIGNED_BYTE, true, 16}});
-        texts.init(quad_indices,
-                   {{1, 4, GL_FLOAT, false, 0}, {2, 4, GL_FLOAT, false, 16}});
+        grains.init(quad_indices, {{1, 4, GL_FLOAT, false, 0},
+                                   {2, 4, GL_UNSIGNED_BYTE, true, 16},
+                                   {3, 4, GL_UNSIGNED_BYTE, true, 20}});
+        lines.init(quad_indices, {{1, 4, GL_FLOAT, false, 0},
+                                  {2, 1, GL_FLOAT, false, 16},
+                                  {3, 4, GL_UNSIGNED_BYTE, true, 20}});
+        rects.init(quad_indices, {{1, 4, GL_FLOAT, false, 0}, {2, 4, GL_UNSIGNED_BYTE, true, 16}});
+        texts.init(quad_indices, {{1, 4, GL_FLOAT, false, 0}, {2, 4, GL_FLOAT, false, 16}});
         glGenFramebuffers(1, &fbo);
         resize(w, h);
         check_gl("renderer setup");

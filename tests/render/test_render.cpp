@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -447,6 +448,74 @@ TEST(RenderOptions, TopRowFirst) {
     EXPECT_LT(cam.py(0.9), 50);
     EXPECT_EQ(img.at(cam.px(0.5), cam.py(0.9)), (Rgb{255, 255, 255}));
     EXPECT_EQ(img.at(cam.px(0.5), 100 - 1 - cam.py(0.9)), o.background);
+}
+
+// The quads reach as far as the shaders' anti-aliased edges: every pixel around a disc and a
+// wall line is the coverage rule of grain.frag and line.frag (coverage falling from 1 to 0 over
+// r - 0.5 .. r + 0.5 px, the outline ring likewise), blended over the background, within 2 levels
+// of 8-bit rounding; a quad that clipped the rim would leave background where coverage is up to
+// a few tenths.
+TEST(RenderGeometry, QuadsCoverTheAntiAliasedEdges) {
+    Frame f;
+    f.domain = {0.0, 0.0, 1.0, 1.0};
+    test::add_grain(f, 0.5, 0.55, 0.05);
+    f.walls = {{0.2, 0.15, 0.8, 0.3}};  // inclined: its pixels sample every distance
+    RenderOptions o;
+    o.mode = ColourMode::none;
+    o.width = 200;
+    o.height = 200;
+    o.show_legend = false;
+    const Image img = shared_renderer().render(f, o);
+    const TestCamera cam(f.domain, 200, 200);
+    const double cx = (0.5 - cam.x0) * cam.s, cy = (cam.y1 - 0.55) * cam.s, r = 0.05 * cam.s;
+    const double w = std::clamp(0.06 * r, 0.6, 2.0);  // the none mode's outline
+    const double ax = (0.2 - cam.x0) * cam.s, ay = (cam.y1 - 0.15) * cam.s;
+    const double bx = (0.8 - cam.x0) * cam.s, by = (cam.y1 - 0.3) * cam.s;
+    const double half = std::max(1.0, 0.1 * 0.1 * cam.s);  // walls: 0.1 d, d the mean diameter
+    auto smooth = [](double e0, double e1, double x) {
+        const double t = std::clamp((x - e0) / (e1 - e0), 0.0, 1.0);
+        return t * t * (3.0 - 2.0 * t);
+    };
+    auto over = [](Rgb c, double a, Rgb bg) {
+        auto ch = [&](std::uint8_t s, std::uint8_t d) { return s * a + d * (1.0 - a); };
+        return std::array<double, 3>{ch(c.r, bg.r), ch(c.g, bg.g), ch(c.b, bg.b)};
+    };
+    int rim = 0;
+    for (int y = 0; y < 200; ++y)
+        for (int x = 0; x < 200; ++x) {
+            const double px = x + 0.5, py = y + 0.5;
+            std::array<double, 3> want{};
+            const double d = std::hypot(px - cx, py - cy);
+            const double t = std::clamp(((px - ax) * (bx - ax) + (py - ay) * (by - ay)) /
+                                            ((bx - ax) * (bx - ax) + (by - ay) * (by - ay)),
+                                        0.0, 1.0);
+            const double ld = std::hypot(px - ax - t * (bx - ax), py - ay - t * (by - ay));
+            if (d < r + 2.0) {
+                const double cov = 1.0 - smooth(r - 0.5, r + 0.5, d);
+                const double ring = smooth(r - w - 0.5, r - w + 0.5, d);
+                const Rgb fill{170, 172, 185}, edge{70, 70, 80};
+                const Rgb c{
+                    static_cast<std::uint8_t>(std::lround(fill.r + (edge.r - fill.r) * ring)),
+                    static_cast<std::uint8_t>(std::lround(fill.g + (edge.g - fill.g) * ring)),
+                    static_cast<std::uint8_t>(std::lround(fill.b + (edge.b - fill.b) * ring))};
+                want = over(c, cov, o.background);
+                if (cov > 0.0 && cov < 0.5) ++rim;
+            } else if (ld < half + 2.0) {
+                const double cov = 1.0 - smooth(half - 0.5, half + 0.5, ld);
+                want = over({50, 50, 60}, cov, o.background);
+                if (cov > 0.0 && cov < 0.5) ++rim;
+            } else {
+                continue;
+            }
+            const Rgb got = img.at(x, y);
+            const std::uint8_t g[3] = {got.r, got.g, got.b};
+            for (int k = 0; k < 3; ++k)
+                ASSERT_NEAR(g[k], want[static_cast<std::size_t>(k)], 2.0)
+                    << "pixel " << x << "," << y << " channel " << k << " (disc distance " << d
+                    << " px, radius " << r << "; line distance " << ld << ", half width " << half
+                    << ")";
+        }
+    EXPECT_GT(rim, 100);  // the outer half of the rims was looked at
 }
 
 // The readback's RGBA -> RGB copy (4 bytes into each 3-byte slot, 3 for a row's last pixel):
