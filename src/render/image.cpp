@@ -1,13 +1,16 @@
-// Image storage, PNG I/O through libpng's simplified API (png_image, libpng >= 1.6), and image
-// comparison metrics. See image.hpp for the invariants.
+// Image storage, PNG I/O through libpng (written with png_write_* and chosen zlib settings, read
+// through the simplified API, png_image, libpng >= 1.6), and image comparison metrics. See
+// image.hpp for the invariants.
 #include "render/image.hpp"
 
 #include <png.h>
 
 #include <algorithm>
 #include <cassert>
+#include <cerrno>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <iostream>
 #include <stdexcept>
@@ -41,29 +44,80 @@ void Image::set(int x, int y, Rgb c) {
     pixels[i + 2] = c.b;
 }
 
+namespace {
+
+// libpng's error and warning callbacks: the message kept for the exception (errors longjmp back
+// to write_png_file, as libpng requires), warnings dropped as the simplified API drops them.
+struct PngMessage {
+    char text[256] = {};
+};
+[[noreturn]] void png_on_error(png_structp png, png_const_charp msg) {
+    auto* m = static_cast<PngMessage*>(png_get_error_ptr(png));
+    std::snprintf(m->text, sizeof m->text, "%s", msg);
+    png_longjmp(png, 1);
+}
+void png_on_warning(png_structp, png_const_charp) {}
+
+// Writes the image to the open file as an 8-bit RGB PNG with an sRGB chunk (the chunks libpng's
+// simplified API wrote before), without per-row filters and at zlib's level 1. Against the
+// simplified API's PNG_IMAGE_FLAG_FAST (no filters, zlib level 3), measured in issue 18
+// (bench/RESULTS.md): the same pixels, 1280x720 pictures of 3000 grains 13.7 -> 11.2 ms (344 ->
+// 362 kB) and of the 2397-grain state A 6.2 -> 5.8 ms (132.7 -> 133.9 kB), the default run's
+// 454x1920 snapshots 7.2 -> 6.7 ms (154 -> 167 kB). No C++ object lives in this frame: libpng's
+// errors longjmp here.
+bool write_png_file(std::FILE* fp, const Image& image, PngMessage& msg) {
+    png_structp png =
+        png_create_write_struct(PNG_LIBPNG_VER_STRING, &msg, png_on_error, png_on_warning);
+    if (!png) {
+        std::snprintf(msg.text, sizeof msg.text, "out of memory");
+        return false;
+    }
+    png_infop info = png_create_info_struct(png);
+    if (!info) {
+        std::snprintf(msg.text, sizeof msg.text, "out of memory");
+        png_destroy_write_struct(&png, &info);
+        return false;
+    }
+    if (setjmp(png_jmpbuf(png))) {
+        png_destroy_write_struct(&png, &info);
+        return false;
+    }
+    png_init_io(png, fp);
+    png_set_IHDR(png, info, static_cast<png_uint_32>(image.width),
+                 static_cast<png_uint_32>(image.height), 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
+                 PNG_COMPRESSION_TYPE_BASE, PNG_FILTER_TYPE_BASE);
+    png_set_sRGB(png, info, PNG_sRGB_INTENT_PERCEPTUAL);
+    png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_NONE);
+    png_set_compression_level(png, 1);
+    png_write_info(png, info);
+    const std::size_t row = static_cast<std::size_t>(image.width) * 3;
+    for (int y = 0; y < image.height; ++y)
+        png_write_row(png, image.pixels.data() + row * static_cast<std::size_t>(y));
+    png_write_end(png, nullptr);
+    png_destroy_write_struct(&png, &info);
+    return true;
+}
+
+}  // namespace
+
 void write_png(const std::string& path, const Image& image) {
     if (image.empty() || image.pixels.size() != static_cast<std::size_t>(image.width) *
                                                     static_cast<std::size_t>(image.height) * 3)
         throw std::runtime_error("write_png " + path + ": image is empty or inconsistent");
-    png_image png{};
-    png.version = PNG_IMAGE_VERSION;
-    png.width = static_cast<png_uint_32>(image.width);
-    png.height = static_cast<png_uint_32>(image.height);
-    png.format = PNG_FORMAT_RGB;
-    // libpng's fast setting (png.h, PNG_IMAGE_FLAG_FAST: "cheaper compression, larger file"): the
-    // same pixels, zlib's fastest level and no per-row filter search; measured on 1280x720
-    // contact pictures in bench/RESULTS.md (issue 18).
-    png.flags = PNG_IMAGE_FLAG_FAST;
     const std::string part = path + ".part";
-    const int ok = png_image_write_to_file(&png, part.c_str(), 0, image.pixels.data(),
-                                           image.width * 3, nullptr);
-    if (!ok) {
-        const std::string msg = png.message;
-        png_image_free(&png);
+    std::FILE* fp = std::fopen(part.c_str(), "wb");
+    if (!fp)
+        throw std::runtime_error("write_png " + path + ": cannot open " + part + ": " +
+                                 std::strerror(errno));
+    PngMessage msg;
+    const bool ok = write_png_file(fp, image, msg);
+    const bool closed = std::fclose(fp) == 0;
+    if (!ok || !closed) {
+        const std::string why =
+            ok ? "writing " + part + " failed" : "libpng: " + std::string(msg.text);
         std::remove(part.c_str());
-        throw std::runtime_error("write_png " + path + ": libpng: " + msg);
+        throw std::runtime_error("write_png " + path + ": " + why);
     }
-    png_image_free(&png);
     rename_part(part, path);
 }
 

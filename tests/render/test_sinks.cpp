@@ -65,6 +65,29 @@ TEST(Png, ErrorsNameThePath) {
     }
 }
 
+// libpng's own errors (here its "Write Error" when the file is full: the .part file is a link to
+// /dev/full) come back as the exception, naming the path, and leave no picture behind.
+TEST(Png, AWriteErrorFromLibpngNamesThePath) {
+    if (!fs::exists("/dev/full")) GTEST_SKIP() << "no /dev/full here";
+    const auto dir = test::temp_dir("png_full");
+    const std::string path = (dir / "x.png").string();
+    fs::create_symlink("/dev/full", path + ".part");
+    Image noisy(200, 200);
+    std::uint32_t v = 1;  // incompressible, so that libpng writes more than stdio buffers
+    for (std::uint8_t& b : noisy.pixels)
+        b = static_cast<std::uint8_t>((v = v * 1664525u + 1013904223u) >> 24);
+    try {
+        write_png(path, noisy);
+        FAIL() << "writing to /dev/full succeeded";
+    } catch (const std::runtime_error& e) {
+        const std::string what = e.what();
+        EXPECT_NE(what.find("x.png"), std::string::npos) << what;
+        EXPECT_NE(what.find("libpng"), std::string::npos) << what;
+    }
+    EXPECT_FALSE(fs::exists(path));
+    EXPECT_FALSE(fs::is_symlink(path + ".part"));
+}
+
 TEST(ImageCompare, Metrics) {
     Image a(10, 10, {100, 100, 100});
     Image b = a;
