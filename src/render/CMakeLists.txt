@@ -12,6 +12,7 @@ set(GRANFLOW_SHADER_DIR ${CMAKE_CURRENT_SOURCE_DIR}/../../shaders)
 set(GRANFLOW_SHADERS
   ${GRANFLOW_SHADER_DIR}/grain.vert
   ${GRANFLOW_SHADER_DIR}/grain.frag
+  ${GRANFLOW_SHADER_DIR}/grain_point.vert
   ${GRANFLOW_SHADER_DIR}/line.vert
   ${GRANFLOW_SHADER_DIR}/line.frag
   ${GRANFLOW_SHADER_DIR}/rect.vert

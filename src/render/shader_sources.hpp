@@ -5,6 +5,7 @@
 namespace granflow::render::shader_src {
 extern const char grain_vert[];
 extern const char grain_frag[];
+extern const char grain_point_vert[];
 extern const char line_vert[];
 extern const char line_frag[];
 extern const char rect_vert[];

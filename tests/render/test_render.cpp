@@ -518,6 +518,37 @@ TEST(RenderGeometry, QuadsCoverTheAntiAliasedEdges) {
     EXPECT_GT(rim, 100);  // the outer half of the rims was looked at
 }
 
+// Discs are drawn as points when every disc of the call can be one, else all as quads (a disc
+// whose centre is outside the image cannot be a point): both give a disc the same pixels. A
+// packing drawn alone (points) and with one more grain whose centre is just left of the image
+// (quads) has the same pixels away from that grain.
+TEST(RenderGeometry, DiscsAsPointsOrQuadsHaveTheSamePixels) {
+    Frame f;
+    f.domain = {0.0, 0.0, 1.0, 1.0};
+    for (int k = 0; k < 60; ++k)
+        test::add_grain(f, 0.2 + 0.07 * (k % 10) + 0.01 * (k / 10), 0.15 + 0.11 * (k / 10),
+                        0.021 + 0.0007 * k, 0.1 * k, 0.0);
+    test::fill_contacts(f);
+    RenderOptions o;
+    o.mode = ColourMode::speed;
+    o.width = 300;
+    o.height = 250;
+    o.show_legend = false;
+    o.show_window = false;
+    o.speed_max = 6.0;
+    const Image points = shared_renderer().render(f, o);
+    const TestCamera cam(f.domain, 300, 250);
+    Frame g = f;
+    test::add_grain(g, cam.x0 - 1.0 / cam.s, 0.5, 0.01);  // centre 1 px left of the image
+    g.contacts.push_back(0);
+    g.mean_sin2.push_back(0.0);
+    const Image quads = shared_renderer().render(g, o);
+    for (int y = 0; y < 250; ++y)
+        for (int x = 8; x < 300; ++x)
+            ASSERT_EQ(points.at(x, y), quads.at(x, y)) << "pixel " << x << "," << y;
+    EXPECT_NE(quads.at(0, cam.py(0.5)), o.background);  // the extra grain is drawn
+}
+
 // The readback's RGBA -> RGB copy (4 bytes into each 3-byte slot, 3 for a row's last pixel):
 // in a picture of odd width, a free grain cut by the right edge shows white in the last column
 // and the background in the first, each row's pixels in their place.
