@@ -14,12 +14,16 @@ flat out vec2 v_centre;                   // disc centre (px)
 flat out vec2 v_radius_edge;              // radius, outline width (px)
 flat out vec4 v_fill;
 flat out vec4 v_edge;
+flat out vec4 v_steps;                    // the smoothsteps' lower edges and 1 / their widths
 
 void main() {
     float extent = a_disc.z + 0.5;
     vec2 p = a_disc.xy + (a_corner * 2.0 - 1.0) * extent;
     v_centre = a_disc.xy;
     v_radius_edge = a_disc.zw;
+    float r = a_disc.z, w = a_disc.w;
+    v_steps = vec4(r - 0.5, 1.0 / ((r + 0.5) - (r - 0.5)), r - w - 0.5,
+                   1.0 / ((r - w + 0.5) - (r - w - 0.5)));
     v_fill = a_fill;
     v_edge = a_edge;
     gl_Position = vec4(2.0 * p.x / u_viewport.x - 1.0, 1.0 - 2.0 * p.y / u_viewport.y, 0.0, 1.0);

@@ -10,8 +10,8 @@ layout(location = 3) in vec4 a_colour;
 uniform vec2 u_viewport;
 out vec2 v_pos;                           // (along, across) relative to the start point (px)
 flat out float v_length;
-flat out float v_half;
 flat out vec4 v_colour;
+flat out vec2 v_step;                     // the smoothstep's lower edge and 1 / its width
 
 void main() {
     vec2 d = a_segment.zw - a_segment.xy;
@@ -24,7 +24,7 @@ void main() {
     vec2 p = a_segment.xy + dir * along + normal * across;
     v_pos = vec2(along, across);
     v_length = len;
-    v_half = a_half;
+    v_step = vec2(a_half - 0.5, 1.0 / ((a_half + 0.5) - (a_half - 0.5)));
     v_colour = a_colour;
     gl_Position = vec4(2.0 * p.x / u_viewport.x - 1.0, 1.0 - 2.0 * p.y / u_viewport.y, 0.0, 1.0);
 }
