@@ -1,13 +1,16 @@
 // The OSMesa/OpenGL renderer (see renderer.hpp). All geometry is transformed to pixel
 // coordinates (origin top-left, y down) on the CPU in double precision through the Camera, then
-// drawn by four small instanced programs (shaders/*.vert|frag, embedded at build time): discs,
-// round-capped thick lines, solid rectangles and glyph quads. The image is drawn into an RGBA8
-// framebuffer object and read back with glReadPixels, flipping rows to top-first.
+// drawn as one quad per item by four small programs (shaders/*.vert|frag, embedded at build
+// time; see Batch): discs, round-capped thick lines, solid rectangles and glyph quads. The image is
+// drawn into an RGBA8 framebuffer object and read back with glReadPixels, flipping rows to
+// top-first.
 #include "render/renderer.hpp"
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <cstdio>
+#include <cstring>
 #include <map>
 #include <numbers>
 #include <stdexcept>
@@ -54,22 +57,109 @@ struct Attr {
     std::size_t offset;
 };
 
-// A vertex array with the shared unit-square corners at location 0 and one instance buffer.
+// The element buffer shared by every Batch: quad k's two triangles, 4k + {0, 1, 2} and
+// 4k + {2, 1, 3}, the triangles (and their order and winding) that a 4-vertex GL_TRIANGLE_STRIP
+// gives, so that the pixels are those of one instanced strip per quad. Grown, never shrunk.
+class QuadIndices {
+  public:
+    void init() { glGenBuffers(1, &ebo_); }
+    void release() {
+        if (ebo_) glDeleteBuffers(1, &ebo_);
+        ebo_ = 0;
+    }
+    GLuint buffer() const { return ebo_; }
+    // Makes the buffer hold at least `quads` quads' indices; binds it to the bound vertex array.
+    void reserve(std::size_t quads) {
+        glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, ebo_);
+        if (quads <= quads_) return;
+        std::vector<GLuint> idx(6 * quads);
+        for (std::size_t k = 0; k < quads; ++k) {
+            const auto v = static_cast<GLuint>(4 * k);
+            const GLuint q[6] = {v, v + 1, v + 2, v + 2, v + 1, v + 3};
+            std::copy(q, q + 6, idx.begin() + static_cast<std::ptrdiff_t>(6 * k));
+        }
+        glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(idx.size() * sizeof(GLuint)),
+                     idx.data(), GL_STATIC_DRAW);
+        quads_ = quads;
+    }
+
+  private:
+    GLuint ebo_ = 0;
+    std::size_t quads_ = 0;
+};
+
+// One kind of instanced quad, drawn without instancing: each instance's attributes are repeated
+// on its quad's four vertices, after the unit-square corner (location 0), and all quads go in one
+// indexed GL_TRIANGLES call. llvmpipe runs an instanced draw through its vertex pipeline once per
+// instance (4 vertices each); one call for all is about 0.45 ms faster on a 3000-grain frame with
+// its 4358 contact lines (10.0 -> 9.6 ms, bench/RESULTS.md, issue 18), the same pixels. The
+// shaders are the same as for instancing (each vertex carries its instance's attributes).
+template <class T>
 class Batch {
   public:
-    void init(GLuint unit_vbo, GLsizei stride, std::initializer_list<Attr> attrs) {
+    void init(QuadIndices& indices, std::initializer_list<Attr> attrs) {
+        indices_ = &indices;
         glGenVertexArrays(1, &vao_);
         glGenBuffers(1, &vbo_);
         glBindVertexArray(vao_);
-        glBindBuffer(GL_ARRAY_BUFFER, unit_vbo);
+        glBindBuffer(GL_ARRAY_BUFFER, vbo_);
+        constexpr auto stride = static_cast<GLsizei>(sizeof(Vertex));
         glEnableVertexAttribArray(0);
-        glVertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, 0, nullptr);
+        glVertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, stride, nullptr);
+        for (const Attr& a : attrs) {
+            glEnableVertexAttribArray(a.location);
+            glVertexAttribPointer(a.location, a.size, a.type, a.normalised ? GL_TRUE : GL_FALSE,
+                                  stride,
+                                  reinterpret_cast<const void*>(offsetof(Vertex, inst) + a.offset));
+        }
+        glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, indices.buffer());
+        glBindVertexArray(0);
+    }
+    void release() {
+        if (vbo_) glDeleteBuffers(1, &vbo_);
+        if (vao_) glDeleteVertexArrays(1, &vao_);
+        vbo_ = vao_ = 0;
+    }
+    void draw(const std::vector<T>& instances) {
+        if (instances.empty()) return;
+        static constexpr float corners[4][2] = {{0.f, 0.f}, {1.f, 0.f}, {0.f, 1.f}, {1.f, 1.f}};
+        vertices_.resize(4 * instances.size());
+        for (std::size_t i = 0; i < instances.size(); ++i)
+            for (int c = 0; c < 4; ++c)
+                vertices_[4 * i + static_cast<std::size_t>(c)] = {corners[c][0], corners[c][1],
+                                                                  instances[i]};
+        glBindVertexArray(vao_);
+        indices_->reserve(instances.size());
+        glBindBuffer(GL_ARRAY_BUFFER, vbo_);
+        glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(vertices_.size() * sizeof(Vertex)),
+                     vertices_.data(), GL_STREAM_DRAW);
+        glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(6 * instances.size()), GL_UNSIGNED_INT,
+                       nullptr);
+    }
+
+  private:
+    struct Vertex {
+        float corner_x, corner_y;  // the unit-square corner, (0,0)..(1,1)
+        T inst;
+    };
+    QuadIndices* indices_ = nullptr;
+    GLuint vao_ = 0, vbo_ = 0;
+    std::vector<Vertex> vertices_;  // reused
+};
+
+// Discs as points (grain_point.vert): one vertex per disc, carrying the instance as it is.
+class DiscPoints {
+  public:
+    void init(std::initializer_list<Attr> attrs) {
+        glGenVertexArrays(1, &vao_);
+        glGenBuffers(1, &vbo_);
+        glBindVertexArray(vao_);
         glBindBuffer(GL_ARRAY_BUFFER, vbo_);
         for (const Attr& a : attrs) {
             glEnableVertexAttribArray(a.location);
             glVertexAttribPointer(a.location, a.size, a.type, a.normalised ? GL_TRUE : GL_FALSE,
-                                  stride, reinterpret_cast<const void*>(a.offset));
-            glVertexAttribDivisor(a.location, 1);
+                                  static_cast<GLsizei>(sizeof(GrainInst)),
+                                  reinterpret_cast<const void*>(a.offset));
         }
         glBindVertexArray(0);
     }
@@ -78,14 +168,12 @@ class Batch {
         if (vao_) glDeleteVertexArrays(1, &vao_);
         vbo_ = vao_ = 0;
     }
-    template <class T>
-    void draw(const std::vector<T>& instances) const {
-        if (instances.empty()) return;
+    void draw(const std::vector<GrainInst>& discs) const {
         glBindVertexArray(vao_);
         glBindBuffer(GL_ARRAY_BUFFER, vbo_);
-        glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(instances.size() * sizeof(T)),
-                     instances.data(), GL_STREAM_DRAW);
-        glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, static_cast<GLsizei>(instances.size()));
+        glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(discs.size() * sizeof(GrainInst)),
+                     discs.data(), GL_STREAM_DRAW);
+        glDrawArrays(GL_POINTS, 0, static_cast<GLsizei>(discs.size()));
     }
 
   private:
@@ -441,9 +529,14 @@ int ui_font_px(double ui) {
 struct Renderer::Impl {
     GlContext ctx;  // first member: destroyed last, after every GL object
     std::string font_path;
-    std::unique_ptr<ShaderProgram> grain_prog, line_prog, rect_prog, text_prog;
-    GLuint unit_vbo = 0;
-    Batch grains, lines, rects, texts;
+    std::unique_ptr<ShaderProgram> grain_prog, grain_point_prog, line_prog, rect_prog, text_prog;
+    QuadIndices quad_indices;
+    Batch<GrainInst> grains;
+    Batch<LineInst> lines;
+    Batch<RectInst> rects;
+    Batch<GlyphQuad> texts;
+    DiscPoints disc_points;
+    float max_point_size = 0.0f;  // px, GL_POINT_SIZE_RANGE's upper end
     GLuint fbo = 0, colour_rb = 0;
     int fb_w = 0, fb_h = 0;
     struct Font {
@@ -456,28 +549,28 @@ struct Renderer::Impl {
     Impl(int w, int h, std::string font) : font_path(std::move(font)) {
         grain_prog = std::make_unique<ShaderProgram>("grain", shader_src::grain_vert,
                                                      shader_src::grain_frag);
+        grain_point_prog = std::make_unique<ShaderProgram>(
+            "grain_point", shader_src::grain_point_vert, shader_src::grain_frag);
         line_prog =
             std::make_unique<ShaderProgram>("line", shader_src::line_vert, shader_src::line_frag);
         rect_prog =
             std::make_unique<ShaderProgram>("rect", shader_src::rect_vert, shader_src::rect_frag);
         text_prog =
             std::make_unique<ShaderProgram>("text", shader_src::text_vert, shader_src::text_frag);
-        const float corners[] = {0.f, 0.f, 1.f, 0.f, 0.f, 1.f, 1.f, 1.f};
-        glGenBuffers(1, &unit_vbo);
-        glBindBuffer(GL_ARRAY_BUFFER, unit_vbo);
-        glBufferData(GL_ARRAY_BUFFER, sizeof corners, corners, GL_STATIC_DRAW);
-        grains.init(unit_vbo, sizeof(GrainInst),
-                    {{1, 4, GL_FLOAT, false, 0},
-                     {2, 4, GL_UNSIGNED_BYTE, true, 16},
-                     {3, 4, GL_UNSIGNED_BYTE, true, 20}});
-        lines.init(unit_vbo, sizeof(LineInst),
-                   {{1, 4, GL_FLOAT, false, 0},
-                    {2, 1, GL_FLOAT, false, 16},
-                    {3, 4, GL_UNSIGNED_BYTE, true, 20}});
-        rects.init(unit_vbo, sizeof(RectInst),
-                   {{1, 4, GL_FLOAT, false, 0}, {2, 4, GL_UNSIGNED_BYTE, true, 16}});
-        texts.init(unit_vbo, sizeof(GlyphQuad),
-                   {{1, 4, GL_FLOAT, false, 0}, {2, 4, GL_FLOAT, false, 16}});
+        quad_indices.init();
+        const std::initializer_list<Attr> disc_attrs = {{1, 4, GL_FLOAT, false, 0},
+                                                        {2, 4, GL_UNSIGNED_BYTE, true, 16},
+                                                        {3, 4, GL_UNSIGNED_BYTE, true, 20}};
+        grains.init(quad_indices, disc_attrs);
+        disc_points.init(disc_attrs);
+        GLfloat point_range[2] = {0.0f, 0.0f};
+        glGetFloatv(GL_POINT_SIZE_RANGE, point_range);
+        max_point_size = point_range[1];
+        lines.init(quad_indices, {{1, 4, GL_FLOAT, false, 0},
+                                  {2, 1, GL_FLOAT, false, 16},
+                                  {3, 4, GL_UNSIGNED_BYTE, true, 20}});
+        rects.init(quad_indices, {{1, 4, GL_FLOAT, false, 0}, {2, 4, GL_UNSIGNED_BYTE, true, 16}});
+        texts.init(quad_indices, {{1, 4, GL_FLOAT, false, 0}, {2, 4, GL_FLOAT, false, 16}});
         glGenFramebuffers(1, &fbo);
         resize(w, h);
         check_gl("renderer setup");
@@ -491,13 +584,15 @@ struct Renderer::Impl {
         }
         for (auto& [size, f] : fonts) glDeleteTextures(1, &f.texture);
         grains.release();
+        disc_points.release();
         lines.release();
         rects.release();
         texts.release();
-        glDeleteBuffers(1, &unit_vbo);
+        quad_indices.release();
         glDeleteRenderbuffers(1, &colour_rb);
         glDeleteFramebuffers(1, &fbo);
         grain_prog.reset();
+        grain_point_prog.reset();
         line_prog.reset();
         rect_prog.reset();
         text_prog.reset();
@@ -559,6 +654,7 @@ struct Renderer::Impl {
               const std::vector<LineInst>& line_insts, const std::vector<GrainInst>& mark_insts,
               const std::vector<LineInst>& wall_insts, const Ui& ui_items);
     void read_back(Image& out);
+    void draw_discs(const std::vector<GrainInst>& discs);
     // vmax: the top of the speed bar (m/s) or of the force bar (in the bar's unit, force_label).
     void build_legend(const RenderOptions& opt, double vmax, const std::string& force_label,
                       const FontAtlas& font, double ui, Ui& out) const;
@@ -635,24 +731,26 @@ void Renderer::Impl::draw(const RenderOptions& opt, double ui,
     glDisable(GL_DEPTH_TEST);
     glDisable(GL_CULL_FACE);
     glEnable(GL_BLEND);
-    glBlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+    // One blend function for colour and alpha: the framebuffer's alpha is never read (read_back
+    // keeps RGB), and llvmpipe's blend is cheaper than with a separate alpha function (ONE,
+    // ONE_MINUS_SRC_ALPHA, which kept it opaque): 8.5 -> 8.2 ms on a 3000-grain frame, the same
+    // RGB.
+    glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
     glClearColor(opt.background.r / 255.0f, opt.background.g / 255.0f, opt.background.b / 255.0f,
                  1.0f);
     glClear(GL_COLOR_BUFFER_BIT);
-    use(*grain_prog);
-    grains.draw(grain_insts);
+    glEnable(GL_PROGRAM_POINT_SIZE);  // grain_point.vert sets gl_PointSize
+    draw_discs(grain_insts);
     use(*line_prog);
     lines.draw(line_insts);
     if (!mark_insts.empty()) {
-        use(*grain_prog);
-        grains.draw(mark_insts);
+        draw_discs(mark_insts);
         use(*line_prog);
     }
     lines.draw(wall_insts);
     use(*rect_prog);
     rects.draw(ui_items.rects);
-    use(*grain_prog);
-    grains.draw(ui_items.discs);
+    draw_discs(ui_items.discs);
     if (!ui_items.glyphs.empty()) {
         use(*text_prog);
         glActiveTexture(GL_TEXTURE0);
@@ -663,6 +761,27 @@ void Renderer::Impl::draw(const RenderOptions& opt, double ui,
         texts.draw(ui_items.glyphs);
     }
     check_gl("drawing");
+}
+
+// Discs as points where every disc of the call can be one (its centre inside the image, by half
+// a pixel, as GL discards a point whose centre is outside; its size within the largest point
+// size), else all as quads: one call either way, so that the discs overlap in their order, and
+// grain.frag gives a disc the same pixels either way. Points are faster (grain_point.vert says
+// why): 8.2 -> 7.0 ms on a 3000-grain frame.
+void Renderer::Impl::draw_discs(const std::vector<GrainInst>& discs) {
+    if (discs.empty()) return;
+    const auto w = static_cast<float>(fb_w), h = static_cast<float>(fb_h);
+    const bool points = std::all_of(discs.begin(), discs.end(), [&](const GrainInst& g) {
+        return g.cx >= 0.5f && g.cx <= w - 0.5f && g.cy >= 0.5f && g.cy <= h - 0.5f &&
+               2.0f * (g.radius + 0.5f) <= max_point_size;
+    });
+    if (points) {
+        use(*grain_point_prog);
+        disc_points.draw(discs);
+    } else {
+        use(*grain_prog);
+        grains.draw(discs);
+    }
 }
 
 // Reads back as RGBA (Mesa's fast path; GL_RGB goes through a slow generic conversion),
@@ -678,14 +797,15 @@ void Renderer::Impl::read_back(Image& out) {
     glReadBuffer(GL_COLOR_ATTACHMENT0);
     glReadPixels(0, 0, W, H, GL_RGBA, GL_UNSIGNED_BYTE, readback.data());
     check_gl("glReadPixels");
+    // Each pixel's 4 bytes are copied to its 3-byte slot, the 4th (alpha) overwritten by the next
+    // pixel's red: one 32-bit load and store per pixel, twice as fast as 3 byte copies (0.28
+    // against 0.54 ms at 1280x720), on any byte order. The row's last pixel copies 3 bytes, so
+    // that nothing is written beyond the image.
     for (int y = 0; y < H; ++y) {
         const std::uint8_t* src = readback.data() + static_cast<std::size_t>(H - 1 - y) * W * 4;
         std::uint8_t* dst = out.pixels.data() + static_cast<std::size_t>(y) * W * 3;
-        for (int x = 0; x < W; ++x, src += 4, dst += 3) {
-            dst[0] = src[0];
-            dst[1] = src[1];
-            dst[2] = src[2];
-        }
+        for (int x = 0; x + 1 < W; ++x, src += 4, dst += 3) std::memcpy(dst, src, 4);
+        std::memcpy(dst, src, 3);
     }
 }
 
