@@ -8,9 +8,9 @@
 // tests/test_pair_kernel.cpp compares them on random pairs).
 //
 // The numerics choices (scene [numerics]) are template flags of the kernels: Mixed runs the
-// formula in float (pair_math_mixed; sixteen lanes of simd::V16 in the AVX-512 kernel, outputs in
-// float), Fma its fused multiply-adds (mul_add, laws.hpp); each choice gives the same bits in both
-// kernels (tests/test_pair_kernel.cpp).
+// formula in float from float inputs (pair_math_mixed; sixteen lanes of simd::V16 in the AVX-512
+// kernel reading FloatRecords, outputs in float), Fma its fused multiply-adds (mul_add,
+// laws.hpp); each choice gives the same bits in both kernels (tests/test_pair_kernel.cpp).
 //
 // Run-time dispatch: the AVX-512 kernel and the record packing are compiled in
 // avx512.cpp alone, with AVX-512 code generation whatever the build's target; the
@@ -263,8 +263,9 @@ struct PairDetail {
 // tangential force (viscous, capped by Coulomb) along t = (-n_y, n_x). Pairs apart (not
 // touching) give exact zeros; coincident centres (d2 == 0 while touching) are flagged in `bad`.
 // T is double or simd::V8 (numerics.precision = "double"), float or simd::V16 ("mixed": the
-// differences are taken in double by the caller and rounded to float, so the overlap keeps its
-// precision relative to the diameter however large the coordinates are; docs/ACCURACY.md).
+// caller forms the relative position from the pair's reference difference and the grains'
+// displacements since the list's build, pair_math_mixed, so the overlap keeps its precision
+// relative to the diameter however large the coordinates are; docs/ACCURACY.md).
 // With Fma (numerics.fma = true) these products are fused with the sum that follows them, each
 // one fma: d2 = fma(dx, dx, dy dy); v_n = fma(dvx, n_x, dvy n_y); the law's k delta - gamma v_n
 // = fma(k, delta, -(gamma v_n)) (laws.hpp); v_s's fma(dvx, t_x, dvy t_y) - fma(a_i, w_i, a_j w_j);
