@@ -6,8 +6,6 @@
 // by the linker for every caller of that name, so this file defines only names that involve AVX-512
 // (simd::, avx512, isa_avx512), never an inline function baseline code also calls
 // (tests/check_avx512_symbols.sh checks the object's symbols).
-#include <algorithm>
-
 #include "physics/integrate.hpp"
 #include "physics/pair_kernel.hpp"
 
@@ -76,12 +74,9 @@ void pack_frecords_avx512(FloatRecords& q, const Grains& g, const double* x0, co
     float* __restrict rec = q.records();
     float* __restrict out[FloatRecords::kFields];
     for (int k = 0; k < FloatRecords::kFields; ++k) out[k] = q.field(k);
-    // Up to the first multiple of 16 one by one, so that the records (32 bytes each) are stored
-    // aligned by sixteen; then sixteen grains per round; the rest one by one.
+    // Sixteen grains per round (each record is on a 32-byte boundary, wherever the range starts),
+    // the rest one by one.
     int i = b;
-    const int head = std::min(e, (b + 15) / 16 * 16);
-    q.pack_plain(g, x0, y0, i, head);
-    i = head;
     auto cvt = [](const double* p, int at) {
         return simd::to_float(simd::V8(_mm512_loadu_pd(p + at)), simd::V8(_mm512_loadu_pd(p + at + 8)));
     };
