@@ -159,6 +159,14 @@ inline Fields6 transpose_records(const double* rec, __m256i idx) {
 // being field k of record idx[l]: records l and l + 8 loaded into the halves of one register,
 // then the 8 x 8 transpose of both halves at once (8 unpacks, 8 shuffles) and one two-source
 // permute per field to put the four-record groups in lane order.
+// The lanes of transpose_frecords' last step (and store_frecords' first): the four-float groups
+// at 128-bit lanes (0, 2) of a and b interleaved as a0 b0 a2 b2, from element `at` (0: fields
+// 0-3 of the records, 4: fields 4-7) of each group.
+inline __m512i frecord_groups(int at) {
+    return _mm512_maskz_add_epi32(0xFFFF,
+        _mm512_setr_epi32(0, 1, 2, 3, 16, 17, 18, 19, 8, 9, 10, 11, 24, 25, 26, 27),
+        _mm512_set1_epi32(at));
+}
 struct Fields6F {
     V16 f[6];
 };
@@ -171,7 +179,8 @@ inline Fields6F transpose_frecords(const float* rec, __m512i idx) {
     for (int l = 0; l < 8; ++l)
         z[l] = _mm512_maskz_insertf32x8(0xFFFF, _mm512_castps256_ps512(_mm256_load_ps(rec + at[l])),
                                         _mm256_load_ps(rec + at[l + 8]), 1);
-    // (The masked forms with every lane on, as above.) In each 128-bit lane of z: fields 0-3 (lanes 0, 2) or 4-7 (lanes 1, 3) of one record.
+    // (The masked forms with every lane on, as above.) In each 128-bit lane of z: fields 0-3
+    // (lanes 0, 2) or 4-7 (lanes 1, 3) of one record.
     __m512 t[8];
     for (int p = 0; p < 4; ++p) {
         t[2 * p] = _mm512_maskz_unpacklo_ps(0xFFFF, z[2 * p], z[2 * p + 1]);
@@ -186,8 +195,7 @@ inline Fields6F transpose_frecords(const float* rec, __m512i idx) {
         s[4 * h + 2] = _mm512_maskz_shuffle_ps(0xFFFF, t[4 * h + 1], t[4 * h + 3], 0x44);
         s[4 * h + 3] = _mm512_maskz_shuffle_ps(0xFFFF, t[4 * h + 1], t[4 * h + 3], 0xEE);
     }
-    const __m512i lo = _mm512_setr_epi32(0, 1, 2, 3, 16, 17, 18, 19, 8, 9, 10, 11, 24, 25, 26, 27);
-    const __m512i hi = _mm512_setr_epi32(4, 5, 6, 7, 20, 21, 22, 23, 12, 13, 14, 15, 28, 29, 30, 31);
+    const __m512i lo = frecord_groups(0), hi = frecord_groups(4);
     Fields6F o;
     for (int q = 0; q < 4; ++q) o.f[q] = V16(_mm512_maskz_permutex2var_ps(0xFFFF, s[q], lo, s[4 + q]));
     for (int q = 0; q < 2; ++q) o.f[4 + q] = V16(_mm512_maskz_permutex2var_ps(0xFFFF, s[q], hi, s[4 + q]));
@@ -197,8 +205,7 @@ inline Fields6F transpose_frecords(const float* rec, __m512i idx) {
 // The inverse: records rec + 8 l of grains l = 0..15 (32-byte aligned) from their fields 0-5 in
 // lanes (slots 6 and 7 zero), by the steps of transpose_frecords backwards.
 inline void store_frecords(float* rec, const V16 (&f)[6]) {
-    const __m512i lo = _mm512_setr_epi32(0, 1, 2, 3, 16, 17, 18, 19, 8, 9, 10, 11, 24, 25, 26, 27);
-    const __m512i hi = _mm512_setr_epi32(4, 5, 6, 7, 20, 21, 22, 23, 12, 13, 14, 15, 28, 29, 30, 31);
+    const __m512i lo = frecord_groups(0), hi = frecord_groups(4);
     const __m512 zero = _mm512_setzero_ps();
     __m512 s[8];
     for (int q = 0; q < 4; ++q) {
