@@ -88,6 +88,37 @@ class QuadIndices {
     std::size_t quads_ = 0;
 };
 
+// A vertex array and its one vertex buffer, the attributes `attrs` at `base` + their offset in
+// vertices of `stride` bytes: what Batch and DiscPoints both draw from.
+class VertexArray {
+  public:
+    void init(std::initializer_list<Attr> attrs, GLsizei stride, std::size_t base) {
+        glGenVertexArrays(1, &vao_);
+        glGenBuffers(1, &vbo_);
+        glBindVertexArray(vao_);
+        glBindBuffer(GL_ARRAY_BUFFER, vbo_);
+        for (const Attr& a : attrs) {
+            glEnableVertexAttribArray(a.location);
+            glVertexAttribPointer(a.location, a.size, a.type, a.normalised ? GL_TRUE : GL_FALSE,
+                                  stride, reinterpret_cast<const void*>(base + a.offset));
+        }
+    }
+    void release() {
+        if (vbo_) glDeleteBuffers(1, &vbo_);
+        if (vao_) glDeleteVertexArrays(1, &vao_);
+        vbo_ = vao_ = 0;
+    }
+    // Binds the array and fills its buffer with `bytes` bytes of `data`.
+    void upload(const void* data, std::size_t bytes) const {
+        glBindVertexArray(vao_);
+        glBindBuffer(GL_ARRAY_BUFFER, vbo_);
+        glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(bytes), data, GL_STREAM_DRAW);
+    }
+
+  private:
+    GLuint vao_ = 0, vbo_ = 0;
+};
+
 // One kind of instanced quad, drawn without instancing: each instance's attributes are repeated
 // on its quad's four vertices, after the unit-square corner (location 0), and all quads go in one
 // indexed GL_TRIANGLES call. llvmpipe runs an instanced draw through its vertex pipeline once per
@@ -99,27 +130,14 @@ class Batch {
   public:
     void init(QuadIndices& indices, std::initializer_list<Attr> attrs) {
         indices_ = &indices;
-        glGenVertexArrays(1, &vao_);
-        glGenBuffers(1, &vbo_);
-        glBindVertexArray(vao_);
-        glBindBuffer(GL_ARRAY_BUFFER, vbo_);
         constexpr auto stride = static_cast<GLsizei>(sizeof(Vertex));
+        va_.init(attrs, stride, offsetof(Vertex, inst));
         glEnableVertexAttribArray(0);
         glVertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, stride, nullptr);
-        for (const Attr& a : attrs) {
-            glEnableVertexAttribArray(a.location);
-            glVertexAttribPointer(a.location, a.size, a.type, a.normalised ? GL_TRUE : GL_FALSE,
-                                  stride,
-                                  reinterpret_cast<const void*>(offsetof(Vertex, inst) + a.offset));
-        }
         glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, indices.buffer());
         glBindVertexArray(0);
     }
-    void release() {
-        if (vbo_) glDeleteBuffers(1, &vbo_);
-        if (vao_) glDeleteVertexArrays(1, &vao_);
-        vbo_ = vao_ = 0;
-    }
+    void release() { va_.release(); }
     void draw(const std::vector<T>& instances) {
         if (instances.empty()) return;
         static constexpr float corners[4][2] = {{0.f, 0.f}, {1.f, 0.f}, {0.f, 1.f}, {1.f, 1.f}};
@@ -128,11 +146,8 @@ class Batch {
             for (int c = 0; c < 4; ++c)
                 vertices_[4 * i + static_cast<std::size_t>(c)] = {corners[c][0], corners[c][1],
                                                                   instances[i]};
-        glBindVertexArray(vao_);
+        va_.upload(vertices_.data(), vertices_.size() * sizeof(Vertex));
         indices_->reserve(instances.size());
-        glBindBuffer(GL_ARRAY_BUFFER, vbo_);
-        glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(vertices_.size() * sizeof(Vertex)),
-                     vertices_.data(), GL_STREAM_DRAW);
         glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(6 * instances.size()), GL_UNSIGNED_INT,
                        nullptr);
     }
@@ -143,7 +158,7 @@ class Batch {
         T inst;
     };
     QuadIndices* indices_ = nullptr;
-    GLuint vao_ = 0, vbo_ = 0;
+    VertexArray va_;
     std::vector<Vertex> vertices_;  // reused
 };
 
@@ -151,33 +166,17 @@ class Batch {
 class DiscPoints {
   public:
     void init(std::initializer_list<Attr> attrs) {
-        glGenVertexArrays(1, &vao_);
-        glGenBuffers(1, &vbo_);
-        glBindVertexArray(vao_);
-        glBindBuffer(GL_ARRAY_BUFFER, vbo_);
-        for (const Attr& a : attrs) {
-            glEnableVertexAttribArray(a.location);
-            glVertexAttribPointer(a.location, a.size, a.type, a.normalised ? GL_TRUE : GL_FALSE,
-                                  static_cast<GLsizei>(sizeof(GrainInst)),
-                                  reinterpret_cast<const void*>(a.offset));
-        }
+        va_.init(attrs, static_cast<GLsizei>(sizeof(GrainInst)), 0);
         glBindVertexArray(0);
     }
-    void release() {
-        if (vbo_) glDeleteBuffers(1, &vbo_);
-        if (vao_) glDeleteVertexArrays(1, &vao_);
-        vbo_ = vao_ = 0;
-    }
+    void release() { va_.release(); }
     void draw(const std::vector<GrainInst>& discs) const {
-        glBindVertexArray(vao_);
-        glBindBuffer(GL_ARRAY_BUFFER, vbo_);
-        glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(discs.size() * sizeof(GrainInst)),
-                     discs.data(), GL_STREAM_DRAW);
+        va_.upload(discs.data(), discs.size() * sizeof(GrainInst));
         glDrawArrays(GL_POINTS, 0, static_cast<GLsizei>(discs.size()));
     }
 
   private:
-    GLuint vao_ = 0, vbo_ = 0;
+    VertexArray va_;
 };
 
 constexpr Rgb k_black{0, 0, 0};
@@ -767,7 +766,7 @@ void Renderer::Impl::draw(const RenderOptions& opt, double ui,
 // a pixel, as GL discards a point whose centre is outside; its size within the largest point
 // size), else all as quads: one call either way, so that the discs overlap in their order, and
 // grain.frag gives a disc the same pixels either way. Points are faster (grain_point.vert says
-// why): 8.2 -> 7.0 ms on a 3000-grain frame.
+// why): 8.3 -> 7.3 ms on a 3000-grain frame (bench/RESULTS.md).
 void Renderer::Impl::draw_discs(const std::vector<GrainInst>& discs) {
     if (discs.empty()) return;
     const auto w = static_cast<float>(fb_w), h = static_cast<float>(fb_h);
