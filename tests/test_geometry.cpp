@@ -271,7 +271,8 @@ TEST(Geometry, EveryGeometryErrorNamesItsKey) {
     const std::string hopper = "[geometry]\nshape = \"hopper\"\nwidth = { reduced = 30 }\n"
                                "opening = { reduced = 4 }\nangle = 60\n";
     EXPECT_EQ(error_of(hopper), "");
-    EXPECT_NE(error_of(hopper + "[window]\nwidth = { reduced = 9.5 }\n").find("window.y_bottom = 0: the observation window"),
+    EXPECT_NE(error_of(hopper + "[window]\nwidth = { reduced = 9.5 }\n")
+                  .find("window.y_bottom = 0: the observation window"),
               std::string::npos)
         << error_of(hopper + "[window]\nwidth = { reduced = 9.5 }\n");
     EXPECT_NE(error_of(hopper + "[window]\nenabled = false\n[inflow]\nrate = 100\n")

@@ -7,8 +7,8 @@
 #include <fstream>
 #include <regex>
 
-#include "physics/config.hpp"
 #include "helpers.hpp"
+#include "physics/config.hpp"
 #include "physics/sources.hpp"
 #include "physics/world.hpp"
 #include "scene/reader.hpp"
@@ -422,17 +422,22 @@ TEST(Scene, AllUnknownKeysComeBeforeAnyOtherError) {
     expect_has(error_of(no_typo), {"fill.height = { reduced = 30 }: must be in [0, "});
     // Two typos, one read before the failing key and one after it, and a range error.
     const std::string msg = error_of(hopper + "[output]\nintervall = 0.01\n");
-    expect_has(msg, {"2 unknown keys", "bad.toml:6:", "geometry.vertcal", "nearest allowed: 'vertical'",
-                     "bad.toml:19:", "output.intervall", "nearest allowed: 'interval'"});
+    expect_has(msg,
+               {"2 unknown keys", "bad.toml:6:", "geometry.vertcal", "nearest allowed: 'vertical'",
+                "bad.toml:19:", "output.intervall", "nearest allowed: 'interval'"});
     EXPECT_EQ(msg.find("fill.height"), std::string::npos) << msg;
     EXPECT_LT(msg.find("vertcal"), msg.find("intervall")) << "in the file's order: " << msg;
     // A typo inside an obstacle entry and a range error of a key read before the obstacles.
-    expect_has(error_of(test::paper_text() + "[[obstacles]]\ndisk = { x = 0.02, y = 0.1, diameter = 0.004 }\nnmae = \"d\"\n",
-                        {"contact.mu=-1", "window.widht=0.01"}),
-               {"2 unknown keys", "obstacles[0].nmae", "window.widht"});
+    expect_has(
+        error_of(
+            test::paper_text() +
+                "[[obstacles]]\ndisk = { x = 0.02, y = 0.1, diameter = 0.004 }\nnmae = \"d\"\n",
+            {"contact.mu=-1", "window.widht=0.01"}),
+        {"2 unknown keys", "obstacles[0].nmae", "window.widht"});
     // Nothing allowed is reported unknown when a read stops early: a missing required key stops
     // [channel], and the keys after the error in other sections are still known.
-    const std::string req = "[time]\ndt = 1e-6\nuntil = 1\n[output]\ninterval = 0.01\n[render]\nheight = 600\n";
+    const std::string req =
+        "[time]\ndt = 1e-6\nuntil = 1\n[output]\ninterval = 0.01\n[render]\nheight = 600\n";
     expect_has(error_of("[channel]\nwidth = 0.048\nlength = 0.3\n" + req, {"contact.mu=-1"}),
                {"contact.mu = -1: must be >= 0"});
     // The errors one by one, for `granflow check`.

@@ -155,12 +155,14 @@ std::vector<std::string> run_warnings(const measure::Run& run) {
         double top = y0;
         for (std::size_t i = 0; i < g.size(); ++i) top = std::max(top, g.y[i] + g.r[i]);
         const double t_fall = std::sqrt(2 * (top - y0) / s.gravity);
-        const std::string fall = "the fill's top grain falls to the floor in sqrt(2 h / g) = " + sig4(t_fall) +
-                                 " s (h = " + sig4(top - y0) + " m, gravity.g = " + scene::format_number(s.gravity) +
-                                 " m/s^2; 4 significant digits)";
+        const std::string fall =
+            "the fill's top grain falls to the floor in sqrt(2 h / g) = " + sig4(t_fall) +
+            " s (h = " + sig4(top - y0) + " m, gravity.g = " + scene::format_number(s.gravity) +
+            " m/s^2; 4 significant digits)";
         if (s.until < t_fall)
-            out.push_back("time.until = " + scene::format_number(s.until) + " s is shorter than the fill can settle: " +
-                          fall + "; are grains.diameter and the geometry in the units meant?");
+            out.push_back("time.until = " + scene::format_number(s.until) +
+                          " s is shorter than the fill can settle: " + fall +
+                          "; are grains.diameter and the geometry in the units meant?");
         else if (s.geometry.gate >= 0 && s.geometry.gate < t_fall)
             out.push_back("geometry.gate = " + scene::format_number(s.geometry.gate) +
                           " s opens while the fill is still falling: " + fall);
@@ -169,7 +171,8 @@ std::vector<std::string> run_warnings(const measure::Run& run) {
         const double t_fall = std::sqrt(2 * s.channel.length / s.gravity);
         if (s.until < t_fall)
             out.push_back("time.until = " + scene::format_number(s.until) +
-                          " s is shorter than an inserted grain's fall through the container (sqrt(2 L / g) = " +
+                          " s is shorter than an inserted grain's fall through the container "
+                          "(sqrt(2 L / g) = " +
                           sig4(t_fall) + " s over L = " + sig4(s.channel.length) +
                           " m; 4 significant digits): no grain reaches the floor");
     }
@@ -339,18 +342,21 @@ int cmd_check(const CheckArgs& a) {
     const std::vector<std::string> warnings = run_warnings(*run);
     for (const std::string& w : warnings) std::cout << "warning: " << w << "\n";
     std::cout << "\n# The resolved scene (SI)\n" << scene::to_table(s) << "\n\n# Walls\n";
-    for (const std::string& w : physics::describe_walls(run->config())) std::cout << "#   " << w << "\n";
+    for (const std::string& w : physics::describe_walls(run->config()))
+        std::cout << "#   " << w << "\n";
     // The cost: the grains the run starts with and the steps; with inflow the grains grow by
     // rate x t, so the grain-steps are at most steps x (start + rate x until) (no exits counted).
     const double n0 = static_cast<double>(run->world().grains.size());
     const double steps = static_cast<double>(measure::total_steps(s));
     const double n_max = n0 + s.inflow.rate * s.until;
     std::cout << "\n# Cost\n#   grains at the start: " << n0 << " (the fill placed)"
-              << (s.inflow.rate > 0 ? "; with the inflow at most " + sig4(n_max) : std::string()) << "\n"
+              << (s.inflow.rate > 0 ? "; with the inflow at most " + sig4(n_max) : std::string())
+              << "\n"
               << "#   steps: " << measure::total_steps(s) << " (time.until / time.dt)\n"
               << "#   grain-steps: at most " << sig4(steps * n_max)
               << " (a run's summary.json gives its grain-steps per second on this machine)\n";
-    std::cout << "granflow check: " << a.scene << ": no errors, " << warnings.size() << " warnings\n";
+    std::cout << "granflow check: " << a.scene << ": no errors, " << warnings.size()
+              << " warnings\n";
     return 0;
 }
 

@@ -66,7 +66,8 @@ struct RenderArgs {
     bool contacts = false, overlay = false, no_legend = false, no_window = false;
     std::string force_unit = "mg";  // force mode: "mg" (the dump's grain_mass times gravity) or "N"
     double force_max = 0;           // force mode: the bar's top in force_unit; 0: the largest in view
-    bool force_options = false;     // --force-unit or --force-max given (only the force mode has a bar)
+    bool force_options =
+        false;  // --force-unit or --force-max given (only the force mode has a bar)
     std::vector<std::uint64_t> mark;  // grain ids drawn with the mark (an arch); each must be in the dump
 };
 int cmd_render(const RenderArgs& a);

@@ -42,10 +42,12 @@ CLI::App* add_run(CLI::App& app, granflow::app::RunArgs& run) {
 }
 
 CLI::App* add_check(CLI::App& app, granflow::app::CheckArgs& chk) {
-    auto* c = app.add_subcommand("check", "Check a scene without running it: every error and warning, "
-                                           "the resolved scene, its walls and the run's cost");
+    auto* c = app.add_subcommand("check",
+                                 "Check a scene without running it: every error and warning, "
+                                 "the resolved scene, its walls and the run's cost");
     c->add_option("scene", chk.scene, "Scene file")->required();
-    c->add_option("--until", chk.until, "Simulated seconds (overrides time.until)")->check(kPositive);
+    c->add_option("--until", chk.until, "Simulated seconds (overrides time.until)")
+        ->check(kPositive);
     c->add_option("--set", chk.sets, "Override a scene key (repeatable)");
     return c;
 }
@@ -174,7 +176,8 @@ int main(int argc, char** argv) {
     if (*ac) return granflow::app::cmd_accuracy(acc);
 #ifdef GRANFLOW_HAVE_RENDER
     if (*rd) {
-        ren.force_options = rd->get_option("--force-unit")->count() + rd->get_option("--force-max")->count() > 0;
+        ren.force_options =
+            rd->get_option("--force-unit")->count() + rd->get_option("--force-max")->count() > 0;
         return granflow::app::cmd_render(ren);
     }
     if (*id) return granflow::app::cmd_imgdiff(idf);

@@ -46,7 +46,9 @@ render::Frame make_frame(const physics::World& w, const scene::Scene& s,
         k.a = c.i;
         k.b = c.j;
         // The wall's index for the whole run (World::run_walls), not among those present now.
-        k.wall = c.wall >= 0 ? static_cast<std::int32_t>(w.wall_index(static_cast<std::size_t>(c.wall))) : -1;
+        k.wall = c.wall >= 0
+                     ? static_cast<std::int32_t>(w.wall_index(static_cast<std::size_t>(c.wall)))
+                     : -1;
         k.x = c.x;
         k.y = c.y;
         k.nx = c.nx;

@@ -153,8 +153,8 @@ class RunOutputs : public OutputSet {
     double movie_last_t_ = 0;
     int snapshots_ = 0, dumps_ = 0, contact_files_ = 0;
     std::unique_ptr<render::PvdSeries> vtk_series_;  // vtk/series.pvd, with vtk.enabled
-    std::string vtk_walls_file_;                      // the walls .vtp of the walls present now
-    std::vector<std::uint8_t> vtk_walls_present_;     // Frame::wall_present when it was written
+    std::string vtk_walls_file_;                     // the walls .vtp of the walls present now
+    std::vector<std::uint8_t> vtk_walls_present_;    // Frame::wall_present when it was written
     void vtk_capture(const physics::World& w, const measure::Sample& smp);
     // The frame of the last step asked for, shared with the picture worker (never changed once
     // made: a new step makes a new one). A step where movie, frames and a snapshot are all due is

@@ -49,7 +49,8 @@ int cmd_render(const RenderArgs& a) {
         o.camera = r;
     }
     if (a.force_options && o.mode != render::ColourMode::force) {
-        std::cerr << "granflow render: --force-unit and --force-max set the force bar of --color force; --color "
+        std::cerr << "granflow render: --force-unit and --force-max set the force bar of --color "
+                     "force; --color "
                   << a.color << " has none\n";
         return 2;
     }

@@ -183,12 +183,13 @@ int conclude(const Sweep& s, const Outcomes& out, std::size_t not_started) {
     if (g_stop) {
         // The complete runs' rows are written all the same (the continued sweep rewrites it).
         if (n_done > 0) write_report(s);
-        std::cerr << "granflow sweep: interrupted by signal " << g_stop << ": " << n_done << " of " << n
-                  << " runs complete, " << out.interrupted.size() << " interrupted"
-                  << (out.interrupted.empty() ? "" : " (" + list(out.interrupted) + ")") << ", " << not_started
-                  << " not started" << failed_note
-                  << (n_done > 0 ? "; wrote " + s.out + "/sweep.csv of the complete runs" : "")
-                  << "; the same command continues the sweep (interrupted runs from their checkpoints)\n";
+        std::cerr
+            << "granflow sweep: interrupted by signal " << g_stop << ": " << n_done << " of " << n
+            << " runs complete, " << out.interrupted.size() << " interrupted"
+            << (out.interrupted.empty() ? "" : " (" + list(out.interrupted) + ")") << ", "
+            << not_started << " not started" << failed_note
+            << (n_done > 0 ? "; wrote " + s.out + "/sweep.csv of the complete runs" : "")
+            << "; the same command continues the sweep (interrupted runs from their checkpoints)\n";
         return 128 + static_cast<int>(g_stop);
     }
     write_report(s);

@@ -1,13 +1,13 @@
 #include "app/sweep_plan.hpp"
 
+#include <toml++/toml.h>
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <functional>
 #include <sstream>
-
-#include <toml++/toml.h>
 
 #include "measure/logs.hpp"
 #include "measure/run.hpp"
@@ -159,7 +159,8 @@ constexpr const char* kDefinitionFile = "sweep_definition.toml";
 // the sweep file or of the base scene that changes any run is seen, and a mere reformatting is
 // not. Written by toml++ (every scene round-trips, obstacles and walls included), read back and
 // compared as parsed tables.
-toml::table definition_table(const std::vector<Job>& jobs, const std::vector<scene::Scene>& scenes) {
+toml::table definition_table(const std::vector<Job>& jobs,
+                             const std::vector<scene::Scene>& scenes) {
     toml::table runs;
     for (std::size_t i = 0; i < jobs.size(); ++i) {
         toml::table vary;
@@ -192,7 +193,8 @@ std::string shown(const toml::node* n) {
     if (const auto* d = n->as_floating_point()) return measure::format_double(d->get());
     if (const auto* a = n->as_array()) {
         std::string out = "[";
-        for (std::size_t i = 0; i < a->size(); ++i) out.append(i ? ", " : "").append(shown(a->get(i)));
+        for (std::size_t i = 0; i < a->size(); ++i)
+            out.append(i ? ", " : "").append(shown(a->get(i)));
         return out + "]";
     }
     if (const auto* t = n->as_table()) {
@@ -255,15 +257,15 @@ void differences(const toml::node* a, const toml::node* b, const std::string& pa
 // A difference is named by a key the run's scene gives (in its file or a --set) before one that
 // is derived from others or defaulted (the bounding box of a shape, channel.length, follows from
 // its angle): `given` says which scene keys are given.
-std::string definition_difference(const std::string& recorded_path, const toml::table& now,
-                                  const std::string& here,
-                                  const std::function<bool(const std::string&, const std::string&)>& given) {
+std::string definition_difference(
+    const std::string& recorded_path, const toml::table& now, const std::string& here,
+    const std::function<bool(const std::string&, const std::string&)>& given) {
     toml::table recorded;
     try {
         recorded = toml::parse_file(recorded_path);
     } catch (const toml::parse_error& e) {
-        return "it cannot be read as TOML (line " + std::to_string(e.source().begin.line) +
-               ": " + std::string(e.description()) + "; written by an older granflow?)";
+        return "it cannot be read as TOML (line " + std::to_string(e.source().begin.line) + ": " +
+               std::string(e.description()) + "; written by an older granflow?)";
     }
     const toml::table* ra = recorded["runs"].as_table();
     const toml::table* rb = now["runs"].as_table();
@@ -372,11 +374,12 @@ std::string claim_folder(const Sweep& s) {
             while (i < s.jobs.size() && s.jobs[i].folder != run) ++i;
             if (i == s.jobs.size()) return false;
             const auto& where = s.scenes[i].where;
-            std::string k = key.rfind("geometry.", 0) == 0 &&
-                                    (key.rfind("geometry.obstacles", 0) == 0 || key.rfind("geometry.walls", 0) == 0)
-                                ? key.substr(9, key.find('.', 9) == std::string::npos ? std::string::npos
-                                                                                      : key.find('.', 9) - 9)
-                                : key;
+            std::string k =
+                key.rfind("geometry.", 0) == 0 && (key.rfind("geometry.obstacles", 0) == 0 ||
+                                                   key.rfind("geometry.walls", 0) == 0)
+                    ? key.substr(9, key.find('.', 9) == std::string::npos ? std::string::npos
+                                                                          : key.find('.', 9) - 9)
+                    : key;
             const auto it = where.find(k);
             return it != where.end() && it->second.find(" (default") == std::string::npos;
         };

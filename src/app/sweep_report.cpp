@@ -64,7 +64,8 @@ void write_report(const Sweep& s) {
     auto& o = csv.out();
     for (const auto& ax : s.plan.axes) o << ax.key << ',' << ax.key << "_si,";
     o << "seed,folder,onset_time,contacts_crossing_time,stats_from,stats_to,mean_outflow,"
-         "window_density,window_packing,window_T_over_m,window_contacts,window_sin2,final_n_channel,"
+         "window_density,window_packing,window_T_over_m,window_contacts,window_sin2,final_n_"
+         "channel,"
          "exited,discharge_rate,discharge_rate_std_error,clogs,clogged_at_end,full_avalanches,"
          "mean_avalanche,mean_avalanche_std_error\n";
     auto num = [](double v) { return measure::format_double(v); };
@@ -87,13 +88,14 @@ void write_report(const Sweep& s) {
             const auto si = resolved.at_path(k).value<double>();
             o << quoted(v) << ',' << (si ? num(*si) : std::string()) << ',';
         }
-        o << s.jobs[i].seed << ',' << s.jobs[i].folder << ',' << opt(r.onset) << ',' << opt(r.crossing)
-          << ',' << num(r.from) << ',' << num(r.to) << ',' << num(r.outflow) << ','
-          << num(r.density) << ',' << num(r.packing) << ',' << num(r.T) << ',' << num(r.contacts) << ',' << num(r.sin2)
-          << ',' << num(r.final_n) << ',' << num(r.m.exited) << ',' << opt(r.m.discharge_rate) << ','
+        o << s.jobs[i].seed << ',' << s.jobs[i].folder << ',' << opt(r.onset) << ','
+          << opt(r.crossing) << ',' << num(r.from) << ',' << num(r.to) << ',' << num(r.outflow)
+          << ',' << num(r.density) << ',' << num(r.packing) << ',' << num(r.T) << ','
+          << num(r.contacts) << ',' << num(r.sin2) << ',' << num(r.final_n) << ','
+          << num(r.m.exited) << ',' << opt(r.m.discharge_rate) << ','
           << opt(r.m.discharge_std_error) << ',' << opt(r.m.clog_count) << ','
-          << (r.m.clogged_at_end ? std::string(*r.m.clogged_at_end ? "1" : "0") : std::string()) << ','
-          << opt(r.m.full_avalanches) << ',' << opt(r.m.mean_avalanche) << ','
+          << (r.m.clogged_at_end ? std::string(*r.m.clogged_at_end ? "1" : "0") : std::string())
+          << ',' << opt(r.m.full_avalanches) << ',' << opt(r.m.mean_avalanche) << ','
           << opt(r.m.mean_avalanche_std_error) << '\n';
     }
     csv.commit();
@@ -117,7 +119,8 @@ void write_report(const Sweep& s) {
             int d = 0;
             for (const Row* r : rs) d += r->onset ? 1 : 0;
             const double p = static_cast<double>(d) / total;
-            std::fprintf(stderr, "granflow sweep: %s dense in %d of %d runs (fraction %.2f +- %.2f)\n",
+            std::fprintf(stderr,
+                         "granflow sweep: %s dense in %d of %d runs (fraction %.2f +- %.2f)\n",
                          lab.c_str(), d, total, p, std::sqrt(p * (1 - p) / total));
             continue;
         }
@@ -135,9 +138,14 @@ void write_report(const Sweep& s) {
             const double se = q.size() > 1 ? std::sqrt(ss / static_cast<double>(q.size() - 1) /
                                                        static_cast<double>(q.size()))
                                            : rs.front()->m.discharge_std_error.value_or(NAN);
-            text = "discharge rate " + sig4(mean) + " +- " + sig4(se) + " 1/s (" +
-                   (q.size() > 1 ? "mean of " + std::to_string(q.size()) + " runs" : std::string("1 run, its fit's error")) +
-                   (static_cast<int>(q.size()) < total ? ", " + std::to_string(total - static_cast<int>(q.size())) + " without a rate" : "") + ")";
+            text =
+                "discharge rate " + sig4(mean) + " +- " + sig4(se) + " 1/s (" +
+                (q.size() > 1 ? "mean of " + std::to_string(q.size()) + " runs"
+                              : std::string("1 run, its fit's error")) +
+                (static_cast<int>(q.size()) < total
+                     ? ", " + std::to_string(total - static_cast<int>(q.size())) + " without a rate"
+                     : "") +
+                ")";
         }
         if (rs.front()->m.clogs) {
             int clogged = 0;
@@ -146,8 +154,8 @@ void write_report(const Sweep& s) {
                 clogged += r->m.clogged_at_end.value_or(false) ? 1 : 0;
                 clogs += r->m.clog_count.value_or(0);
             }
-            text += "; clogged at the end in " + std::to_string(clogged) + " of " + std::to_string(total) +
-                    " runs, " + sig4(clogs / total) + " clogs per run";
+            text += "; clogged at the end in " + std::to_string(clogged) + " of " +
+                    std::to_string(total) + " runs, " + sig4(clogs / total) + " clogs per run";
         }
         std::fprintf(stderr, "granflow sweep: %s%s\n", lab.c_str(), text.c_str());
     }

@@ -583,7 +583,9 @@ std::vector<ContactForce> World::contact_forces() const {
     return {};
 }
 
-std::string World::run_wall_name(std::size_t i) const { return run_names_[i]; }
+std::string World::run_wall_name(std::size_t i) const {
+    return run_names_[i];
+}
 
 std::string World::wall_name(std::size_t k) const {
     if (k < cfg_.wall_props.size() && !cfg_.wall_props[k].name.empty()) return cfg_.wall_props[k].name;

@@ -299,11 +299,11 @@ class World {
     double min_y_ = -std::numeric_limits<double>::infinity();
     bool general_walls_ = false;  // Config::wall_props given: general_wall_forces
     double next_gate_ = kInf;     // the earliest removal time of a wall still present
-    std::vector<Segment> run_walls_;       // the Config's walls as built (run_walls)
-    std::vector<WallProps> run_props_;     // and their props
-    std::vector<std::string> run_names_;   // and names (wall_name as built)
-    std::vector<std::size_t> wall_ids_;    // per wall present, its index in run_walls_
-    std::vector<unsigned char> present_;   // per wall of run_walls_: 1 while it is there
+    std::vector<Segment> run_walls_;      // the Config's walls as built (run_walls)
+    std::vector<WallProps> run_props_;    // and their props
+    std::vector<std::string> run_names_;  // and names (wall_name as built)
+    std::vector<std::size_t> wall_ids_;   // per wall present, its index in run_walls_
+    std::vector<unsigned char> present_;  // per wall of run_walls_: 1 while it is there
     int crossed_ = -1;            // the wall candidate a crossing was found at in this step
     // A team's split of the grains (World::balance), made for list build split_build_, and its
     // cross pairs: pairs whose first grain belongs to a thread before the second grain's, which

@@ -214,7 +214,8 @@ void write_comment_line(std::ostream& out, const Frame& f, std::size_t k_max) {
         out << " wall_radius=\"";
         for (std::size_t k = 0; k < f.walls.size(); ++k) out << (k ? " " : "") << num(f.wall_r(k));
         out << "\" wall_present=\"";
-        for (std::size_t k = 0; k < f.walls.size(); ++k) out << (k ? " " : "") << (f.wall_shown(k) ? 1 : 0);
+        for (std::size_t k = 0; k < f.walls.size(); ++k)
+            out << (k ? " " : "") << (f.wall_shown(k) ? 1 : 0);
         out << "\"";
     }
     if (!f.geometry.empty()) out << " geometry=" << word(f.geometry);
@@ -386,17 +387,20 @@ void read_frame_keys(const Comment& kv, const std::string& path, Frame& f) {
         if (f.wall_radius.size() != f.walls.size())
             throw DumpError(path, 2,
                             "wall_radius has " + std::to_string(f.wall_radius.size()) +
-                                " radii, walls has " + std::to_string(f.walls.size()) + " segments");
+                                " radii, walls has " + std::to_string(f.walls.size()) +
+                                " segments");
     }
     if (const std::string* s = comment_value(kv, "wall_present")) {
         for (std::string_view t : split_ws(*s)) {
-            if (t != "0" && t != "1") throw DumpError(path, 2, "wall_present takes 0 or 1 per wall");
+            if (t != "0" && t != "1")
+                throw DumpError(path, 2, "wall_present takes 0 or 1 per wall");
             f.wall_present.push_back(t == "1" ? 1 : 0);
         }
         if (f.wall_present.size() != f.walls.size())
             throw DumpError(path, 2,
                             "wall_present has " + std::to_string(f.wall_present.size()) +
-                                " flags, walls has " + std::to_string(f.walls.size()) + " segments");
+                                " flags, walls has " + std::to_string(f.walls.size()) +
+                                " segments");
     }
 }
 

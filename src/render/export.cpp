@@ -199,9 +199,9 @@ void write_vtk_walls(const std::string& path, const Frame& f) {
     // One line cell per wall present: a segment's two ends, or a disk obstacle's outline as a
     // closed polyline of kDiskSides sides (its first point repeated at the end).
     constexpr int kDiskSides = 48;
-    std::vector<std::size_t> wall;                // per cell, its index in Frame::walls
-    std::vector<std::array<double, 2>> pts;       // every cell's points in order
-    std::vector<std::size_t> ends;                // per cell, one past its last point
+    std::vector<std::size_t> wall;           // per cell, its index in Frame::walls
+    std::vector<std::array<double, 2>> pts;  // every cell's points in order
+    std::vector<std::size_t> ends;           // per cell, one past its last point
     for (std::size_t k = 0; k < f.walls.size(); ++k) {
         if (!f.wall_shown(k)) continue;
         const Segment& s = f.walls[k];
@@ -225,8 +225,10 @@ void write_vtk_walls(const std::string& path, const Frame& f) {
             << "\" NumberOfVerts=\"0\" NumberOfLines=\"" << m
             << "\" NumberOfStrips=\"0\" NumberOfPolys=\"0\">\n"
             << "      <CellData Scalars=\"wall\">\n";
-        array(out, "Int32", "wall", 1, m, [&](std::size_t c, int) { return std::to_string(wall[c]); });
-        array(out, "Float64", "radius", 1, m, [&](std::size_t c, int) { return num(f.wall_r(wall[c])); });
+        array(out, "Int32", "wall", 1, m,
+              [&](std::size_t c, int) { return std::to_string(wall[c]); });
+        array(out, "Float64", "radius", 1, m,
+              [&](std::size_t c, int) { return num(f.wall_r(wall[c])); });
         out << "      </CellData>\n      <Points>\n";
         array(out, "Float64", nullptr, 3, pts.size(), [&](std::size_t p, int c) {
             return c < 2 ? num(pts[p][static_cast<std::size_t>(c)]) : std::string("0");
@@ -234,7 +236,8 @@ void write_vtk_walls(const std::string& path, const Frame& f) {
         out << "      </Points>\n      <Lines>\n";
         array(out, "Int64", "connectivity", 1, pts.size(),
               [](std::size_t p, int) { return std::to_string(p); });
-        array(out, "Int64", "offsets", 1, m, [&](std::size_t c, int) { return std::to_string(ends[c]); });
+        array(out, "Int64", "offsets", 1, m,
+              [&](std::size_t c, int) { return std::to_string(ends[c]); });
         out << "      </Lines>\n";
         footer(out);
     });

@@ -6,12 +6,12 @@
 //     contacts), mean_sin2; field data TimeValue (s).
 //   contacts .vtp: one line per contact of Frame::contact_forces (grain pairs, then wall
 //     contacts), from the centre of grain i to the centre of grain j or to the touched wall point,
-//     each line with its own two points; cell data id_i, id_j (-1 for a wall), wall (the wall's index for the
-//     whole run, a `wall` cell value of the walls .vtp; -1 for a pair), contact_point, normal (unit, from j or the wall towards i;
-//     3 components), overlap (m), normal_force and tangential_force (N: the force on i is
-//     normal_force n + tangential_force t, t = (-n_y, n_x)), force (that vector, 3 components);
-//     point data normal_force (each line's value at both its points, for a tube of varying
-//     radius); field data TimeValue.
+//     each line with its own two points; cell data id_i, id_j (-1 for a wall), wall (the wall's
+//     index for the whole run, a `wall` cell value of the walls .vtp; -1 for a pair),
+//     contact_point, normal (unit, from j or the wall towards i; 3 components), overlap (m),
+//     normal_force and tangential_force (N: the force on i is normal_force n + tangential_force t,
+//     t = (-n_y, n_x)), force (that vector, 3 components); point data normal_force (each line's
+//     value at both its points, for a tube of varying radius); field data TimeValue.
 //   walls .vtp: one line cell per wall present (Frame::wall_shown: an opened gate is not), a
 //     segment's two ends or a disk obstacle's outline (a closed polyline); cell data wall (its
 //     index in Frame::walls, the same for the whole run) and radius (m, a disk's; 0 a line).

@@ -56,11 +56,15 @@ struct Frame {
     // segment at its centre with the disk's radius, drawn filled) and gates, an opened gate
     // marked not present (not drawn, touched by no grain).
     std::vector<Segment> walls;
-    std::vector<std::string> wall_names;   // one per wall, or empty
-    std::vector<double> wall_radius;       // m, one per wall (a capsule's radius), or empty: all 0
+    std::vector<std::string> wall_names;  // one per wall, or empty
+    std::vector<double> wall_radius;      // m, one per wall (a capsule's radius), or empty: all 0
     std::vector<std::uint8_t> wall_present;  // 1 or 0 (a removed gate) per wall, or empty: all 1
-    bool wall_shown(std::size_t k) const { return wall_present.size() != walls.size() || wall_present[k]; }
-    double wall_r(std::size_t k) const { return wall_radius.size() == walls.size() ? wall_radius[k] : 0.0; }
+    bool wall_shown(std::size_t k) const {
+        return wall_present.size() != walls.size() || wall_present[k];
+    }
+    double wall_r(std::size_t k) const {
+        return wall_radius.size() == walls.size() ? wall_radius[k] : 0.0;
+    }
     Rect domain{};                 // the whole container (channel), m
     bool has_window = false;
     Rect window{};                 // observation window, m

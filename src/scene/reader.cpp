@@ -6,8 +6,8 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
-#include <memory>
 #include <limits>
+#include <memory>
 #include <optional>
 #include <set>
 #include <sstream>
@@ -402,7 +402,7 @@ public:
     }
     const std::set<std::string>& known_keys() const { return known_; }
 
-private:
+  private:
     // A key or section is known when it was asked for, or a key asked for lies inside it.
     bool known(const std::string& key) const {
         if (known_.count(key)) return true;
@@ -429,8 +429,9 @@ private:
                     fail(wkey, &node,
                          std::string(section ? "unknown section" : "unknown key") +
                              ", nearest allowed: '" + part + "' (" +
-                             (section ? "section [" + full + "], which holds required keys, is missing)"
-                                      : "key " + full + " is required and missing)"),
+                             (section
+                                  ? "section [" + full + "], which holds required keys, is missing)"
+                                  : "key " + full + " is required and missing)"),
                          true);
                 }
                 return;
@@ -474,9 +475,11 @@ private:
             const std::string hint = close.empty() ? "" : ", nearest allowed: " + quoted_list(close);
             try {
                 if (prefix.empty())
-                    fail(key, &node, "unknown section or key" + hint + " (allowed sections: " + allowed + ")",
+                    fail(key, &node,
+                         "unknown section or key" + hint + " (allowed sections: " + allowed + ")",
                          true);
-                fail(key, &node, "unknown key" + hint + " (allowed in [" + prefix + "]: " + allowed + ")",
+                fail(key, &node,
+                     "unknown key" + hint + " (allowed in [" + prefix + "]: " + allowed + ")",
                      true);
             } catch (const SceneError& e) {
                 out.push_back(e);
@@ -856,8 +859,8 @@ void check_gate_times(Reader& r, toml::table& root, Scene& s) {
     const bool trial = until_at != s.where.end() && until_at->second.rfind("--set", 0) == 0;
     if (s.geometry.gate > s.until && trial)
         s.warnings.push_back("geometry.gate = " + fmt(s.geometry.gate) +
-                             " s is after time.until = " + fmt(s.until) + " s (" + until_at->second +
-                             "): the gate never opens in this run");
+                             " s is after time.until = " + fmt(s.until) + " s (" +
+                             until_at->second + "): the gate never opens in this run");
     else if (s.geometry.gate > s.until)
         r.fail("geometry.gate", root.at_path("geometry.gate").node(),
                "must be at most time.until = " + fmt(s.until) + " s (the gate would never open)");
@@ -900,9 +903,8 @@ void read_grains(Reader& r, Scene& s) {
     // Handbook of Chemistry and Physics); a density a factor 10 beyond either is of no material,
     // most often a length given in m meant as reduced units or mm. (The paper's beads, 2 mm and
     // 1e-6 kg, are 239 kg/m^3, a light plastic foam.)
-    const double d = s.grains.diameter, vol = s.grains.shape == Shape::bead
-                                                  ? M_PI / 6 * d * d * d
-                                                  : M_PI / 4 * d * d * d;
+    const double d = s.grains.diameter,
+                 vol = s.grains.shape == Shape::bead ? M_PI / 6 * d * d * d : M_PI / 4 * d * d * d;
     const double rho = s.grains.mass / vol;
     if (rho < 0.1 || rho > 2.3e5) {
         char t[32];

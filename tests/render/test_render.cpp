@@ -13,8 +13,8 @@
 
 #include "render/camera.hpp"
 #include "render/colour.hpp"
-#include "render/image.hpp"
 #include "render/font.hpp"
+#include "render/image.hpp"
 #include "render/renderer.hpp"
 #include "render/shader.hpp"
 #include "test_util.hpp"
