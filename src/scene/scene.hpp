@@ -23,8 +23,11 @@ class SceneError : public std::runtime_error {
     using std::runtime_error::runtime_error;
     SceneError(const std::string& message, std::string key, std::string value = {},
                bool unknown = false, int line = 0)
-        : std::runtime_error(message), key_(std::move(key)), value_(std::move(value)),
-          unknown_(unknown), line_(line) {}
+        : std::runtime_error(message),
+          key_(std::move(key)),
+          value_(std::move(value)),
+          unknown_(unknown),
+          line_(line) {}
     const std::string& key() const { return key_; }
     const std::string& value() const { return value_; }
     bool unknown() const { return unknown_; }
