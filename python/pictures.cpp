@@ -222,6 +222,8 @@ py::array render_frame(const PyFrame& pf, const std::string& mode,
     if (walls) {
         f.walls.clear();
         f.wall_names.clear();
+        f.wall_radius.clear();
+        f.wall_present.clear();
         for (const auto& s : segments(*walls)) f.walls.push_back({s[0], s[1], s[2], s[3]});
     }
     render::RenderOptions o;

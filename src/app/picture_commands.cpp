@@ -50,6 +50,10 @@ render::RenderOptions render_options_of(const RenderArgs& a) {
                 ": expected x0,y0,x1,y1 in metres with x1 > x0 and y1 > y0");
         o.camera = r;
     }
+    if (a.force_options && o.mode != render::ColourMode::force)
+        throw std::invalid_argument(
+            "--force-unit and --force-max set the force bar of --color force; --color " + a.color +
+            " has none");
     if (a.force_unit == "mg") {
         o.force_unit = render::RenderOptions::ForceUnit::mg;
     } else if (a.force_unit == "N") {

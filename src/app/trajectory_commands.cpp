@@ -108,34 +108,38 @@ void decorate(render::Frame& f, const Decor& d) {
     if (d.from == Decor::From::walls) {
         f.walls = d.walls;
         f.wall_names.clear();
+        f.wall_radius.clear();
+        f.wall_present.clear();
         return;
     }
     if (d.from != Decor::From::scene) return;
     const scene::Scene& s = *d.scene;
     const physics::Config& c = *d.cfg;
-    // As a run's frame (app/outputs.cpp, make_frame): the walls present at the frame's time (a
-    // gate is gone from its removal time on), disk obstacles as disks, the scene's domain and
-    // window, the overlay's and the force mode's scalars.
+    // As a run's frame (app/outputs.cpp, make_frame): every wall of the run in its order, with
+    // its name (as World::wall_name), radius (a disk obstacle's) and whether it is present at the
+    // frame's time (a gate is gone from its removal time on); the scene's domain and window, the
+    // overlay's and the force mode's scalars.
     f.walls.clear();
     f.wall_names.clear();
-    f.obstacles.clear();
+    f.wall_radius.clear();
+    f.wall_present.clear();
     for (std::size_t k = 0; k < c.walls.size(); ++k) {
         const auto& seg = c.walls[k];
-        const bool props = k < c.wall_props.size();
-        if (props && !(f.time < c.wall_props[k].remove_at)) continue;
-        if (props && c.wall_props[k].radius > 0) {
-            f.obstacles.push_back({seg.x0, seg.y0, c.wall_props[k].radius});
-        } else {
-            f.walls.push_back({seg.x0, seg.y0, seg.x1, seg.y1});
-            f.wall_names.push_back(k < c.wall_names.size() ? c.wall_names[k]
-                                                           : "wall" + std::to_string(k));
-        }
+        const physics::WallProps* p = k < c.wall_props.size() ? &c.wall_props[k] : nullptr;
+        f.walls.push_back({seg.x0, seg.y0, seg.x1, seg.y1});
+        f.wall_names.push_back(p && !p->name.empty() ? p->name
+                               : k < c.wall_names.size() && !c.wall_names[k].empty()
+                                   ? c.wall_names[k]
+                                   : "wall" + std::to_string(k));
+        f.wall_radius.push_back(p ? p->radius : 0.0);
+        f.wall_present.push_back(p && !(f.time < p->remove_at) ? 0 : 1);
     }
     const double gx = s.geometry.x0, gy = s.geometry.y0;
     f.domain = {gx, gy, gx + s.channel.width, gy + s.channel.length};
     f.has_window = s.window.enabled;
     const physics::Rect win = measure::window_rect(s);
     f.window = {win.x0, win.y0, win.x1, win.y1};
+    f.geometry = scene::to_string(s.geometry.shape);
     f.channel_width = s.channel.width;
     f.grain_diameter = s.grains.diameter;
     f.grain_mass = s.grains.mass;
@@ -226,7 +230,7 @@ int open_trajectory(const TrajectoryArgs& a, const char* cmd, OpenedTrajectory& 
         case Decor::From::file: {
             // What the first frame's file says (granflow's dumps carry theirs).
             const render::Frame f0 = out.traj->frame(0);
-            if (f0.walls.empty() && f0.obstacles.empty())
+            if (f0.walls.empty())
                 std::cout << "none (the files give none: --scene or --walls draws them)\n";
             else
                 std::cout << "from the files' headers (" << f0.walls.size() << " segments)\n";

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <sstream>
 #include <string_view>
@@ -111,9 +112,19 @@ Check positive() {
 Check nonnegative() {
     return {[](double v) { return v >= 0; }, "must be >= 0"};
 }
+// A bound from the scene (a channel's length) is written to 4 significant digits when its
+// shortest text is longer, and the message says so.
 Check within(double lo, double hi, bool hi_open) {
+    auto bound = [](double b) {
+        char t[32];
+        std::snprintf(t, sizeof t, "%.4g", b);
+        return std::make_pair(std::string(t), std::string(t) != fmt(b));
+    };
+    const auto [l, lr] = bound(lo);
+    const auto [h, hr] = bound(hi);
     return {[=](double v) { return v >= lo && (hi_open ? v < hi : v <= hi); },
-            "must be in [" + fmt(lo) + ", " + fmt(hi) + (hi_open ? ")" : "]")};
+            "must be in [" + l + ", " + h + (hi_open ? ")" : "]") +
+                (lr || hr ? " (bounds to 4 significant digits)" : "")};
 }
 
 std::string Reader::one_line(const toml::node& n) {
@@ -142,10 +153,11 @@ std::string Reader::place(const std::string& key, const toml::node* n) const {
     return source_;
 }
 
-void Reader::fail(const std::string& key, const toml::node* n, const std::string& what) const {
+void Reader::fail(const std::string& key, const toml::node* n, const std::string& what,
+                  bool unknown) const {
     const std::string value = n ? one_line(*n) : "";
     throw SceneError(place(key, n) + ": " + key + (n ? " = " + value : "") + ": " + what, key,
-                     value);
+                     value, unknown, n ? static_cast<int>(n->source().begin.line) : 0);
 }
 
 void Reader::fail_value(const Scene& s, const std::string& key, double v,
@@ -314,7 +326,8 @@ void Reader::fail_misspelt(const std::string& key) const {
                      std::string(section ? "unknown section" : "unknown key") +
                          ", nearest allowed: '" + part + "' (" +
                          (section ? "section [" + full + "], which holds required keys, is missing)"
-                                  : "key " + full + " is required and missing)"));
+                                  : "key " + full + " is required and missing)"),
+                     true);
             }
             return;
         }
@@ -324,16 +337,24 @@ void Reader::fail_misspelt(const std::string& key) const {
     }
 }
 
-void Reader::walk(const toml::table& t, const std::string& prefix) const {
+std::vector<SceneError> Reader::unknown_keys(const std::set<std::string>& skip) const {
+    std::vector<SceneError> out;
+    walk(root_, "", skip, out);
+    return out;
+}
+
+void Reader::walk(const toml::table& t, const std::string& prefix,
+                  const std::set<std::string>& skip, std::vector<SceneError>& out) const {
     for (auto&& [k, node] : t) {
         std::string key =
             prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
         if (known_.count(key)) continue;  // a value (a { reduced = X } table included)
+        if (prefix.empty() && skip.count(key)) continue;
         bool is_section = false;
         for (auto& kn : known_)
             if (kn.rfind(key + ".", 0) == 0) is_section = true;
         if (is_section && node.is_table()) {
-            walk(*node.as_table(), key);
+            walk(*node.as_table(), key, skip, out);
             continue;
         }
         std::string allowed;
@@ -354,10 +375,16 @@ void Reader::walk(const toml::table& t, const std::string& prefix) const {
         }
         const std::vector<std::string> close = nearest(k.str(), names);
         const std::string hint = close.empty() ? "" : ", nearest allowed: " + quoted_list(close);
-        if (prefix.empty())
+        try {
+            if (prefix.empty())
+                fail(key, &node,
+                     "unknown section or key" + hint + " (allowed sections: " + allowed + ")",
+                     true);
             fail(key, &node,
-                 "unknown section or key" + hint + " (allowed sections: " + allowed + ")");
-        fail(key, &node, "unknown key" + hint + " (allowed in [" + prefix + "]: " + allowed + ")");
+                 "unknown key" + hint + " (allowed in [" + prefix + "]: " + allowed + ")", true);
+        } catch (const SceneError& e) {
+            out.push_back(e);
+        }
     }
 }
 

@@ -16,17 +16,27 @@ namespace granflow::scene {
 
 // A bad scene: the message names the place (file:line or --set), key, value and what is allowed.
 // key() and value() are that key and its value as the message writes them, when the error is
-// about one key (empty otherwise: a file that cannot be read, a malformed --set).
+// about one key (empty otherwise: a file that cannot be read, a malformed --set); unknown() whether
+// it is an unknown key or section; line() its line in the file (0: none, a --set or a default).
 class SceneError : public std::runtime_error {
   public:
     using std::runtime_error::runtime_error;
-    SceneError(const std::string& message, std::string key, std::string value)
-        : std::runtime_error(message), key_(std::move(key)), value_(std::move(value)) {}
+    SceneError(const std::string& message, std::string key, std::string value = {},
+               bool unknown = false, int line = 0)
+        : std::runtime_error(message),
+          key_(std::move(key)),
+          value_(std::move(value)),
+          unknown_(unknown),
+          line_(line) {}
     const std::string& key() const { return key_; }
     const std::string& value() const { return value_; }
+    bool unknown() const { return unknown_; }
+    int line() const { return line_; }
 
   private:
     std::string key_, value_;
+    bool unknown_ = false;
+    int line_ = 0;
 };
 
 // contact.tangential: the paper's viscous law capped by Coulomb, or a Cundall-Strack spring.
@@ -347,6 +357,9 @@ struct Scene {
 
     std::string source;                        // the scene file's path
     std::map<std::string, std::string> where;  // key -> "file:line" (or "--set") where it was set
+    // What the reader found plausible to be a mistake but not an error (a gate that a shortened
+    // --until never reaches, a grain density of no material): one message each, naming the keys.
+    std::vector<std::string> warnings;
 
     // An error about key, with the place it was set, its value and what is allowed.
     [[noreturn]] void fail(const std::string& key, const std::string& value,

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <limits>
 #include <optional>
 #include <string>
@@ -44,7 +45,7 @@ void read_outputs(Reader& r, toml::table& root, Scene& s) {
             for (auto&& [k, v] : *t) {
                 const std::string name(k.str());
                 if (name != "x0" && name != "y0" && name != "x1" && name != "y1")
-                    r.fail("render.camera", cam, "unknown key '" + name + "'; " + cam_form);
+                    r.fail("render.camera", cam, "unknown key '" + name + "'; " + cam_form, true);
                 (void)v;
             }
             auto coord = [&](const char* c) {
@@ -140,6 +141,22 @@ void read_grains(Reader& r, Scene& s) {
                                      {{"bead", Shape::bead}, {"disk", Shape::disk}}, Shape::bead);
     s.grains.polydispersity =
         r.number(s, "grains.polydispersity", kDimless, within(0, 0.5, true), 0.0);
+    // The grains' density: a bead of diameter d and mass m is a sphere, a disk a cylinder as thick
+    // as it is wide. Solids lie between aerogels (about 1 kg/m^3) and osmium (22 590 kg/m^3; CRC
+    // Handbook of Chemistry and Physics); a density a factor 10 beyond either is of no material,
+    // most often a length given in m meant as reduced units or mm. (The paper's beads, 2 mm and
+    // 1e-6 kg, are 239 kg/m^3, a light plastic foam.)
+    const double d = s.grains.diameter,
+                 vol = s.grains.shape == Shape::bead ? M_PI / 6 * d * d * d : M_PI / 4 * d * d * d;
+    const double rho = s.grains.mass / vol;
+    if (rho < 0.1 || rho > 2.3e5) {
+        char t[32];
+        std::snprintf(t, sizeof t, "%.4g", rho);
+        s.warnings.push_back("grains.diameter = " + fmt(d) + " m and grains.mass = " +
+                             fmt(s.grains.mass) + " kg make grains of density " + t +
+                             " kg/m^3 (4 significant digits), far from any material (about 1 for "
+                             "aerogels to 22590 for osmium): are the units right (m, kg)?");
+    }
 }
 
 // contact.rolling and its parameters, named as LAMMPS's pair granular "rolling sds k_roll
@@ -359,8 +376,13 @@ void read_fill(Reader& r, toml::table& root, Scene& s, double d_max, const std::
 // [window]: the observation window, inside the channel's frame.
 void read_window(Reader& r, Scene& s) {
     s.window.enabled = r.boolean(s, "window.enabled", true);
-    s.window.width =
-        r.number(s, "window.width", kLength, positive(), 9.5 * s.grains.diameter, "9.5 d");
+    // The default window is 9.5 d x 8 d on the floor over the opening (the paper's); a hopper's
+    // inclines close in on its opening, so there it is at most as wide as the opening.
+    const bool hopper = s.geometry.shape == ShapeKind::hopper;
+    const bool narrowed = hopper && s.geometry.opening < 9.5 * s.grains.diameter;
+    s.window.width = r.number(s, "window.width", kLength, positive(),
+                              narrowed ? s.geometry.opening : 9.5 * s.grains.diameter,
+                              narrowed ? "the hopper's opening, narrower than 9.5 d" : "9.5 d");
     s.window.height =
         r.number(s, "window.height", kLength, positive(), 8 * s.grains.diameter, "8 d");
     const double gx0 = s.geometry.x0,

@@ -1,5 +1,5 @@
 // The section readers of a scene (private to src/scene): each reads its section's keys through
-// the Reader (reader_core.hpp) into the Scene; scene::read (reader.cpp) calls them in order.
+// the Reader (reader_core.hpp) into the Scene; read_steps (reader.cpp) calls them in order.
 #pragma once
 #include <toml++/toml.h>
 
@@ -39,8 +39,9 @@ void read_run_settings(Reader& r, Scene& s);
 void read_numerics(Reader& r, toml::table& root, Scene& s);
 // [time], run.seed and [output].
 void read_time(Reader& r, toml::table& root, Scene& s);
-// Gates must open within the run: a gate time after time.until never happens.
-void check_gate_times(Reader& r, toml::table& root, const Scene& s);
+// Gates must open within the run: a gate time after time.until never happens. When time.until
+// comes from the command line (--until, --set: a shortened trial run), it is a warning.
+void check_gate_times(Reader& r, toml::table& root, Scene& s);
 // [clog]: read only where a clog can happen (Scene::clog_detection).
 void read_clog(Reader& r, toml::table& root, Scene& s);
 // [render], [movie], [snapshots], [frames], [dump]: pictures, movies and per-grain dumps.

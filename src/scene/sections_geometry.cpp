@@ -85,7 +85,8 @@ WallSpec read_wall_entry(Reader& r, const toml::table& t, const std::string& key
         r.fail(key + "." + name, &v,
                std::string("unknown key (allowed: name, points, closed, ") +
                    (obstacle ? "disk, " : "") +
-                   "remove_at, gamma, restitution, restitution_speed, mu)");
+                   "remove_at, gamma, restitution, restitution_speed, mu)",
+               true);
     }
     if (const toml::node* n = t.get("name")) {
         if (!n->is_string() || n->as_string()->get().empty())
@@ -292,15 +293,26 @@ void read_walls(Reader& r, toml::table& root, Scene& s) {
     s.channel = {x1 - x0, y1 - y0, 0.0};
 }
 
-// Gates must open within the run: a gate time after time.until never happens.
-void check_gate_times(Reader& r, toml::table& root, const Scene& s) {
-    if (s.geometry.gate > s.until)
+// Gates must open within the run: a gate time after time.until never happens. When time.until
+// comes from the command line (--until, --set: a shortened trial run), it is a warning.
+void check_gate_times(Reader& r, toml::table& root, Scene& s) {
+    const auto until_at = s.where.find("time.until");
+    const bool trial = until_at != s.where.end() && until_at->second.rfind("--set", 0) == 0;
+    if (s.geometry.gate > s.until && trial)
+        s.warnings.push_back("geometry.gate = " + fmt(s.geometry.gate) +
+                             " s is after time.until = " + fmt(s.until) + " s (" +
+                             until_at->second + "): the gate never opens in this run");
+    else if (s.geometry.gate > s.until)
         r.fail("geometry.gate", root.at_path("geometry.gate").node(),
                "must be at most time.until = " + fmt(s.until) + " s (the gate would never open)");
     for (const auto* list : {&s.geometry.walls, &s.geometry.obstacles})
         for (std::size_t k = 0; k < list->size(); ++k) {
             const WallSpec& w = (*list)[k];
-            if (w.remove_at > s.until) {
+            if (w.remove_at > s.until && trial) {
+                s.warnings.push_back(w.key + ".remove_at = " + fmt(w.remove_at) +
+                                     " s is after time.until = " + fmt(s.until) + " s (" +
+                                     until_at->second + "): this gate never opens in this run");
+            } else if (w.remove_at > s.until) {
                 const toml::node* sec = root.get(list == &s.geometry.walls ? "walls" : "obstacles");
                 const toml::node* n = sec->as_array()->get(k)->as_table()->get("remove_at");
                 r.fail(w.key + ".remove_at", n,

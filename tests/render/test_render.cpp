@@ -14,6 +14,7 @@
 #include "render/camera.hpp"
 #include "render/colour.hpp"
 #include "render/font.hpp"
+#include "render/image.hpp"
 #include "render/renderer.hpp"
 #include "render/shader.hpp"
 #include "test_util.hpp"
@@ -138,6 +139,25 @@ TEST(RenderGolden, OverlayText) {
     expect_matches_golden(shared_renderer().render(sample_frame(), o), "overlay");
 }
 
+// The overlay names the container by its kind: a channel's frame (or one of no kind given) draws
+// the golden "channel width" text, a hopper's other text in the overlay's box only.
+TEST(RenderOverlay, NamesTheContainersKind) {
+    RenderOptions o = small(ColourMode::contact);
+    o.width = 640;
+    o.height = 360;
+    o.show_overlay = true;
+    Frame f = sample_frame();
+    const Image plain = shared_renderer().render(f, o);
+    f.geometry = "channel";
+    const Image channel = shared_renderer().render(f, o);
+    f.geometry = "hopper";
+    const Image hopper = shared_renderer().render(f, o);
+    EXPECT_EQ(compare(plain, channel, 0).fraction_over, 0.0);
+    const ImageDiff d = compare(plain, hopper, 0);
+    EXPECT_GT(d.fraction_over, 0.0) << "the hopper's overlay reads as the channel's";
+    EXPECT_LT(d.fraction_over, 0.02) << "more than the overlay's text changed";
+}
+
 TEST(RenderGolden, ZoomedCameraWithContactLines) {
     RenderOptions o = small(ColourMode::contact);
     o.camera = Rect{0.004, 0.015, 0.016, 0.025};  // the hexagonal cluster
@@ -205,8 +225,9 @@ TEST(RenderContactMode, CentrePixelsFollowGeometry) {
 TEST(RenderGeometry, DrawsInclinedWallsAndDiskObstacles) {
     Frame f;
     f.domain = {0.0, 0.0, 0.04, 0.03};
-    f.walls = {{0.0, 0.03, 0.015, 0.0}, {0.025, 0.0, 0.04, 0.03}};  // a hopper's inclines
-    f.obstacles = {{0.02, 0.015, 0.003}};
+    // A hopper's inclines and a disk obstacle (a zero-length wall with a radius).
+    f.walls = {{0.0, 0.03, 0.015, 0.0}, {0.025, 0.0, 0.04, 0.03}, {0.02, 0.015, 0.02, 0.015}};
+    f.wall_radius = {0.0, 0.0, 0.003};
     RenderOptions o;
     o.mode = ColourMode::contact;
     o.width = 400;
@@ -224,8 +245,9 @@ TEST(RenderGeometry, DrawsInclinedWallsAndDiskObstacles) {
         << int{wall.r} << "," << int{wall.g} << "," << int{wall.b};
     // The gate over the opening, present, then removed from the Frame.
     f.walls.push_back({0.015, 0.0, 0.025, 0.0});
+    f.wall_radius.push_back(0.0);
     const Image closed = shared_renderer().render(f, o);
-    f.walls.pop_back();
+    f.wall_present = {1, 1, 1, 0};  // removed: marked, not drawn
     const Image open = shared_renderer().render(f, o);
     const Rgb g_closed = closed.at(cam.px(0.0185), cam.py(0.0));
     const Rgb g_open = open.at(cam.px(0.0185), cam.py(0.0));
