@@ -4,7 +4,7 @@
 # so no file is read at run time except the font.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
-pkg_check_modules(LIBAV REQUIRED IMPORTED_TARGET libavformat libavcodec libswscale libavutil)
+pkg_check_modules(LIBAV REQUIRED IMPORTED_TARGET libavformat libavcodec libavutil)
 find_package(PNG REQUIRED)
 find_package(Freetype REQUIRED)
 find_package(ZLIB REQUIRED)  # the trajectory readers' .gz files

@@ -1,5 +1,5 @@
-// Frame sinks (see sink.hpp): PNG sequences through write_png, MP4 through libavformat,
-// libavcodec (libx264) and libswscale, following the send_frame/receive_packet encoding API of
+// Frame sinks (see sink.hpp): PNG sequences through write_png, MP4 through libavformat and
+// libavcodec (libx264), following the send_frame/receive_packet encoding API of
 // FFmpeg >= 4 (doc/examples/encode_video.c and mux.c in the FFmpeg sources describe the calls).
 #include "render/sink.hpp"
 
@@ -9,7 +9,6 @@ extern "C" {
 #include <libavutil/error.h>
 #include <libavutil/imgutils.h>
 #include <libavutil/opt.h>
-#include <libswscale/swscale.h>
 }
 
 #include <algorithm>
@@ -68,6 +67,53 @@ std::string av_error(int code) {
     av_strerror(code, buf, sizeof buf);
     return buf;
 }
+// RGB (8 bits a channel) to YUV 4:2:0 with ITU-R BT.601's matrix and limited (studio) range, as
+// the stream is tagged (SMPTE 170M, MPEG range): Y' = 16 + (65.481 R + 128.553 G + 24.966 B) / 255,
+// Cb = 128 + (-37.797 R - 74.203 G + 112 B) / 255, Cr = 128 + (112 R - 93.786 G - 18.214 B) / 255
+// for R, G, B in [0, 255] (ITU-R BT.601-7, item 2.5; the same equations in Keith Jack, "Video
+// Demystified", ch. 3), in 8.8 fixed point: the coefficients times 256/255, rounded (66 129 25,
+// -38 -74 112, 112 -94 -18; each chroma row sums to 0, so grey has Cb = Cr = 128). Each 2 x 2
+// block's chroma is that of its mean colour (the sum of four pixels, so a 10-bit shift), sited at
+// the block's centre (tagged AVCHROMA_LOC_CENTER). An image one column or row short of the even
+// output size repeats its last column or row.
+void rgb_to_yuv420(const Image& im, int out_w, int out_h, AVFrame* yuv) {
+    const std::size_t row = static_cast<std::size_t>(im.width) * 3;
+    const std::uint8_t* px = im.pixels.data();
+    auto at = [&](int x, int y) {
+        return px + row * static_cast<std::size_t>(std::min(y, im.height - 1)) +
+               3 * static_cast<std::size_t>(std::min(x, im.width - 1));
+    };
+    auto luma = [](const std::uint8_t* p) {
+        return static_cast<std::uint8_t>(((66 * p[0] + 129 * p[1] + 25 * p[2] + 128) >> 8) + 16);
+    };
+    for (int y = 0; y < out_h; y += 2) {
+        std::uint8_t* y0 = yuv->data[0] + static_cast<std::ptrdiff_t>(y) * yuv->linesize[0];
+        std::uint8_t* y1 = y0 + yuv->linesize[0];
+        std::uint8_t* cb = yuv->data[1] + static_cast<std::ptrdiff_t>(y / 2) * yuv->linesize[1];
+        std::uint8_t* cr = yuv->data[2] + static_cast<std::ptrdiff_t>(y / 2) * yuv->linesize[2];
+        const std::uint8_t* r0 = at(0, y);
+        const std::uint8_t* r1 = at(0, y + 1);
+        const int full = std::min(out_w, im.width);  // columns present in the image
+        for (int x = 0; x < full; ++x) {
+            y0[x] = luma(r0 + 3 * x);
+            y1[x] = luma(r1 + 3 * x);
+        }
+        for (int x = full; x < out_w; ++x) {
+            y0[x] = luma(at(x, y));
+            y1[x] = luma(at(x, y + 1));
+        }
+        for (int x = 0; x < out_w; x += 2) {
+            const int xa = 3 * x, xb = 3 * std::min(x + 1, im.width - 1);
+            const std::uint8_t *a = r0 + xa, *b = r0 + xb, *c = r1 + xa, *d = r1 + xb;
+            const int R = a[0] + b[0] + c[0] + d[0];
+            const int G = a[1] + b[1] + c[1] + d[1];
+            const int B = a[2] + b[2] + c[2] + d[2];
+            // + 128 * 1024 for the offset and + 512 to round, before the shift (never negative).
+            cb[x / 2] = static_cast<std::uint8_t>((-38 * R - 74 * G + 112 * B + 131584) >> 10);
+            cr[x / 2] = static_cast<std::uint8_t>((112 * R - 94 * G - 18 * B + 131584) >> 10);
+        }
+    }
+}
 }  // namespace
 
 struct Mp4Sink::Impl {
@@ -76,13 +122,11 @@ struct Mp4Sink::Impl {
     AVFormatContext* fmt = nullptr;
     AVCodecContext* enc = nullptr;
     AVStream* stream = nullptr;
-    SwsContext* sws = nullptr;
     AVFrame* yuv = nullptr;
     AVPacket* pkt = nullptr;
     int in_w = 0, in_h = 0, out_w = 0, out_h = 0;
     std::int64_t next_pts = 0;
     bool open = false;  // header written, trailer not yet
-    std::vector<std::uint8_t> padded;
 
     [[noreturn]] void fail(const std::string& what, int code) const {
         throw std::runtime_error("Mp4Sink " + path + ": " + what +
@@ -95,8 +139,6 @@ struct Mp4Sink::Impl {
         fmt = nullptr;
         stream = nullptr;
         avcodec_free_context(&enc);
-        sws_freeContext(sws);
-        sws = nullptr;
         av_frame_free(&yuv);
         av_packet_free(&pkt);
         open = false;
@@ -185,8 +227,9 @@ void Mp4Sink::begin(int width, int height) {
         m.enc->pix_fmt = AV_PIX_FMT_YUV420P;
         m.enc->framerate = rate;
         m.enc->time_base = av_inv_q(rate);
-        m.enc->colorspace = AVCOL_SPC_SMPTE170M;  // what swscale's default RGB->YUV uses
+        m.enc->colorspace = AVCOL_SPC_SMPTE170M;  // rgb_to_yuv420's matrix, range and siting
         m.enc->color_range = AVCOL_RANGE_MPEG;
+        m.enc->chroma_sample_location = AVCHROMA_LOC_CENTER;
         if (m.fmt->oformat->flags & AVFMT_GLOBALHEADER) m.enc->flags |= AV_CODEC_FLAG_GLOBAL_HEADER;
         if ((rc = av_opt_set(m.enc->priv_data, "preset", m.opt.preset.c_str(), 0)) < 0)
             m.fail("x264 preset \"" + m.opt.preset + "\"", rc);
@@ -201,9 +244,6 @@ void Mp4Sink::begin(int width, int height) {
             m.fail("cannot open " + m.part + " for writing", rc);
         if ((rc = avformat_write_header(m.fmt, nullptr)) < 0) m.fail("avformat_write_header", rc);
         m.open = true;
-        m.sws = sws_getContext(m.out_w, m.out_h, AV_PIX_FMT_RGB24, m.out_w, m.out_h,
-                               AV_PIX_FMT_YUV420P, SWS_BICUBIC, nullptr, nullptr, nullptr);
-        if (!m.sws) m.fail("sws_getContext", 0);
         m.yuv = av_frame_alloc();
         m.pkt = av_packet_alloc();
         if (!m.yuv || !m.pkt) m.fail("out of memory", 0);
@@ -227,25 +267,9 @@ void Mp4Sink::frame(const Image& image, double /*t*/) {
                                     std::to_string(image.width) + "x" +
                                     std::to_string(image.height) + ", begin() said " +
                                     std::to_string(m.in_w) + "x" + std::to_string(m.in_h));
-    const std::uint8_t* src = image.pixels.data();
-    if (m.out_w != m.in_w || m.out_h != m.in_h) {
-        // Pad to even size by repeating the last column and row.
-        const std::size_t in_row = static_cast<std::size_t>(m.in_w) * 3;
-        const std::size_t out_row = static_cast<std::size_t>(m.out_w) * 3;
-        m.padded.resize(out_row * static_cast<std::size_t>(m.out_h));
-        for (int y = 0; y < m.out_h; ++y) {
-            const std::uint8_t* s =
-                src + in_row * static_cast<std::size_t>(std::min(y, m.in_h - 1));
-            std::uint8_t* d = m.padded.data() + out_row * static_cast<std::size_t>(y);
-            std::copy_n(s, in_row, d);
-            if (m.out_w != m.in_w) std::copy_n(s + in_row - 3, 3, d + in_row);
-        }
-        src = m.padded.data();
-    }
-    int rc = av_frame_make_writable(m.yuv);
+    const int rc = av_frame_make_writable(m.yuv);
     if (rc < 0) m.fail("av_frame_make_writable", rc);
-    const int stride = m.out_w * 3;
-    sws_scale(m.sws, &src, &stride, 0, m.out_h, m.yuv->data, m.yuv->linesize);
+    rgb_to_yuv420(image, m.out_w, m.out_h, m.yuv);
     m.yuv->pts = m.next_pts++;
     m.encode(m.yuv);
 }

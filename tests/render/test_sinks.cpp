@@ -1,19 +1,23 @@
 // Output tests: PNG round trip and errors, image comparison metrics, the PNG sequence sink, and
 // MP4 validity checked by ffprobe (codec, frame count, pixel format, size, duration), including
-// odd frame sizes (padded to even) and a movie finalised by the destructor.
+// odd frame sizes (padded to even), the colours decoded by ffmpeg, and a movie finalised by the
+// destructor.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <map>
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
+#include "probe.hpp"
 #include "render/image.hpp"
 #include "render/sink.hpp"
 #include "test_util.hpp"
-#include "probe.hpp"
 
 namespace granflow::render {
 namespace {
@@ -181,6 +185,69 @@ TEST(Mp4, OddSizeIsPaddedToEven) {
     EXPECT_EQ(kv["width"], "162");
     EXPECT_EQ(kv["height"], "122");
     EXPECT_EQ(kv["nb_read_frames"], "3");
+}
+
+// The movie's frames decoded by ffmpeg (its own YUV -> RGB, from the stream's tags) as w x h RGB.
+std::vector<Image> decode(const fs::path& file, int w, int h) {
+    const std::string cmd =
+        "ffmpeg -v error -i '" + file.string() + "' -f rawvideo -pix_fmt rgb24 - 2>/dev/null";
+    std::vector<Image> out;
+    FILE* p = popen(cmd.c_str(), "r");
+    if (!p) return out;
+    Image im(w, h);
+    while (std::fread(im.pixels.data(), 1, im.pixels.size(), p) == im.pixels.size())
+        out.push_back(im);
+    pclose(p);
+    return out;
+}
+
+// Flat blocks of saturated and grey colours (each 2 x 2 chroma block inside one colour) come back
+// from an encoding without loss (crf 0) decoded by ffmpeg within 3 levels a channel: Y' takes 219
+// and Cb, Cr 224 of 256 codes for 256 RGB levels, so each of the two conversions (ours to YUV,
+// ffmpeg's back) rounds by at most about 0.6 RGB levels a component, and the 8-bit matrices differ
+// from BT.601's by < 0.5%; a wrong matrix (BT.709's for 601: 20 levels on pure red), range (full
+// for limited: 16-37 levels) or swapped Cb and Cr misses by far more. An odd width repeats the
+// last column into the padding, which the decoder's crop hides: the blocks at the right edge
+// keep their colour.
+TEST(Mp4, ColoursSurviveTheYuvConversion) {
+    const std::vector<std::array<std::uint8_t, 3>> colours = {
+        {255, 0, 0},    {0, 255, 0},   {0, 0, 255},     {255, 255, 0},   {0, 255, 255},
+        {255, 0, 255},  {0, 0, 0},     {255, 255, 255}, {128, 128, 128}, {200, 30, 90},
+        {20, 120, 220}, {250, 180, 0}, {60, 60, 61},    {16, 235, 16},   {1, 2, 3}};
+    for (const int w : {120, 121}) {
+        const int h = 48;
+        Image img(w, h);
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x) {
+                const auto& c = colours[(std::min(x, 119) / 8 + 15 * (y / 8)) % colours.size()];
+                img.set(x, y, {c[0], c[1], c[2]});
+            }
+        const auto dir = test::temp_dir("mp4_colours");
+        const fs::path file = dir / ("c" + std::to_string(w) + ".mp4");
+        {
+            Mp4Options opt;
+            opt.crf = 0;
+            opt.preset = "ultrafast";
+            Mp4Sink sink(file.string(), opt);
+            sink.begin(w, h);
+            for (int k = 0; k < 2; ++k) sink.frame(img, k / 25.0);
+            sink.end();
+        }
+        const auto kv = test::probe(file);
+        ASSERT_EQ(kv.at("width"), std::to_string(w + (w & 1)));
+        const std::vector<Image> back = decode(file, w + (w & 1), h);
+        ASSERT_EQ(back.size(), 2u);
+        int worst = 0;
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x)
+                for (int c = 0; c < 3; ++c) {
+                    const int a = img.pixels[3 * (static_cast<std::size_t>(y) * w + x) + c];
+                    const int b =
+                        back[1].pixels[3 * (static_cast<std::size_t>(y) * (w + (w & 1)) + x) + c];
+                    worst = std::max(worst, std::abs(a - b));
+                }
+        EXPECT_LE(worst, 3) << "width " << w;
+    }
 }
 
 TEST(Mp4, DestructorFinalisesAnInterruptedMovie) {
