@@ -175,7 +175,7 @@ std::vector<std::string> run_warnings(const measure::Run& run) {
                           " s is shorter than an inserted grain's fall through the container "
                           "(sqrt(2 L / g) = " +
                           sig4(t_fall) + " s over L = " + sig4(s.channel.length) +
-                          " m; 4 significant digits): no grain reaches the floor");
+                          " m; 4 significant digits): no inserted grain reaches the floor by then");
     }
     return out;
 }
