@@ -37,7 +37,7 @@ same_runs() {
 import json, sys
 a, b = (json.load(open(p)) for p in sys.argv[1:])
 for s in (a, b):
-    for k in ("wall_seconds", "capture_seconds", "grain_steps_per_second"):
+    for k in ("wall_seconds", "cpu_seconds", "capture_seconds", "grain_steps_per_second"):
         s.pop(k)
 sys.exit(0 if a == b else 1)
 PY

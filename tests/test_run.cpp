@@ -2,16 +2,17 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <limits>
 #include <csignal>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
+#include <thread>
 
-#include "physics/config.hpp"
 #include "helpers.hpp"
 #include "measure/logs.hpp"
 #include "measure/run.hpp"
+#include "physics/config.hpp"
 #include "physics/sources.hpp"
 
 using namespace granflow;
@@ -119,7 +120,11 @@ TEST(Run, TimeseriesHasTheDocumentedColumns) {
     auto dir = fresh_dir("cols");
     measure::RunOptions opt;
     opt.out_dir = dir;
-    measure::run_scene(short_scene(0.05, 1), opt);
+    const measure::RunResult res = measure::run_scene(short_scene(0.05, 1), opt);
+    // The process's CPU time over the run: some, and no more than every core busy for its wall
+    // time (plus the clocks' granularity).
+    EXPECT_GT(res.cpu_seconds, 0.0);
+    EXPECT_LE(res.cpu_seconds, res.wall_seconds * std::thread::hardware_concurrency() + 0.01);
     std::ifstream in(dir + "/timeseries.csv");
     std::string header;
     std::getline(in, header);
@@ -128,7 +133,7 @@ TEST(Run, TimeseriesHasTheDocumentedColumns) {
         EXPECT_NE(("," + header + ",").find(std::string(",") + col + ","), std::string::npos) << col;
     auto summary = slurp(dir + "/summary.json");
     for (auto key : {"\"scene\"", "\"seed\"", "\"build_id\"", "\"steps\"", "\"wall_seconds\"",
-                     "\"grain_steps_per_second\"", "\"means\""})
+                     "\"cpu_seconds\"", "\"grain_steps_per_second\"", "\"means\""})
         EXPECT_NE(summary.find(key), std::string::npos) << key;
     fs::remove_all(dir);
 }

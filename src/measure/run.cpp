@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <ctime>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -233,8 +234,18 @@ void Run::remove_grains(const std::vector<std::uint64_t>& ids) {
     clogs_.add_removed(n);
 }
 
+namespace {
+// CPU time of the whole process, every thread (POSIX clock_gettime, CLOCK_PROCESS_CPUTIME_ID).
+double process_cpu_seconds() {
+    timespec t{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+    return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+}  // namespace
+
 void Run::finish_result(double wall_seconds) {
     res_.wall_seconds = wall_seconds;
+    res_.cpu_seconds = process_cpu_seconds() - cpu0_;
     res_.steps = world_.steps;
     res_.inserted = sources_->inserted();
     res_.dropped = sources_->dropped();
@@ -250,6 +261,7 @@ void Run::start() {
     if (started_) throw std::logic_error("Run::start: the run has started already");
     started_ = true;
     t0_ = std::chrono::steady_clock::now();
+    cpu0_ = process_cpu_seconds();
     if (setup_.resume) {
         // The stored rows feed the means, the onset and the observers as the interrupted run's
         // rows did, so both see the same sequence.

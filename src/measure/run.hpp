@@ -93,6 +93,9 @@ struct RunResult {
     double grain_steps = 0;
     double wall_seconds = 0;     // the whole loop, observers included
     double capture_seconds = 0;  // inside Capture callbacks (rendering, encoding, dumps)
+    // The process's CPU time (user + system, every thread: the team's, the picture worker's and
+    // the libraries' it starts) over the same span as wall_seconds.
+    double cpu_seconds = 0;
     double physics_seconds() const { return wall_seconds - capture_seconds; }
     double grain_steps_before = 0;  // of the run a resumed run continues (not timed here)
     double grain_steps_per_second() const {
@@ -222,6 +225,7 @@ class Run {
     std::uint64_t limit_ = 0;  // the step the current advance() ends at
     bool started_ = false, finished_ = false;
     std::chrono::steady_clock::time_point t0_{};
+    double cpu0_ = 0;  // process_cpu_seconds() at start()
 };
 
 // A callback on its own simulated-time schedule (movie frames, snapshots, dumps hook in here;

@@ -200,6 +200,7 @@ json summary_json(const Run& run) {
     j["steps"] = res.steps;
     j["simulated_seconds"] = number(run.world().time);
     j["wall_seconds"] = number(res.wall_seconds);
+    j["cpu_seconds"] = number(res.cpu_seconds);
     j["threads"] = run.config().threads;
     j["grain_steps"] = number(res.grain_steps);
     j["capture_seconds"] = number(res.capture_seconds);
