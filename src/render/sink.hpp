@@ -45,8 +45,8 @@ struct Mp4Options {
 };
 
 // H.264 (encoder "libx264", yuv420p, BT.601 limited range, chroma of 2 x 2 means) in an MP4
-// container (libavformat). yuv420p needs even sizes: an odd width or height is padded by one column/row
-// repeating the last one, so a w x h image gives a movie of (w + w%2) x (h + h%2).
+// container (libavformat). yuv420p needs even sizes: an odd width or height is padded by one
+// column or row repeating the last one, so a w x h image gives a movie of (w + w%2) x (h + h%2).
 // end() flushes the encoder, writes the trailer and renames the .part file; if end() was not
 // called (an exception unwinding a run), the destructor does the same, so the movie stays
 // playable up to the last frame given.
