@@ -42,6 +42,9 @@ add_library(granflow_render STATIC
   line_reader.cpp
   picture_queue.cpp
   renderer.cpp
+  renderer_gl.cpp
+  renderer_instances.cpp
+  renderer_ui.cpp
   shader.cpp
   sink.cpp
   trajectory.cpp
