@@ -22,6 +22,7 @@ packages=(
   slurm-wlm munge  # tests/cli_sweep_slurm.sh: the sweep's batch script on a private one-node Slurm
   ccache       # scripts/build.sh uses it when present (rebuilds)
   clang-format # scripts/check_format.sh (CTest format)
+  universal-ctags  # tests/check_function_length.py (CTest function_length)
   # the Python module (python/, docs/PYTHON.md) and its tests: pybind11, numpy, matplotlib,
   # pytest, and jupyter nbconvert with a python3 kernel for examples/notebook.ipynb
   pybind11-dev python3-dev python3-matplotlib python3-pytest jupyter-nbconvert python3-ipykernel

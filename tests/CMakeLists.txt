@@ -179,6 +179,13 @@ if(TARGET granflow_python)
   set_tests_properties(python_notebook PROPERTIES TIMEOUT 300 ENVIRONMENT "${granflow_python_env}")
 endif()
 
+# No function over 120 lines in src/, python/ and bench/ (universal-ctags, checked against a brace
+# scan and a self-test on generated C++); skipped (77) without ctags.
+add_test(NAME function_length
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_function_length.py
+                 ${CMAKE_SOURCE_DIR})
+set_tests_properties(function_length PROPERTIES SKIP_RETURN_CODE 77)
+
 # clang-format on the lines the last landed change touched (HEAD's first parent to HEAD);
 # skipped (77) in a clone without that history.
 add_test(NAME format
