@@ -372,9 +372,8 @@ class PyMovie {
 };
 #endif
 
-}  // namespace
-
-void register_pictures(py::module_& m) {
+// The measurements on arrays: a window's statistics and a clog's arch.
+void register_measures(py::module_& m) {
     m.def(
         "_window_stats",
         [](const Doubles& x, const Doubles& y, const Doubles& vx, const Doubles& vy,
@@ -434,8 +433,11 @@ void register_pictures(py::module_& m) {
         },
         py::arg("x"), py::arg("y"), py::arg("r"), py::arg("id"), py::arg("walls"),
         py::arg("opening"));
+}
 
 #ifdef GRANFLOW_HAVE_RENDER
+// Frame: what the renderer draws, its arrays read back as numpy copies.
+void register_frame(py::module_& m) {
     py::class_<PyFrame>(m, "Frame",
                         "What the renderer draws: grains, contacts, walls, window (render::Frame).")
         .def_static("from_arrays", &frame_from_arrays, py::arg("x"), py::arg("y"), py::arg("r"),
@@ -486,6 +488,10 @@ void register_pictures(py::module_& m) {
                 return a;
             })
         .def("__len__", [](const PyFrame& p) { return p.f.x.size(); });
+}
+
+// _Trajectory: the files of any code behind render::Trajectory, a frame at a time.
+void register_trajectory(py::module_& m) {
     py::class_<PyTrajectory>(m, "_Trajectory")
         .def(py::init(&open_trajectory), py::arg("paths"), py::arg("radius"),
              py::arg("type_radius"), py::arg("local"), py::arg("local_columns"),
@@ -530,6 +536,10 @@ void register_pictures(py::module_& m) {
         .def_property_readonly("paths", [](const PyTrajectory& p) { return p.t.traj->paths(); })
         .def_property_readonly("contact_summary",
                                [](const PyTrajectory& p) { return p.t.traj->contact_summary(); });
+}
+
+// Drawing and the picture files: render, PNG read and write, the MP4 movie, a dump read.
+void register_drawing(py::module_& m) {
     m.def("_release_renderer", [] {
         std::lock_guard<std::mutex> lock(g_renderer_mutex);
         g_renderer.reset();
@@ -572,6 +582,17 @@ void register_pictures(py::module_& m) {
         .def("append", &PyMovie::append)
         .def("close", &PyMovie::close)
         .def_property_readonly("frames", &PyMovie::frames);
+}
+#endif
+
+}  // namespace
+
+void register_pictures(py::module_& m) {
+    register_measures(m);
+#ifdef GRANFLOW_HAVE_RENDER
+    register_frame(m);
+    register_trajectory(m);
+    register_drawing(m);
 #endif
 }
 

@@ -277,11 +277,8 @@ std::string tangential_text(bool spring, double kt, double x, double mu, bool he
            num(x) + " " + num(mu);
 }
 
-}  // namespace
-
-LammpsDeck lammps_deck(const Scene& s, const LammpsOptions& o) {
-    LammpsDeck deck;
-    auto& warn = deck.warnings;
+// What LAMMPS cannot express in the scene: one SceneError naming the key (refuse).
+void refuse_inexpressible(const Scene& s) {
     // ---- what LAMMPS cannot express: refused by key ----
     // Keys of [contact] that this exporter knows; any other set in the scene (a law added later,
     // e.g. rolling resistance) is refused rather than dropped.
@@ -322,28 +319,16 @@ LammpsDeck lammps_deck(const Scene& s, const LammpsOptions& o) {
             "with an inflow: fix deposit inserts copies of one molecule template (one diameter), "
             "fix pour "
             "batches at a volume fraction, not at inflow.rate; use a fill, or polydispersity = 0");
-    const bool spring = s.contact.tangential == scene::TangentialLaw::spring;
+}
 
-    physics::Config c = physics::configure(s);
-    const physics::Derived derived = physics::derive(s, c);
-    physics::World world(c);
-    physics::Sources sources(s, world);  // the fill, placed as granflow places it (seeded)
-
-    const double d = s.grains.diameter, r = d / 2;
-    const physics::GrainProps gp = physics::grain_props(s, d);
-    // The Hertz mapping below takes every pair's R_eff and m_eff from grains.diameter and
-    // grains.mass: a fill file's other radii or masses would change LAMMPS's law pair by pair.
-    if (hertz)
-        for (std::size_t i = 0; i < world.grains.size(); ++i)
-            if (world.grains.r[i] != r || world.grains.m[i] != gp.m)
-                refuse(s, "fill.file", s.fill.file,
-                       "grain " + std::to_string(world.grains.id[i]) + " has r = " +
-                           show(world.grains.r[i]) + " m, m = " + show(world.grains.m[i]) +
-                           " kg; with contact.normal = \"hertz\" every grain must have "
-                           "grains.diameter / 2 and "
-                           "grains.mass (LAMMPS's law scales with R_eff and m_eff per pair)");
-    const bool friction = c.friction;
-
+// The grain-grain law as pair_style granular's normal model and its tangential one's numbers:
+// x (the tangential dashpot over the normal one), mu and k_t; what differs goes to warn.
+struct PairLaw {
+    std::string normal;
+    double x_t, mu_t, kt_pair;
+};
+PairLaw pair_law(const Scene& s, const LammpsOptions& o, const physics::GrainProps& gp, double r,
+                 bool hertz, bool spring, bool friction, std::vector<std::string>& warn) {
     // ---- the grain-grain law ----
     // LAMMPS pair_style granular (documentation of pair_style granular, "normal", "damping",
     // "tangential"): hertz F_ne = kn a delta with a = sqrt(R_eff delta); damping viscoelastic
@@ -411,14 +396,17 @@ LammpsDeck lammps_deck(const Scene& s, const LammpsOptions& o) {
     if (s.numerics.precision == scene::Precision::mixed || s.numerics.fma)
         warn.push_back(
             "numerics.precision: LAMMPS computes every force in double precision, as written");
+    return {normal, x_t, mu_t, kt_pair};
+}
 
-    // ---- the walls ----
-    std::ostringstream vars;
-    const std::vector<DeckWall> walls = deck_walls(s, c, vars, warn);
-    const double kw = s.wall.k_n;
-
+// The box: the container and the fill with a diameter's margin, down past the sink (sink_y) by
+// what a grain falls between two of its removals.
+struct Box {
+    double x_lo, x_hi, y_lo, y_hi, sink_y;
+};
+Box deck_box(const Scene& s, const physics::Config& c, const physics::Derived& derived,
+             const LammpsOptions& o, const physics::World& world, double d_max) {
     // ---- the box ----
-    const double r_max = c.r_max, d_max = 2 * r_max;
     double x_lo = c.container.x0 - d_max, x_hi = c.container.x1 + d_max;
     double y_hi = c.container.y1;
     const double v_fall = derived.impact_speed + s.gravity * o.sink_every * s.dt;
@@ -432,55 +420,39 @@ LammpsDeck lammps_deck(const Scene& s, const LammpsOptions& o) {
         y_lo = std::min(y_lo, world.grains.y[i] - d_max);
         y_hi = std::max(y_hi, world.grains.y[i] + d_max);
     }
+    return {x_lo, x_hi, y_lo, y_hi, sink_y};
+}
 
-    // ---- grains.data: the fill as granflow places it ----
-    {
-        std::ostringstream data;
-        const physics::Grains& g = world.grains;
-        data << "granflow export of " << s.source << " (run.seed " << s.seed
-             << "): the fill, SI units\n\n"
-             << g.size() << " atoms\n1 atom types\n\n"
-             << num(x_lo) << " " << num(x_hi) << " xlo xhi\n"
-             << num(y_lo) << " " << num(y_hi) << " ylo yhi\n"
-             << num(-d_max) << " " << num(d_max) << " zlo zhi\n\n";
-        if (g.size() > 0) {
-            // atom_style sphere: id type diameter density x y z; read_data sets the mass to
-            // density 4/3 pi r^3 (also in 2d), so density = m / (4/3 pi r^3) gives granflow's mass.
-            data << "Atoms # sphere\n\n";
-            for (std::size_t i = 0; i < g.size(); ++i) {
-                const double rho = g.m[i] / (4.0 / 3.0 * M_PI * g.r[i] * g.r[i] * g.r[i]);
-                data << g.id[i] + 1 << " 1 " << num(2 * g.r[i]) << " " << num(rho) << " "
-                     << num(g.x[i]) << " " << num(g.y[i]) << " 0\n";
-            }
-            data << "\nVelocities\n\n";
-            for (std::size_t i = 0; i < g.size(); ++i)
-                data << g.id[i] + 1 << " " << num(g.vx[i]) << " " << num(g.vy[i]) << " 0 0 0 "
-                     << num(g.w[i]) << "\n";
+// grains.data: the fill as granflow places it.
+std::string grains_data(const Scene& s, const physics::World& world, double x_lo, double x_hi,
+                        double y_lo, double y_hi, double d_max) {
+    std::ostringstream data;
+    const physics::Grains& g = world.grains;
+    data << "granflow export of " << s.source << " (run.seed " << s.seed
+         << "): the fill, SI units\n\n"
+         << g.size() << " atoms\n1 atom types\n\n"
+         << num(x_lo) << " " << num(x_hi) << " xlo xhi\n"
+         << num(y_lo) << " " << num(y_hi) << " ylo yhi\n"
+         << num(-d_max) << " " << num(d_max) << " zlo zhi\n\n";
+    if (g.size() > 0) {
+        // atom_style sphere: id type diameter density x y z; read_data sets the mass to
+        // density 4/3 pi r^3 (also in 2d), so density = m / (4/3 pi r^3) gives granflow's mass.
+        data << "Atoms # sphere\n\n";
+        for (std::size_t i = 0; i < g.size(); ++i) {
+            const double rho = g.m[i] / (4.0 / 3.0 * M_PI * g.r[i] * g.r[i] * g.r[i]);
+            data << g.id[i] + 1 << " 1 " << num(2 * g.r[i]) << " " << num(rho) << " " << num(g.x[i])
+                 << " " << num(g.y[i]) << " 0\n";
         }
-        deck.data = data.str();
+        data << "\nVelocities\n\n";
+        for (std::size_t i = 0; i < g.size(); ++i)
+            data << g.id[i] + 1 << " " << num(g.vx[i]) << " " << num(g.vy[i]) << " 0 0 0 "
+                 << num(g.w[i]) << "\n";
     }
+    return data.str();
+}
 
-    // ---- steps ----
-    const auto steps_to = [&](double t) {  // the first step whose end time n dt is at or after t
-        long long n = std::max<long long>(1, std::llround(t / s.dt));
-        while (static_cast<double>(n) * s.dt < t) ++n;
-        while (n > 1 && static_cast<double>(n - 1) * s.dt >= t) --n;
-        return n;
-    };
-    const long long total = std::llround(s.until / s.dt);
-    const long long every = std::max<long long>(1, std::llround(s.output.interval / s.dt));
-    if (std::fabs(static_cast<double>(every) * s.dt - s.output.interval) > 1e-9 * s.output.interval)
-        warn.push_back("output.interval: " + show(s.output.interval) +
-                       " s is not a whole number of steps; "
-                       "the dumps come every " +
-                       std::to_string(every) + " steps (" +
-                       show(static_cast<double>(every) * s.dt) + " s)");
-    if (s.onset.stop)
-        warn.push_back(
-            "onset.stop: granflow's onset detector is not in LAMMPS; the deck runs to time.until");
-
-    // ---- in.granflow ----
-    std::ostringstream head, in;
+// in.granflow's opening comment: where the deck comes from, how to run it, what it writes.
+void write_head(std::ostream& head, const Scene& s, long long every) {
     const std::string src = fs::path(s.source).filename().string();
     head << "# LAMMPS input written by `granflow export lammps` from " << src << " (run.seed "
          << s.seed
@@ -498,6 +470,13 @@ LammpsDeck lammps_deck(const Scene& s, const LammpsOptions& o) {
             "# x_i - x_j, y_i - y_j (p10 p11)), counts.txt (time, grains, grains above the lowest "
             "wall\n"
             "# point).\n";
+}
+
+// The box, the atoms, the grain-grain law, the integrator and gravity.
+void write_setup(std::ostream& in, const Scene& s, const PairLaw& law, bool spring, bool hertz,
+                 const char* balance_fix) {
+    const auto& [normal, x_t, mu_t, kt_pair] = law;
+    const double d = s.grains.diameter;
     in << "\nvariable     dir index .\n"
           "units        si\n"
           "dimension    2\n"
@@ -511,10 +490,6 @@ LammpsDeck lammps_deck(const Scene& s, const LammpsOptions& o) {
           "1000\n"
           "# steps when they differ by 10% (the box reaches far above and below the grains).\n"
           "balance      1.0 shift xy 20 1.0\n";
-    // fix balance migrates atoms in pre_exchange, and LAMMPS requires the pair's contact history
-    // (fix NEIGH_HISTORY, which pair_style granular makes at the first run when a tangential law
-    // has history) to come before such a fix: with the spring it is defined after a run of 0 steps.
-    const char* balance_fix = "fix          balance all balance 1000 1.1 shift xy 20 1.0\n";
     if (!spring) in << balance_fix;
     in << "\n# grain-grain: " << to_string(s.contact.normal) << " normal law, "
        << to_string(s.contact.tangential)
@@ -537,7 +512,12 @@ LammpsDeck lammps_deck(const Scene& s, const LammpsOptions& o) {
        << (s.grains.shape == scene::Shape::disk ? " disc" : "") << "\n";
     if (s.gravity > 0)
         in << "fix          grav all gravity " << num(s.gravity) << " vector 0 -1 0\n";
+}
 
+// A region and a fix wall/gran/region per wall (deck_walls).
+void write_walls(std::ostream& in, const Scene& s, const std::vector<DeckWall>& walls,
+                 const std::ostringstream& vars, bool spring, bool friction) {
+    const double kw = s.wall.k_n;
     in << "\n# walls: linear spring-dashpot k_w delta + gamma v_n clipped at 0 (limit_damping), "
           "the\n"
           "# tangential law as between grains with the wall at rest; each segment a block "
@@ -560,12 +540,14 @@ LammpsDeck lammps_deck(const Scene& s, const LammpsOptions& o) {
            << tangential_text(spring, s.contact.k_t_ratio * kw, xw, friction ? w.mu : 0, false)
            << " limit_damping region " << w.region << "\n";
     }
+}
 
-    if (spring)
-        in << "\n# the contact history's fix first (made by this run), then fix balance\n"
-              "run          0 post no\n"
-           << balance_fix;
-
+// The sink (fix evaporate) and the inflow (fix deposit of a one-grain molecule, deck.mol).
+void write_sources(std::ostream& in, const Scene& s, const physics::Config& c,
+                   const LammpsOptions& o, const physics::GrainProps& gp, double sink_y,
+                   LammpsDeck& deck) {
+    auto& warn = deck.warnings;
+    const double d = s.grains.diameter, r = d / 2;
     // ---- sources ----
     in << "\n# sources\n";
     if (s.sink.enabled) {
@@ -625,8 +607,10 @@ LammpsDeck lammps_deck(const Scene& s, const LammpsOptions& o) {
            << s.inflow.max_attempts << " vx 0 0 vy " << num(-(v0 + sp)) << " " << num(-(v0 - sp))
            << " units box id max\n";
     }
-    in << "fix          twod all enforce2d\n";
+}
 
+// The dumps (grains, contacts) and counts.txt every `every` steps.
+void write_outputs(std::ostream& in, const physics::Config& c, double y_lo, long long every) {
     // ---- outputs ----
     const double open_below = std::isfinite(c.open_below) ? c.open_below : y_lo;
     in << "\n# outputs every " << every << " steps\n"
@@ -648,7 +632,17 @@ LammpsDeck lammps_deck(const Scene& s, const LammpsOptions& o) {
        << num(open_below) << "\"\n"
        << "thermo       " << every << "\n"
        << "thermo_style custom step time atoms v_nin\n";
+}
 
+// The run to time.until (total steps), each gate unfixed after the step its time falls in.
+void write_runs(std::ostream& in, const Scene& s, const std::vector<DeckWall>& walls,
+                long long total) {
+    const auto steps_to = [&](double t) {  // the first step whose end time n dt is at or after t
+        long long n = std::max<long long>(1, std::llround(t / s.dt));
+        while (static_cast<double>(n) * s.dt < t) ++n;
+        while (n > 1 && static_cast<double>(n - 1) * s.dt >= t) --n;
+        return n;
+    };
     // ---- the run, with each gate removed after the step its time falls in ----
     std::map<long long, std::vector<std::string>> removals;
     for (const DeckWall& w : walls)
@@ -662,6 +656,83 @@ LammpsDeck lammps_deck(const Scene& s, const LammpsOptions& o) {
         done = step;
     }
     if (total > done) in << "run          " << total - done << "\n";
+}
+
+}  // namespace
+
+LammpsDeck lammps_deck(const Scene& s, const LammpsOptions& o) {
+    LammpsDeck deck;
+    auto& warn = deck.warnings;
+    refuse_inexpressible(s);
+    const bool hertz = s.contact.normal == scene::NormalLaw::hertz;
+    const bool spring = s.contact.tangential == scene::TangentialLaw::spring;
+
+    physics::Config c = physics::configure(s);
+    const physics::Derived derived = physics::derive(s, c);
+    physics::World world(c);
+    physics::Sources sources(s, world);  // the fill, placed as granflow places it (seeded)
+
+    const double d = s.grains.diameter, r = d / 2;
+    const physics::GrainProps gp = physics::grain_props(s, d);
+    // The Hertz mapping below takes every pair's R_eff and m_eff from grains.diameter and
+    // grains.mass: a fill file's other radii or masses would change LAMMPS's law pair by pair.
+    if (hertz)
+        for (std::size_t i = 0; i < world.grains.size(); ++i)
+            if (world.grains.r[i] != r || world.grains.m[i] != gp.m)
+                refuse(s, "fill.file", s.fill.file,
+                       "grain " + std::to_string(world.grains.id[i]) + " has r = " +
+                           show(world.grains.r[i]) + " m, m = " + show(world.grains.m[i]) +
+                           " kg; with contact.normal = \"hertz\" every grain must have "
+                           "grains.diameter / 2 and "
+                           "grains.mass (LAMMPS's law scales with R_eff and m_eff per pair)");
+    const bool friction = c.friction;
+
+    const PairLaw law = pair_law(s, o, gp, r, hertz, spring, friction, warn);
+
+    // ---- the walls ----
+    std::ostringstream vars;
+    const std::vector<DeckWall> walls = deck_walls(s, c, vars, warn);
+
+    // ---- the box ----
+    const double r_max = c.r_max, d_max = 2 * r_max;
+    const auto [x_lo, x_hi, y_lo, y_hi, sink_y] = deck_box(s, c, derived, o, world, d_max);
+
+    deck.data = grains_data(s, world, x_lo, x_hi, y_lo, y_hi, d_max);
+
+    // ---- steps ----
+    const long long total = std::llround(s.until / s.dt);
+    const long long every = std::max<long long>(1, std::llround(s.output.interval / s.dt));
+    if (std::fabs(static_cast<double>(every) * s.dt - s.output.interval) > 1e-9 * s.output.interval)
+        warn.push_back("output.interval: " + show(s.output.interval) +
+                       " s is not a whole number of steps; "
+                       "the dumps come every " +
+                       std::to_string(every) + " steps (" +
+                       show(static_cast<double>(every) * s.dt) + " s)");
+    if (s.onset.stop)
+        warn.push_back(
+            "onset.stop: granflow's onset detector is not in LAMMPS; the deck runs to time.until");
+
+    // ---- in.granflow ----
+    std::ostringstream head, in;
+    write_head(head, s, every);
+    // fix balance migrates atoms in pre_exchange, and LAMMPS requires the pair's contact history
+    // (fix NEIGH_HISTORY, which pair_style granular makes at the first run when a tangential law
+    // has history) to come before such a fix: with the spring it is defined after a run of 0 steps.
+    const char* balance_fix = "fix          balance all balance 1000 1.1 shift xy 20 1.0\n";
+    write_setup(in, s, law, spring, hertz, balance_fix);
+    write_walls(in, s, walls, vars, spring, friction);
+
+    if (spring)
+        in << "\n# the contact history's fix first (made by this run), then fix balance\n"
+              "run          0 post no\n"
+           << balance_fix;
+
+    write_sources(in, s, c, o, gp, sink_y, deck);
+    in << "fix          twod all enforce2d\n";
+
+    write_outputs(in, c, y_lo, every);
+
+    write_runs(in, s, walls, total);
     if (!warn.empty()) {
         head << "# What LAMMPS computes differently (granflow export printed these too):\n";
         for (const std::string& w : warn) head << "#  - " << w << "\n";

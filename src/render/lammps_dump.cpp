@@ -142,16 +142,12 @@ int find_column(const Header& h, std::initializer_list<const char*> names) {
     return -1;
 }
 
-}  // namespace
-
-bool read_frame(LineReader& in, const TrajectoryOptions& opt, Frame& f, FrameExtra& ex) {
-    Header h;
-    if (!read_header(in, "ATOMS", "NUMBER OF ATOMS", h)) return false;
-    const std::string& path = in.path();
-    ex = FrameExtra{};
-    ex.first_line = h.first_line;
-    ex.has_time = h.has_time;
-    // The position columns: plain, unwrapped, scaled or scaled unwrapped, the first kind present.
+// The position columns: plain, unwrapped, scaled or scaled unwrapped, the first kind present.
+struct PositionColumns {
+    int cx = -1, cy = -1, cz = -1;
+    bool scaled = false;
+};
+PositionColumns position_columns(const Header& h, const std::string& path) {
     int cx = -1, cy = -1, cz = -1;
     bool scaled = false;
     for (const auto& kind : {std::array<const char*, 3>{"x", "y", "z"},
@@ -171,6 +167,38 @@ bool read_frame(LineReader& in, const TrajectoryOptions& opt, Frame& f, FrameExt
     if (cx < 0) fail(path, h.columns_line, "ITEM: ATOMS has no x, xu, xs or xsu column");
     if (scaled && !h.has_box)
         fail(path, h.columns_line, "scaled coordinates need ITEM: BOX BOUNDS");
+    return {cx, cy, cz, scaled};
+}
+
+// The radius of a grain of type `type` (has_type: the file has a type column) from the per-type
+// table, or opt.radius; line ln of `path` names a type without one.
+double radius_of_type(const std::vector<std::pair<std::int32_t, double>>& by_type,
+                      const TrajectoryOptions& opt, bool has_type, std::int32_t type,
+                      const std::string& path, int ln) {
+    double r = opt.radius;
+    bool found = false;
+    if (has_type)
+        for (const auto& [t, rt] : by_type)
+            if (t == type) {
+                r = rt;
+                found = true;
+                break;
+            }
+    if (!found && !(opt.radius > 0))
+        fail(path, ln, "no radius given for type " + std::to_string(type));
+    return r;
+}
+
+}  // namespace
+
+bool read_frame(LineReader& in, const TrajectoryOptions& opt, Frame& f, FrameExtra& ex) {
+    Header h;
+    if (!read_header(in, "ATOMS", "NUMBER OF ATOMS", h)) return false;
+    const std::string& path = in.path();
+    ex = FrameExtra{};
+    ex.first_line = h.first_line;
+    ex.has_time = h.has_time;
+    const auto [cx, cy, cz, scaled] = position_columns(h, path);
     const int cid = find_column(h, {"id"});
     const int ctype = find_column(h, {"type"});
     const int crad = find_column(h, {"radius"});
@@ -251,18 +279,8 @@ bool read_frame(LineReader& in, const TrajectoryOptions& opt, Frame& f, FrameExt
         } else if (cdiam >= 0) {
             f.radius[i] = 0.5 * real(cdiam);
         } else {
-            double r = opt.radius;
-            bool found = false;
-            if (ctype >= 0)
-                for (const auto& [t, rt] : by_type)
-                    if (t == f.type[i]) {
-                        r = rt;
-                        found = true;
-                        break;
-                    }
-            if (!found && !(opt.radius > 0))
-                fail(path, ln, "no radius given for type " + std::to_string(f.type[i]));
-            f.radius[i] = r;
+            f.radius[i] =
+                radius_of_type(by_type, opt, ctype >= 0, ctype >= 0 ? f.type[i] : 0, path, ln);
         }
         if (!(f.radius[i] >= 0)) fail(path, ln, "negative radius");
         if (cvx >= 0) f.vx[i] = real(cvx);
