@@ -51,8 +51,9 @@ class Reader {
 
     std::string place(const std::string& key, const toml::node* n) const;
 
-    [[noreturn]] void fail(const std::string& key, const toml::node* n,
-                           const std::string& what) const;
+    // `unknown`: the error is an unknown key or section (SceneError::unknown).
+    [[noreturn]] void fail(const std::string& key, const toml::node* n, const std::string& what,
+                           bool unknown = false) const;
 
     // The same error for a key that may have been defaulted: its place and value as written (or
     // its --set), or "FILE (default...)" and the value the default took.
@@ -101,8 +102,10 @@ class Reader {
 
     bool present(const std::string& key);
 
-    // Every key in the file must have been asked for.
-    void reject_unknown() const { walk(root_, ""); }
+    // Every key in the file must have been asked for: each one that was not, as an error, in
+    // the file's order; keys under a top-level section in `skip` are not looked at.
+    std::vector<SceneError> unknown_keys(const std::set<std::string>& skip = {}) const;
+    const std::set<std::string>& known_keys() const { return known_; }
 
   private:
     // A key or section is known when it was asked for, or a key asked for lies inside it.
@@ -112,7 +115,8 @@ class Reader {
     // near its name (a misspelling), that is the error, named as an unknown key.
     void fail_misspelt(const std::string& key) const;
 
-    void walk(const toml::table& t, const std::string& prefix) const;
+    void walk(const toml::table& t, const std::string& prefix, const std::set<std::string>& skip,
+              std::vector<SceneError>& out) const;
 
     toml::table& root_;
     std::string source_;
