@@ -305,3 +305,94 @@ TEST(PairKernel, MixedPrecisionDoesNotDependOnTheCoordinates) {
                 << "shift " << shift << ", array " << k / np << ", pair " << k % np;
     }
 }
+
+// The spring's kernels (contact.tangential = "spring", pair_math_spring_rel): the AVX-512 kernel
+// against the portable one, bit for bit, forces, torques and the new stored displacements, with
+// and without the rolling resistance, second grains from records or gathered, the history read
+// in the list's order or through a team's pair indices (h.pair), over the ranges check_law uses.
+// The stored displacements are drawn so that some contacts stick (|k_t xi| below the cap) and
+// others slide (xi far beyond it: the truncation), and some are zero (a new contact).
+namespace {
+struct SpringCase {
+    std::vector<double> xi, roll;  // stored displacements, indexed by history slot
+    std::vector<int> pair;         // pair k's slot (a team's cross pairs: the list pair repeated)
+};
+SpringCase spring_case(int np, unsigned seed) {
+    SpringCase s;
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<double> u(-1, 1);
+    // Hertz{2e5, 3} at overlaps ~0.1: k_t = 2/7 k sqrt(delta) ~ 2e4, F_n ~ 6e3, so the cap
+    // mu F_n / k_t ~ 0.1: |xi| up to 0.3 sticks or slides; 30 slides.
+    for (int k = 0; k < 2 * np; ++k) {
+        const int kind = k % 4;
+        s.xi.push_back(kind == 0 ? 0.0 : kind == 3 ? 30 * u(rng) : 0.3 * u(rng));
+        s.roll.push_back(kind == 1 ? 0.0 : 0.02 * u(rng));
+    }
+    for (int k = 0; k < np; ++k) s.pair.push_back((k * 7 + 3) % (2 * np));
+    return s;
+}
+
+template <class Normal, bool Rolling>
+void expect_same_spring_bits(const Case& c, const SpringCase& sc, const Normal& law, int k0, int k1,
+                             bool records, bool indexed) {
+    const int np = static_cast<int>(c.first.size());
+    GrainRecords rec;
+    rec.resize(c.g.size());
+    rec.pack(c.g, 0, static_cast<int>(c.g.size()));
+    std::vector<double> fa(4 * static_cast<std::size_t>(np), -1.0), fb = fa;
+    std::vector<double> xa(np, -1.0), xb = xa, ra = xa, rb = xa;
+    auto history = [&](std::vector<double>& xi_out, std::vector<double>& roll_out) {
+        SpringHistory h{sc.xi.data(), indexed ? sc.pair.data() : nullptr, xi_out.data(), 2.0 / 7.0,
+                        1e-3};
+        h.roll_in = sc.roll.data();
+        h.roll_out = roll_out.data();
+        h.roll = RollingLaw{3.0e3, 0.2, 0.1};
+        return h;
+    };
+    const double* r = records ? rec.data() : nullptr;
+    const int ca = pair_kernel_spring_avx512<Normal, Rolling>(arrays_of(c, law, fa, r),
+                                                              history(xa, ra), k0, k1);
+    const int cb = pair_kernel_spring_portable<Normal, Rolling>(arrays_of(c, law, fb, r),
+                                                                history(xb, rb), k0, k1);
+    EXPECT_EQ(ca, cb);
+    auto where = [&](const char* what, int k) {
+        return std::string(what) + " " + std::to_string(k) + " (range " + std::to_string(k0) +
+               ", " + std::to_string(k1) + (records ? ", records" : ", gathers") +
+               (indexed ? ", indexed" : ", streamed") + (Rolling ? ", rolling)" : ")");
+    };
+    for (int k = 0; k < 4 * np; ++k)
+        ASSERT_EQ(std::memcmp(&fa[k], &fb[k], sizeof(double)), 0)
+            << where("force array/pair", k) << ": " << fa[k] << " against " << fb[k];
+    for (int k = 0; k < np; ++k) {
+        ASSERT_EQ(std::memcmp(&xa[k], &xb[k], sizeof(double)), 0)
+            << where("xi of pair", k) << ": " << xa[k] << " against " << xb[k];
+        ASSERT_EQ(std::memcmp(&ra[k], &rb[k], sizeof(double)), 0)
+            << where("rolling xi of pair", k) << ": " << ra[k] << " against " << rb[k];
+    }
+}
+}  // namespace
+
+TEST(PairKernel, SpringSameBitsAsThePortableKernel) {
+    if (!avx512_kernel_supported())
+        GTEST_SKIP() << "no AVX-512 kernel here: " << pair_kernel_description();
+    for (int spread : {1, 7, 40}) {
+        const Case c = make_case(400, 14.0, 29u + static_cast<unsigned>(spread), spread);
+        const int np = static_cast<int>(c.first.size());
+        ASSERT_GT(np, 50);
+        const SpringCase sc = spring_case(np, 5u + static_cast<unsigned>(spread));
+        for (auto [k0, k1] :
+             {std::pair{0, np}, std::pair{3, np - 5}, std::pair{13, 14}, std::pair{8, 16},
+              std::pair{5, 12}, std::pair{16, 33}, std::pair{9, 40}})
+            for (bool records : {true, false})
+                for (bool indexed : {false, true}) {
+                    expect_same_spring_bits<Hertz, false>(c, sc, Hertz{2.0e5, 3.0}, k0, k1, records,
+                                                          indexed);
+                    expect_same_spring_bits<Hertz, true>(c, sc, Hertz{2.0e5, 3.0}, k0, k1, records,
+                                                         indexed);
+                    expect_same_spring_bits<HertzLiteral, true>(c, sc, HertzLiteral{2.0e5, 3.0}, k0,
+                                                                k1, records, indexed);
+                    expect_same_spring_bits<Linear, false>(c, sc, Linear{1.0e4, 2.0}, k0, k1,
+                                                           records, indexed);
+                }
+    }
+}

@@ -1,11 +1,11 @@
 // The code compiled with AVX-512 code generation, and the only such code of the build (CMake gives
 // this file GRANFLOW_AVX512_FLAGS: -mavx512f -mavx512cd -mavx512vl -mavx512dq -mavx512bw and a
-// tuning; -ffp-contract=off stays, as everywhere): the AVX-512 pair kernel and record packing
-// (pair_kernel.hpp) and the isa_avx512 copies of the integrator's loops (integrate.hpp). Nothing
-// here may be called unless avx512_kernel_supported(). An inline function this file emits is taken
-// by the linker for every caller of that name, so this file defines only names that involve AVX-512
-// (simd::, avx512, isa_avx512), never an inline function baseline code also calls
-// (tests/check_avx512_symbols.sh checks the object's symbols).
+// tuning; -ffp-contract=off stays, as everywhere): the AVX-512 pair kernels (the viscous law's
+// and the spring's) and record packing (pair_kernel.hpp) and the isa_avx512 copies of the
+// integrator's loops (integrate.hpp). Nothing here may be called unless avx512_kernel_supported().
+// An inline function this file emits is taken by the linker for every caller of that name, so this
+// file defines only names that involve AVX-512 (simd::, avx512, isa_avx512), never an inline
+// function baseline code also calls (tests/check_avx512_symbols.sh checks the object's symbols).
 #include "physics/integrate.hpp"
 #include "physics/pair_kernel.hpp"
 
@@ -39,6 +39,20 @@ GRANFLOW_NORMAL_LAWS(GRANFLOW_PAIR_KERNEL_INSTANCE_LAW)
 #undef GRANFLOW_PAIR_KERNEL_INSTANCE_LAW
 #undef GRANFLOW_PAIR_KERNEL_INSTANCE
 #undef GRANFLOW_PAIR_KERNEL_INSTANCE_C
+
+template <class Normal, bool Rolling>
+int pair_kernel_spring_avx512(const PairArrays<Normal>& a, const SpringHistory& h, int k0, int k1) {
+    return a.rec ? pair_kernel_spring_avx512_impl<Normal, Rolling, true>(a, h, k0, k1)
+                 : pair_kernel_spring_avx512_impl<Normal, Rolling, false>(a, h, k0, k1);
+}
+// The list pair_kernel.hpp declares: every law of the law table, with and without rolling.
+#define GRANFLOW_SPRING_KERNEL_INSTANCE_LAW(name, N, p, q)                                       \
+    template int pair_kernel_spring_avx512<N, false>(const PairArrays<N>&, const SpringHistory&, \
+                                                     int, int);                                  \
+    template int pair_kernel_spring_avx512<N, true>(const PairArrays<N>&, const SpringHistory&,  \
+                                                    int, int);
+GRANFLOW_NORMAL_LAWS(GRANFLOW_SPRING_KERNEL_INSTANCE_LAW)
+#undef GRANFLOW_SPRING_KERNEL_INSTANCE_LAW
 
 #define GRANFLOW_INTEGRATE_INSTANCE(...) template __VA_ARGS__;
 GRANFLOW_INTEGRATE_INSTANCES(GRANFLOW_INTEGRATE_INSTANCE)

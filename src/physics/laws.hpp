@@ -36,6 +36,27 @@ inline float clamp_sym(float v, float cap) {
     return v < -cap ? -cap : (cap < v ? cap : v);
 }
 
+// The scalar selects of the laws and of pair_math (pair_kernel.hpp; simd.hpp has the lanes' ones).
+inline bool less(double a, double b) {
+    return a < b;
+}
+inline bool is_zero(double a) {
+    return a == 0;
+}
+inline double select(bool m, double a, double b) {
+    return m ? a : b;
+}
+// The same in single precision (the mixed-precision portable kernel).
+inline bool less(float a, float b) {
+    return a < b;
+}
+inline bool is_zero(float a) {
+    return a == 0;
+}
+inline float select(bool m, float a, float b) {
+    return m ? a : b;
+}
+
 // a * b + c. With Fma (numerics.fma = true) one fused multiply-add, rounded once (IEEE 754
 // fusedMultiplyAdd: std::fma in scalar code, simd::fma in lanes, which round alike, so both
 // kernels still give the same bits); without, a product and a sum each rounded, as written.
@@ -85,7 +106,11 @@ struct Hertz {
     }
     // The spring's stiffness dF/d(delta) without its constant factor p: k delta^(p-1) (the
     // Cundall-Strack spring's Mindlin scaling, tangential_spring below).
-    double stiffness(double delta) const { return k * std::sqrt(delta); }
+    template <class T>
+    T stiffness(T delta) const {
+        using std::sqrt;
+        return T(k) * sqrt(delta);
+    }
 };
 
 // Reading A ("hertz_literal"), the scanned text as written: F = k delta^2 - gamma v_n delta.
@@ -101,7 +126,10 @@ struct HertzLiteral {
     T operator()(T delta, T vn) const {
         return force<false>(delta, vn);
     }
-    double stiffness(double delta) const { return k * delta; }  // k delta^(p-1), p = 2
+    template <class T>
+    T stiffness(T delta) const {  // k delta^(p-1), p = 2
+        return T(k) * delta;
+    }
 };
 
 // Linear spring-dashpot: F = k delta - gamma v_n. Also the wall's normal law (paper's F_wall
@@ -118,7 +146,10 @@ struct Linear {
     T operator()(T delta, T vn) const {
         return force<false>(delta, vn);
     }
-    double stiffness(double) const { return k; }  // k delta^(p-1), p = 1
+    template <class T>
+    T stiffness(T) const {  // k delta^(p-1), p = 1
+        return T(k);
+    }
 };
 
 // The evaluator of each row of the law table (scene/law_table.hpp), as a type for the dispatch.
@@ -175,16 +206,21 @@ T tangential(T vs, double gamma_s, double mu, T fn) {
 // 051302). The history is zero when the contact opens.
 //
 // spring_update: the stored displacement after this evaluation, from the stored one before.
-inline double spring_update(double xi, double vs, double dt, double kt, double gs, double cap) {
-    const double trial = xi + vs * dt;
-    const double f = kt * trial + gs * vs;
-    if (!(f > cap || f < -cap)) return trial;
-    return ((f > 0 ? cap : -cap) - gs * vs) / kt;
+// Written over the value type as the normal laws are (double, or simd::V8 in the AVX-512 spring
+// kernel): the selects are the scalar ternaries, so every lane rounds as the scalar code.
+template <class T>
+inline T spring_update(T xi, T vs, T dt, T kt, T gs, T cap) {
+    const T trial = xi + vs * dt;
+    const T f = kt * trial + gs * vs;
+    using Mask = decltype(less(f, cap));
+    const auto slides = static_cast<Mask>(less(cap, f) | less(f, -cap));  // f > cap || f < -cap
+    return select(slides, (select(less(T(0.0), f), cap, -cap) - gs * vs) / kt, trial);
 }
 // spring_force: F_t from the stored displacement; the clamp only removes the rounding of the
 // truncation (so the cap holds exactly), and the contact list (World::contact_forces) gets the same
 // bits from the stored xi as the force loop did.
-inline double spring_force(double xi, double vs, double kt, double gs, double cap) {
+template <class T>
+inline T spring_force(T xi, T vs, T kt, T gs, T cap) {
     return -clamp_sym(kt * xi + gs * vs, cap);
 }
 
@@ -209,15 +245,17 @@ struct RollingLaw {
     double k = 0, gamma = 0, mu = 0;  // k_roll (N/m), gamma_roll (kg/s), mu_roll
 };
 // The rolling torques of one contact: on i (+R_eff F_r) and on j (-R_eff F_r); *roll_out gets the
-// stored displacement after this evaluation (Update; else roll_in, the stored one).
-template <bool Update>
-inline double rolling_torque(const RollingLaw& law, double reff, double wi, double wj, double fn,
-                             double dt, double roll_in, double& roll_out) {
-    const double vr = reff * (wi - wj);
-    const double cap = law.mu * fn;
-    const double s = Update ? spring_update(roll_in, vr, dt, law.k, law.gamma, cap) : roll_in;
+// stored displacement after this evaluation (Update; else roll_in, the stored one). Over the value
+// type, as spring_update.
+template <bool Update, class T>
+inline T rolling_torque(const RollingLaw& law, T reff, T wi, T wj, T fn, T dt, T roll_in,
+                        T& roll_out) {
+    const T vr = reff * (wi - wj);
+    const T cap = T(law.mu) * fn;
+    const T k(law.k), gamma(law.gamma);
+    const T s = Update ? spring_update(roll_in, vr, dt, k, gamma, cap) : roll_in;
     roll_out = s;
-    return reff * spring_force(s, vr, law.k, law.gamma, cap);
+    return reff * spring_force(s, vr, k, gamma, cap);
 }
 
 // Exponents of the law (p of the spring, q of the damping).

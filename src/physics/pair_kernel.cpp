@@ -33,17 +33,14 @@ bool avx512_kernel() {
     return yes;
 }
 
-// The spring law (contact.tangential = "spring", and its rolling resistance) has only the
-// portable kernel (pair_kernel_spring), whatever the line says of the viscous law's.
+// Every tangential law (viscous, the spring and its rolling resistance) runs the kernel named.
 std::string pair_kernel_description() {
-    const std::string spring =
-        "; contact.tangential = \"spring\" and contact.rolling = \"sds\": portable always)";
-    if (avx512_kernel()) return "avx512 (AVX-512 F/CD/VL/DQ/BW, chosen at run time" + spring;
+    if (avx512_kernel()) return "avx512 (AVX-512 F/CD/VL/DQ/BW, chosen at run time)";
 #if defined(GRANFLOW_HAVE_AVX512_KERNEL)
-    if (avx512_kernel_supported()) return "portable (GRANFLOW_PAIR_KERNEL=portable" + spring;
-    return "portable (this CPU has no AVX-512" + spring;
+    if (avx512_kernel_supported()) return "portable (GRANFLOW_PAIR_KERNEL=portable)";
+    return "portable (this CPU has no AVX-512)";
 #else
-    return "portable (built without the AVX-512 kernel: not an x86-64 build" + spring;
+    return "portable (built without the AVX-512 kernel: not an x86-64 build)";
 #endif
 }
 

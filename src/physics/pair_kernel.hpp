@@ -64,27 +64,6 @@ struct PairArrays {
     }
 };
 
-// The scalar selects of pair_math (simd.hpp has the eight-lane ones).
-inline bool less(double a, double b) {
-    return a < b;
-}
-inline bool is_zero(double a) {
-    return a == 0;
-}
-inline double select(bool m, double a, double b) {
-    return m ? a : b;
-}
-// The same in single precision (the mixed-precision portable kernel).
-inline bool less(float a, float b) {
-    return a < b;
-}
-inline bool is_zero(float a) {
-    return a == 0;
-}
-inline float select(bool m, float a, float b) {
-    return m ? a : b;
-}
-
 template <class T>
 struct PairForce {
     T fx, fy, ti, tj;  // force on the first grain, torques on both
@@ -261,53 +240,75 @@ int pair_kernel_portable_mixed(const PairArrays<Normal>& a, int k0, int k1) {
     return pair_kernel_portable_in<float, Normal, Friction, Fma>(a, k0, k1);
 }
 
-// The pair kernel of the Cundall-Strack spring (contact.tangential = "spring", laws.hpp): the same
-// normal force and lever arms as pair_math, the tangential force from the contact's stored
-// displacement. Scalar code only (the AVX-512 kernel serves the viscous law; this law runs the
-// portable code on every CPU, so GRANFLOW_PAIR_KERNEL changes nothing for it). Update: the force
+// The pair formula of the Cundall-Strack spring (contact.tangential = "spring", laws.hpp): the
+// same normal force and lever arms as pair_math, the tangential force from the contact's stored
+// displacement, written once over the value type (double in the portable kernel and the contact
+// list, simd::V8 in the AVX-512 kernel) from the pair's relative position (dx, dy) = x_i - x_j and
+// velocity (dvx, dvy): each lane computes the scalar code's IEEE operations in its order, and a
+// pair apart (or with coincident centres, flagged in `bad`) gives exact zeros. Update: the force
 // loop (xi_out = spring_update(xi_in, ...)); otherwise the contact list, where xi_in is the stored
-// displacement of the last force evaluation and xi_out = xi_in. A pair apart gives zeros and
-// xi_out = 0: the history of an open contact is zero.
+// displacement of the last force evaluation and xi_out = xi_in. A pair apart gives xi_out = 0: the
+// history of an open contact is zero. In double precision, products and sums rounded as written
+// (numerics.fma is refused with the spring).
+template <bool Update, class T, class Normal, class Mask, class Detail = NoPairDetail>
+inline PairForce<T> pair_math_spring_rel(T dx, T dy, T ri, T rj, T dvx, T dvy, T pwi, T pwj,
+                                         const Normal& law, double gs, double mu, double kt_ratio,
+                                         double dt, T xi_in, T& xi_out, Mask& bad,
+                                         Detail&& detail = Detail{}) {
+    const T zero(0.0);
+    const T rs = ri + rj;
+    const T d2 = dx * dx + dy * dy;
+    const auto near = less(d2, rs * rs);
+    bad = static_cast<Mask>(near & is_zero(d2));
+    // Touching with distinct centres: d2 < rs^2 and d2 != 0, where d2 >= 0 (a sum of squares).
+    // (A mask is a plain integer, so the test is one of the laws' comparisons, not an operator.)
+    const auto touch = static_cast<Mask>(near & less(zero, d2));
+    if constexpr (std::is_arithmetic_v<T>) {  // one pair: skip the formula when apart
+        if (!touch) {
+            xi_out = zero;
+            detail.keep(zero, zero, zero, zero, zero);
+            return {zero, zero, zero, zero};
+        }
+    }
+    using std::sqrt;
+    const T dist = sqrt(d2);
+    const T safe = select(touch, dist, T(1.0));  // dist where they touch (no division by 0)
+    const T nx = dx / safe, ny = dy / safe;
+    const T delta = rs - dist;
+    const T fn = law.template force<false>(delta, dvx * nx + dvy * ny);
+    const T ai = ri - T(0.5) * delta, aj = rj - T(0.5) * delta;  // as pair_math
+    const T tx = -ny, ty = nx;
+    const T vs = dvx * tx + dvy * ty - (ai * pwi + aj * pwj);
+    const T kt = T(kt_ratio) * law.stiffness(delta);
+    const T cap = T(mu) * fn, gst(gs);
+    const T s = Update ? spring_update(xi_in, vs, T(dt), kt, gst, cap) : xi_in;
+    const T ft = spring_force(s, vs, kt, gst, cap);
+    xi_out = select(touch, s, zero);
+    PairForce<T> o;
+    o.fx = select(touch, fn * nx + ft * tx, zero);
+    o.fy = select(touch, fn * ny + ft * ty, zero);
+    o.ti = select(touch, -ai * ft, zero);
+    o.tj = select(touch, -aj * ft, zero);
+    detail.keep(select(touch, nx, zero), select(touch, ny, zero), select(touch, delta, zero),
+                select(touch, fn, zero), select(touch, ft, zero));
+    return o;
+}
+
+// The same from the two grains' positions and velocities (the portable kernel, the contact list).
 template <bool Update, class Normal, class Detail = NoPairDetail>
 inline PairForce<double> pair_math_spring(double xi, double yi, double ri, double pxi, double pyi,
                                           double pwi, double xj, double yj, double rj, double pxj,
                                           double pyj, double pwj, const Normal& law, double gs,
                                           double mu, double kt_ratio, double dt, double xi_in,
                                           double& xi_out, bool& bad, Detail&& detail = Detail{}) {
-    PairForce<double> o{0.0, 0.0, 0.0, 0.0};
-    const double dx = xi - xj, dy = yi - yj;
-    const double rs = ri + rj;
-    const double d2 = dx * dx + dy * dy;
-    bad = d2 < rs * rs && d2 == 0;
-    xi_out = 0;
-    if (!(d2 < rs * rs) || d2 == 0) {
-        detail.keep(0.0, 0.0, 0.0, 0.0, 0.0);
-        return o;
-    }
-    const double dist = std::sqrt(d2);
-    const double nx = dx / dist, ny = dy / dist;
-    const double dvx = pxi - pxj, dvy = pyi - pyj;
-    const double delta = rs - dist;
-    const double fn = law(delta, dvx * nx + dvy * ny);
-    const double ai = ri - 0.5 * delta, aj = rj - 0.5 * delta;  // as pair_math
-    const double tx = -ny, ty = nx;
-    const double vs = dvx * tx + dvy * ty - (ai * pwi + aj * pwj);
-    const double kt = kt_ratio * law.stiffness(delta);
-    const double cap = mu * fn;
-    const double s = Update ? spring_update(xi_in, vs, dt, kt, gs, cap) : xi_in;
-    const double ft = spring_force(s, vs, kt, gs, cap);
-    xi_out = s;
-    o.fx = fn * nx + ft * tx;
-    o.fy = fn * ny + ft * ty;
-    o.ti = -ai * ft;
-    o.tj = -aj * ft;
-    detail.keep(nx, ny, delta, fn, ft);
-    return o;
+    return pair_math_spring_rel<Update>(xi - xj, yi - yj, ri, rj, pxi - pxj, pyi - pyj, pwi, pwj,
+                                        law, gs, mu, kt_ratio, dt, xi_in, xi_out, bad,
+                                        std::forward<Detail>(detail));
 }
 
-// The history arrays of the spring kernel: pair k's stored displacement is xi_in[pair[k]] (pair
-// null: xi_in[k]; a team's cross pairs name the list pair they repeat), its new one goes to
-// xi_out[k], beside the pair's force.
+// The history arrays of the spring kernel, in the neighbour list's order: pair k's stored
+// displacement is xi_in[pair[k]] (pair null: xi_in[k], read as a stream; a team's cross pairs
+// name the list pair they repeat), its new one goes to xi_out[k], beside the pair's force.
 struct SpringHistory {
     const double* xi_in;
     const int* pair;
@@ -320,23 +321,26 @@ struct SpringHistory {
 };
 
 // The rolling torques of a pair (laws.hpp, rolling_torque, R_eff = r_i r_j / (r_i + r_j)) added
-// to o; its new rolling displacement, 0 when the grains do not touch (delta is 0 then).
-template <bool Update>
-inline void add_rolling(PairForce<double>& o, const RollingLaw& law, double ri, double rj,
-                        double pwi, double pwj, const PairDetail<double>& d, double dt,
-                        double roll_in, double& roll_out) {
-    roll_out = 0;
-    if (!(d.delta > 0)) return;
-    const double t =
-        rolling_torque<Update>(law, ri * rj / (ri + rj), pwi, pwj, d.fn, dt, roll_in, roll_out);
-    o.ti += t;
-    o.tj -= t;
+// to o; its new rolling displacement, 0 when the grains do not touch (delta is 0 then). Over the
+// value type, as pair_math_spring_rel.
+template <bool Update, class T>
+inline void add_rolling(PairForce<T>& o, const RollingLaw& law, T ri, T rj, T pwi, T pwj,
+                        const PairDetail<T>& d, double dt, T roll_in, T& roll_out) {
+    const T zero(0.0);
+    const auto touch = less(zero, d.delta);
+    T out;
+    const T t =
+        rolling_torque<Update>(law, ri * rj / (ri + rj), pwi, pwj, d.fn, T(dt), roll_in, out);
+    roll_out = select(touch, out, zero);
+    o.ti = select(touch, o.ti + t, o.ti);
+    o.tj = select(touch, o.tj - t, o.tj);
 }
 
-// Forces of pairs [k0, k1) with the spring (and with Rolling the rolling resistance); returns 1
-// if two touching grains share a centre.
+// Forces of pairs [k0, k1) with the spring (and with Rolling the rolling resistance), portable;
+// returns 1 if two touching grains share a centre.
 template <class Normal, bool Rolling = false>
-int pair_kernel_spring(const PairArrays<Normal>& a, const SpringHistory& h, int k0, int k1) {
+int pair_kernel_spring_portable(const PairArrays<Normal>& a, const SpringHistory& h, int k0,
+                                int k1) {
     int coincident = 0;
     for (int k = k0; k < k1; ++k) {
         const int i = a.first[k], j = a.nbr[k];
@@ -361,47 +365,58 @@ int pair_kernel_spring(const PairArrays<Normal>& a, const SpringHistory& h, int 
 
 #if defined(GRANFLOW_SIMD_AVX512) && defined(__AVX512VL__)
 #define GRANFLOW_PAIR_KERNEL_AVX512_BODY 1
+// The grains of the eight pairs of block b (lanes outside [k0, k1) off in the returned mask, and
+// repeating the first active lane's pair, computed and never stored), for the double kernels:
+// fields 0-5 (x, y, px, py, pw, r) of the first grains in i, of the second grains in j, from
+// records (Records) or gathers; without Spin the spins are never read (zeros). vi, vj: the
+// lanes' grains. The block must overlap [k0, k1).
+template <bool Records, bool Spin, class Normal>
+[[gnu::always_inline]] inline __mmask8 load_block8(const PairArrays<Normal>& a, int b, int k0,
+                                                   int k1, simd::Fields6& i, simd::Fields6& j) {
+    using simd::V8;
+    const int n = a.n;
+    const int k = b < k0 ? k0 : b, last = (b + 8 < k1 ? b + 8 : k1) - 1;  // active lanes
+    const auto m = static_cast<__mmask8>(((1u << (last - b + 1)) - 1) & ~((1u << (k - b)) - 1));
+    const __m256i vi = _mm256_mask_loadu_epi32(_mm256_set1_epi32(a.first[k]), m, a.first + b);
+    const __m256i vj = _mm256_mask_loadu_epi32(_mm256_set1_epi32(a.nbr[k]), m, a.nbr + b);
+    const double* arrays[6] = {a.x, a.y, a.px, a.py, a.pw, a.r};
+    auto fields = [&](auto&& load) {
+        simd::Fields6 o;
+        for (int f = 0; f < 6; ++f) o.f[f] = (f == 4 && !Spin) ? V8(0.0) : load(arrays[f]);
+        return o;
+    };
+    const int lo = a.first[k] < n - 16 ? a.first[k] : n - 16;  // window [lo, lo + 16)
+    if (lo >= 0 && a.first[last] - lo < 16) {
+        const __m512i idx = simd::widen(_mm256_sub_epi32(vi, _mm256_set1_epi32(lo)));
+        i = fields([&](const double* p) {
+            return V8(
+                _mm512_permutex2var_pd(_mm512_loadu_pd(p + lo), idx, _mm512_loadu_pd(p + lo + 8)));
+        });
+    } else {
+        i = fields([&](const double* p) { return simd::gather(p, vi); });
+    }
+    if constexpr (Records)
+        j = simd::transpose_records(a.rec, vj);
+    else
+        j = fields([&](const double* p) { return simd::gather(p, vj); });
+    return m;
+}
+
 // The same forces, eight pairs at a time. The first grains of eight consecutive pairs are
 // consecutive rows of the list, so their indices usually lie within 16 of each other: their data
 // comes from two contiguous loads and one permute per array (otherwise from gathers). The second
 // grains are scattered over the neighbouring cells: their eight records are loaded and transposed
 // in registers. Blocks are the pairs [b, b + 8) with b a multiple of 8, so that the pair arrays are
 // read and written in whole cache lines wherever the range starts (a thread's range starts at its
-// first row); lanes outside [k0, k1) are masked (they repeat the first active lane's pair, computed
-// and never stored); each pair's arithmetic is the same in any lane.
+// first row); lanes outside [k0, k1) are masked (load_block8); each pair's arithmetic is the same
+// in any lane.
 template <class Normal, bool Friction, bool Records, bool Fma = false>
 int pair_kernel_avx512_impl(const PairArrays<Normal>& a, int k0, int k1) {
     using simd::V8;
-    const int n = a.n;
     __mmask8 coincident = 0;
     for (int b = k0 / 8 * 8; b < k1; b += 8) {
-        const int k = b < k0 ? k0 : b, last = (b + 8 < k1 ? b + 8 : k1) - 1;  // active lanes
-        const auto m = static_cast<__mmask8>(((1u << (last - b + 1)) - 1) & ~((1u << (k - b)) - 1));
-        // Masked-off lanes repeat the first active lane's pair.
-        const __m256i vi = _mm256_mask_loadu_epi32(_mm256_set1_epi32(a.first[k]), m, a.first + b);
-        const __m256i vj = _mm256_mask_loadu_epi32(_mm256_set1_epi32(a.nbr[k]), m, a.nbr + b);
-        // Fields 0-5 (x, y, px, py, pw, r) of the pairs' grains, each loaded by load(array);
-        // without friction the spins are never read.
-        const double* arrays[6] = {a.x, a.y, a.px, a.py, a.pw, a.r};
-        auto fields = [&](auto&& load) {
-            simd::Fields6 o;
-            for (int f = 0; f < 6; ++f) o.f[f] = (f == 4 && !Friction) ? V8(0.0) : load(arrays[f]);
-            return o;
-        };
-        const int lo = a.first[k] < n - 16 ? a.first[k] : n - 16;  // window [lo, lo + 16)
-        simd::Fields6 i;
-        if (lo >= 0 && a.first[last] - lo < 16) {
-            const __m512i idx = simd::widen(_mm256_sub_epi32(vi, _mm256_set1_epi32(lo)));
-            i = fields([&](const double* p) {
-                return V8(_mm512_permutex2var_pd(_mm512_loadu_pd(p + lo), idx,
-                                                 _mm512_loadu_pd(p + lo + 8)));
-            });
-        } else {
-            i = fields([&](const double* p) { return simd::gather(p, vi); });
-        }
-        const simd::Fields6 j = Records
-                                    ? simd::transpose_records(a.rec, vj)
-                                    : fields([&](const double* p) { return simd::gather(p, vj); });
+        simd::Fields6 i, j;
+        const __mmask8 m = load_block8<Records, Friction>(a, b, k0, k1, i, j);
         __mmask8 bad = 0;
         const PairForce<V8> o =
             pair_math<Friction, Fma>(i.f[0], i.f[1], i.f[5], i.f[2], i.f[3], i.f[4], j.f[0], j.f[1],
@@ -413,6 +428,48 @@ int pair_kernel_avx512_impl(const PairArrays<Normal>& a, int k0, int k1) {
             _mm512_mask_storeu_pd(a.pti + b, m, o.ti.v);
             _mm512_mask_storeu_pd(a.ptj + b, m, o.tj.v);
         }
+    }
+    return coincident != 0;
+}
+
+// The spring's forces (pair_math_spring_rel on simd::V8), eight pairs at a time, the grains loaded
+// as pair_kernel_avx512_impl loads them (load_block8). The history is in the list's order, so the
+// block's stored displacements are one masked load of eight (a team's cross pairs gather theirs
+// through h.pair) and its new ones one masked store beside the forces; with Rolling the rolling
+// displacements the same way. Each lane computes pair_kernel_spring_portable's bits.
+template <class Normal, bool Rolling, bool Records>
+int pair_kernel_spring_avx512_impl(const PairArrays<Normal>& a, const SpringHistory& h, int k0,
+                                   int k1) {
+    using simd::V8;
+    __mmask8 coincident = 0;
+    auto stored = [&](const double* in, int b, __mmask8 m) {
+        if (!h.pair) return V8(_mm512_maskz_loadu_pd(m, in + b));
+        const int k = b < k0 ? k0 : b;
+        return simd::gather(in,
+                            _mm256_mask_loadu_epi32(_mm256_set1_epi32(h.pair[k]), m, h.pair + b));
+    };
+    for (int b = k0 / 8 * 8; b < k1; b += 8) {
+        simd::Fields6 i, j;
+        const __mmask8 m = load_block8<Records, true>(a, b, k0, k1, i, j);
+        __mmask8 bad = 0;
+        V8 xi_out;
+        std::conditional_t<Rolling, PairDetail<V8>, NoPairDetail> d;
+        PairForce<V8> o = pair_math_spring_rel<true>(i.f[0] - j.f[0], i.f[1] - j.f[1], i.f[5],
+                                                     j.f[5], i.f[2] - j.f[2], i.f[3] - j.f[3],
+                                                     i.f[4], j.f[4], a.law, a.gs, a.mu, h.kt_ratio,
+                                                     h.dt, stored(h.xi_in, b, m), xi_out, bad, d);
+        if constexpr (Rolling) {
+            V8 roll_out;
+            add_rolling<true>(o, h.roll, i.f[5], j.f[5], i.f[4], j.f[4], d, h.dt,
+                              stored(h.roll_in, b, m), roll_out);
+            _mm512_mask_storeu_pd(h.roll_out + b, m, roll_out.v);
+        }
+        coincident |= bad & m;
+        _mm512_mask_storeu_pd(h.xi_out + b, m, xi_out.v);
+        _mm512_mask_storeu_pd(a.pfx + b, m, o.fx.v);
+        _mm512_mask_storeu_pd(a.pfy + b, m, o.fy.v);
+        _mm512_mask_storeu_pd(a.pti + b, m, o.ti.v);
+        _mm512_mask_storeu_pd(a.ptj + b, m, o.tj.v);
     }
     return coincident != 0;
 }
@@ -550,6 +607,29 @@ GRANFLOW_NORMAL_LAWS(GRANFLOW_PAIR_KERNEL_EXTERN_LAW)
 #undef GRANFLOW_PAIR_KERNEL_EXTERN_LAW
 #undef GRANFLOW_PAIR_KERNEL_EXTERN
 #undef GRANFLOW_PAIR_KERNEL_EXTERN_C
+
+// The spring's AVX-512 kernel (pair_kernel_spring_avx512_impl; second grains from records when
+// a.rec is set), defined for every law of the law table, with and without Rolling, in avx512.cpp;
+// call only when avx512_kernel_supported().
+template <class Normal, bool Rolling>
+int pair_kernel_spring_avx512(const PairArrays<Normal>& a, const SpringHistory& h, int k0, int k1);
+#define GRANFLOW_SPRING_KERNEL_EXTERN_LAW(name, N, p, q)                                     \
+    extern template int pair_kernel_spring_avx512<N, false>(const PairArrays<N>&,            \
+                                                            const SpringHistory&, int, int); \
+    extern template int pair_kernel_spring_avx512<N, true>(const PairArrays<N>&,             \
+                                                           const SpringHistory&, int, int);
+GRANFLOW_NORMAL_LAWS(GRANFLOW_SPRING_KERNEL_EXTERN_LAW)
+#undef GRANFLOW_SPRING_KERNEL_EXTERN_LAW
+
+// The spring's pair forces (with Rolling its rolling resistance): the AVX-512 kernel where
+// avx512_kernel() says so, else the portable one; the same bits.
+template <class Normal, bool Rolling = false>
+int pair_kernel_spring(const PairArrays<Normal>& a, const SpringHistory& h, int k0, int k1) {
+#if defined(GRANFLOW_HAVE_AVX512_KERNEL)
+    if (avx512_kernel()) return pair_kernel_spring_avx512<Normal, Rolling>(a, h, k0, k1);
+#endif
+    return pair_kernel_spring_portable<Normal, Rolling>(a, h, k0, k1);
+}
 
 // Mixed: numerics.precision = "mixed" (outputs in a.qfx .. a.qtj); Fma: numerics.fma = true.
 template <class Normal, bool Friction, bool Mixed = false, bool Fma = false>

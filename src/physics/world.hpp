@@ -290,8 +290,7 @@ class World {
     FloatRecords frec_;
     bool use_records_ = false;
     bool records_pay() const {
-        return pair_kernel_reads_records() && !cfg_.spring && !grains.x.empty() &&
-               list_.pairs() >= grains.size();
+        return pair_kernel_reads_records() && !grains.x.empty() && list_.pairs() >= grains.size();
     }
     void size_records() {
         if (!pair_kernel_reads_records()) return;
@@ -325,13 +324,15 @@ class World {
     // The spring's history (see save_history above); last, so that the members the viscous law's
     // step reads keep their places.
     std::vector<std::pair<std::uint64_t, std::uint64_t>> hkey_, wkey_;
-    std::vector<double> hxi_, hxi_next_, wxi_, wxi_next_;
+    Doubles hxi_, hxi_next_;  // (line-aligned: the AVX-512 kernel streams them in whole lines)
+    std::vector<double> wxi_, wxi_next_;
     std::vector<HistoryEntry> saved_pairs_, saved_walls_;  // sorted by key; between save and remap
     bool history_pending_ = false;  // saved_* hold the history (a checkpoint's, or a save's)
     std::vector<int> cross_pair_;   // the list pair each cross pair repeats
     // With Config::rolling: the rolling displacement of each listed pair and wall candidate, on
     // the same keys and slots as hxi_ and wxi_, committed, saved and remapped with them.
-    std::vector<double> hroll_, hroll_next_, wroll_, wroll_next_;
+    Doubles hroll_, hroll_next_;
+    std::vector<double> wroll_, wroll_next_;
     std::vector<HistoryEntry> saved_rpairs_, saved_rwalls_;
 };
 

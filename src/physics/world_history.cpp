@@ -23,8 +23,9 @@ void World::save_history() {
 
 namespace {
 // The nonzero values of one history layer by key, sorted.
+template <class Values>
 void entries_of(const std::vector<std::pair<std::uint64_t, std::uint64_t>>& keys,
-                const std::vector<double>& values, std::vector<HistoryEntry>& out) {
+                const Values& values, std::vector<HistoryEntry>& out) {
     out.clear();
     for (std::size_t k = 0; k < keys.size() && k < values.size(); ++k)
         if (values[k] != 0) out.push_back({keys[k].first, keys[k].second, values[k]});
