@@ -1,32 +1,59 @@
 #!/usr/bin/env bash
 # Throughput of granflow against LAMMPS (Debian's lmp, GRANULAR package) on the fixed benchmark
-# states bench/states/A.csv (dense) and B.csv (dilute), both single-threaded (issue 7).
+# states bench/states/A.csv (dense) and B.csv (dilute) (issue 7), per core and on two cores.
 #
-# Usage: bench/compare_lammps.sh [--choices LIST] [REPEATS] [STEPS] [WARMUP]
-#        (defaults: double, 5, 5000, 500)
+# Usage: bench/compare_lammps.sh [--law viscous|spring] [--threads LIST] [--choices LIST]
+#                                [REPEATS] [STEPS] [WARMUP]
+#        (defaults: viscous, 1, double, 5, 5000, 500)
 #
+# --law: viscous (the default): granflow's bench/bench_X.toml (the paper's viscous tangential law)
+# against model.lmp's pair_style granular deck (tangential linear_nohistory); spring: granflow's
+# bench/bench_X_spring.toml (contact.tangential = "spring", Cundall-Strack with history) against
+# gran/hertz/history with its shear spring k_t = 2/7 k_n and the walls' linear_history (model.lmp,
+# -var pair spring): both spring laws with history.
+# --threads: the thread counts, a comma-separated list of 1 and 2: granflow's bench_throughput
+# --threads T (OMP_NUM_THREADS=T) and LAMMPS on T MPI ranks (mpirun -n T); one thread pinned to
+# the last CPU, two on the whole machine. The ratios per core are those of one thread; the
+# speed-ups of two threads are each code's own, one thread over two.
 # --choices: granflow's numerics choices to time (docs/ACCURACY.md "Numerics choices"), a
 # comma-separated list of double, fma, mixed, mixed+fma (numerics.precision and numerics.fma,
 # passed to bench_throughput as --set); each is run in every repeat beside LAMMPS, in the order
-# given, and reported with its ratio to LAMMPS. Without it, the default (double) alone.
+# given, and reported with its ratio to LAMMPS. Without it, the default (double) alone. (The
+# spring refuses the choices its kernel does not have: the scene reader says which.)
 #
 # Each repeat runs, in turn, granflow's bench_throughput and LAMMPS's bench/lammps/in.granflow_state
-# on A, then both on B, so that the two codes see the same machine load, both pinned to the same
-# CPU (the last one): this VM's two vCPUs differ in speed by up to 30% at times (bench/threads.sh),
-# and an unpinned run would land on either. Each run is WARMUP steps
-# untimed, then STEPS steps timed. Printed: the median over the repeats of granflow's ns per
-# grain-step, of LAMMPS's loop time and of each row of its timing breakdown in ns per atom-step
-# (atoms: the mean of the counts before and after the timed run), and the ratios LAMMPS / granflow.
+# on A, then both on B, each thread count in turn, so that the two codes see the same machine load;
+# one thread of both is pinned to the same CPU (the last one): this VM's two vCPUs differ in speed
+# by up to 30% at times (bench/threads.sh), and an unpinned run would land on either. Each run is
+# WARMUP steps untimed, then STEPS steps timed. Printed: the load average before and after, the
+# median over the repeats of granflow's ns per grain-step, of LAMMPS's loop time and of each row
+# of its timing breakdown in ns per atom-step (atoms: the mean of the counts before and after the
+# timed run), and the ratios LAMMPS / granflow.
 # bench/lammps/README.md says how the LAMMPS deck maps granflow's model and what differs.
 # Installs lammps with apt-get (as root) when lmp is missing. Needs python3 (standard library).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-choices=double
-if [ "${1:-}" = "--choices" ]; then
-    choices=${2:?--choices needs a list: double,fma,mixed,mixed+fma}
-    shift 2
-fi
+choices=double law=viscous threads=1
+while [ $# -gt 0 ]; do
+    case "$1" in
+        --choices) choices=${2:?--choices needs a list: double,fma,mixed,mixed+fma}; shift 2 ;;
+        --law) law=${2:?--law needs viscous or spring}; shift 2 ;;
+        --threads) threads=${2:?--threads needs a list of 1 and 2}; shift 2 ;;
+        *) break ;;
+    esac
+done
+case "$law" in
+    viscous) scene_of() { echo "bench/bench_$1.toml"; }; lmp_pair=granular ;;
+    spring) scene_of() { echo "bench/bench_$1_spring.toml"; }; lmp_pair=spring ;;
+    *) echo "compare_lammps.sh: unknown law '$law' (viscous, spring)" >&2; exit 2 ;;
+esac
 IFS=, read -r -a choice_list <<<"$choices"
+IFS=, read -r -a thread_list <<<"$threads"
+for t in "${thread_list[@]}"; do
+    case "$t" in 1 | 2) ;; *) echo "compare_lammps.sh: --threads takes 1 and 2, not '$t'" >&2; exit 2 ;; esac
+done
+mpirun=(mpirun -n 2 --oversubscribe --bind-to none --mca btl self,vader --mca mpi_yield_when_idle 1)
+[ "$(id -u)" = 0 ] && mpirun+=(--allow-run-as-root)
 choice_sets() {  # the --set arguments of one choice
     case "$1" in
         double) echo "--set numerics.precision=double --set numerics.fma=false" ;;
@@ -69,7 +96,9 @@ echo "nproc: $ncpu"
 echo "cpu: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2- | sed 's/^ *//')"
 echo "granflow: build/bench_throughput built $(date -u -r build/bench_throughput '+%Y-%m-%d %H:%M UTC'), working tree $(git describe --always --dirty --abbrev=12 2>/dev/null || echo unknown)"
 echo "lammps: $(lmp -h 2>/dev/null | grep -m1 'Simulator - ' | sed 's/.*Simulator - //') (Debian lammps $(dpkg-query -W -f='${Version}' lammps 2>/dev/null || echo '?')), plain lmp, 1 MPI task"
-echo "runs: $repeats repeats x {A, B} x {granflow ($choices), LAMMPS}, $warmup warm-up + $steps timed steps each, OMP_NUM_THREADS=1, both pinned to CPU $cpu"
+echo "law: $law (granflow $(scene_of A), $(scene_of B); LAMMPS model.lmp -var pair $lmp_pair)"
+echo "runs: $repeats repeats x {A, B} x threads {$threads} x {granflow ($choices), LAMMPS}, $warmup warm-up + $steps timed steps each; one thread: OMP_NUM_THREADS=1, both pinned to CPU $cpu; two: the whole machine, LAMMPS on 2 MPI ranks"
+echo "load average before: $(cut -d' ' -f1-3 /proc/loadavg)"
 lmp -in bench/lammps/in.check_restitution -var here bench/lammps -log none -screen "$tmp/check.txt" \
     -nocite >/dev/null
 sed -n 's/^CHECK /lammps model check: /p' "$tmp/check.txt"
@@ -77,22 +106,27 @@ echo
 
 for ((r = 1; r <= repeats; r++)); do
     for s in A B; do
-        for c in "${choice_list[@]}"; do
-            # shellcheck disable=SC2046  # the choice's --set words
-            taskset -c "$cpu" ./build/bench_throughput "bench/bench_$s.toml" --steps "$steps" --warmup "$warmup" \
-                $(choice_sets "$c") >"$tmp/gf_${s}_${c}_$r.txt"
+        for t in "${thread_list[@]}"; do
+            if [ "$t" = 1 ]; then pin=(taskset -c "$cpu"); lmp_run=(lmp); else pin=(); lmp_run=("${mpirun[@]}" lmp); fi
+            for c in "${choice_list[@]}"; do
+                # shellcheck disable=SC2046  # the choice's --set words
+                OMP_NUM_THREADS=$t "${pin[@]}" ./build/bench_throughput "$(scene_of $s)" --steps "$steps" \
+                    --warmup "$warmup" --threads "$t" $(choice_sets "$c") >"$tmp/gf_${s}_${c}_t${t}_$r.txt"
+            done
+            "${pin[@]}" "${lmp_run[@]}" -in bench/lammps/in.granflow_state -var here bench/lammps \
+                -var data "$tmp/$s.data" -var pair "$lmp_pair" -var steps "$steps" -var warmup "$warmup" \
+                -log "$tmp/lmp_${s}_t${t}_$r.log" -screen none -nocite >/dev/null
         done
-        taskset -c "$cpu" lmp -in bench/lammps/in.granflow_state -var here bench/lammps -var data "$tmp/$s.data" \
-            -var steps "$steps" -var warmup "$warmup" -log "$tmp/lmp_${s}_$r.log" -screen none \
-            -nocite >/dev/null
     done
     echo "repeat $r/$repeats done" >&2
 done
+echo "load average after: $(cut -d' ' -f1-3 /proc/loadavg)"
 
-python3 - "$tmp" "$repeats" "$steps" "$choices" <<'PY'
+python3 - "$tmp" "$repeats" "$steps" "$choices" "$threads" <<'PY'
 import re, statistics, sys
 tmp, repeats, steps = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])
 choices = sys.argv[4].split(",")
+threads = sys.argv[5].split(",")
 med = statistics.median
 rows = ["Pair", "Neigh", "Comm", "Output", "Modify", "Other"]
 
@@ -127,31 +161,43 @@ def lammps(path):
 
 summary = []
 for s in "AB":
-    lm = [lammps(f"{tmp}/lmp_{s}_{r}.log") for r in range(1, repeats + 1)]
-    lt = med(x["loop"] for x in lm)
-    lc = med(x["loop_cpu"] for x in lm)
-    lp = med(x["Pair"] for x in lm)
-    gfs = {c: [granflow(f"{tmp}/gf_{s}_{c}_{r}.txt") for r in range(1, repeats + 1)] for c in choices}
-    print(f"state {s}: granflow {gfs[choices[0]][-1][1]} grains, LAMMPS {lm[-1]['atoms']} atoms at the end")
-    for c, gf in gfs.items():
-        print(f"  granflow ({c}) ns/grain-step, each run, wall: " + " ".join(f"{x[0]:.1f}" for x in gf) +
-              "; CPU: " + " ".join(f"{x[2]:.1f}" for x in gf))
-    print(f"  LAMMPS   ns/atom-step (loop), each run, wall: " + " ".join(f"{x['loop']:.1f}" for x in lm) +
-          "; CPU: " + " ".join(f"{x['loop_cpu']:.1f}" for x in lm))
-    print(f"  LAMMPS timing breakdown, median ns/atom-step: " +
-          "  ".join(f"{k} {med(x[k] for x in lm):.1f}" for k in rows) +
-          f"  (neighbour builds {lm[-1]['builds']})")
-    for c, gf in gfs.items():
-        summary.append((s, c, med(x[0] for x in gf), min(x[0] for x in gf), max(x[0] for x in gf), lt, lp,
-                        med(x[2] for x in gf), lc))
-    print()
+    for t in threads:
+        lm = [lammps(f"{tmp}/lmp_{s}_t{t}_{r}.log") for r in range(1, repeats + 1)]
+        lt = med(x["loop"] for x in lm)
+        lc = med(x["loop_cpu"] for x in lm)
+        lp = med(x["Pair"] for x in lm)
+        gfs = {c: [granflow(f"{tmp}/gf_{s}_{c}_t{t}_{r}.txt") for r in range(1, repeats + 1)]
+               for c in choices}
+        print(f"state {s}, {t} thread(s): granflow {gfs[choices[0]][-1][1]} grains, LAMMPS {lm[-1]['atoms']} atoms at the end")
+        for c, gf in gfs.items():
+            print(f"  granflow ({c}) ns/grain-step, each run, wall: " + " ".join(f"{x[0]:.1f}" for x in gf) +
+                  "; CPU: " + " ".join(f"{x[2]:.1f}" for x in gf))
+        print(f"  LAMMPS   ns/atom-step (loop), each run, wall: " + " ".join(f"{x['loop']:.1f}" for x in lm) +
+              "; CPU: " + " ".join(f"{x['loop_cpu']:.1f}" for x in lm))
+        print(f"  LAMMPS timing breakdown, median ns/atom-step: " +
+              "  ".join(f"{k} {med(x[k] for x in lm):.1f}" for k in rows) +
+              f"  (neighbour builds {lm[-1]['builds']})")
+        for c, gf in gfs.items():
+            summary.append((s, t, c, med(x[0] for x in gf), min(x[0] for x in gf), max(x[0] for x in gf),
+                            lt, lp, med(x[2] for x in gf), lc))
+        print()
 
 # Wall time counts the other processes' turns on a shared machine; CPU time (granflow's
 # cpu_seconds, LAMMPS's loop time times its "% CPU use") does not: on a loaded machine compare the
-# CPU columns.
+# CPU columns. (With two threads or ranks the wall time is the one to compare: a thread or rank
+# that waits spins or sleeps, so the CPU time is not the cost.)
 print("median ns per grain-step (atom-step)   granflow wall (min-max)   LAMMPS total   LAMMPS pair   total/granflow   pair/granflow   granflow CPU   LAMMPS CPU   CPU ratio")
-for s, c, g, gmin, gmax, lt, lp, gc, lc in summary:
-    label = f"state {s} {c}"
+for s, t, c, g, gmin, gmax, lt, lp, gc, lc in summary:
+    label = f"state {s} {c} {t}t"
     print(f"{label:<38} {g:8.1f} ({gmin:.1f}-{gmax:.1f})   {lt:12.1f}   {lp:11.1f}   {lt / g:14.2f}   {lp / g:13.2f}"
           f"   {gc:12.1f}   {lc:10.1f}   {lc / gc:9.2f}")
+if "1" in threads and "2" in threads:
+    print()
+    print("two-thread speed-up (median wall, one thread / two)   granflow   LAMMPS")
+    by = {(s, t, c): (g, lt) for s, t, c, g, gmin, gmax, lt, lp, gc, lc in summary}
+    for s in "AB":
+        for c in choices:
+            g1, l1 = by[(s, "1", c)]
+            g2, l2 = by[(s, "2", c)]
+            print(f"state {s} {c:<44} {g1 / g2:8.2f}   {l1 / l2:6.2f}")
 PY

@@ -2,7 +2,8 @@
 # `granflow --version`: exit 0 and three lines on stdout, the version (VERSION, CMake's project
 # version), the build id (the one summary.json records: commit, compiler, build type) and the pair
 # kernel in use, which GRANFLOW_PAIR_KERNEL=portable turns to the portable one. With the AVX-512
-# kernel on this CPU, a run's logs are the same bytes with either kernel.
+# kernel on this CPU, a run's logs are the same bytes with either kernel, with the viscous law and
+# with the spring and its rolling resistance.
 # Usage: cli_version.sh GRANFLOW VERSION SCENE
 set -u
 bin=$1 version=$2 scene=$3
@@ -29,6 +30,20 @@ if [[ ${lines[2]} == "pair kernel: avx512"* ]]; then
         --set movie.enabled=false --set dump.enabled=false --set 'snapshots.times=[]' >/dev/null 2>&1
     for f in timeseries.csv state.csv exits.csv; do
         cmp -s "$tmp/run/$f" "$tmp/portable/$f" || { echo "FAIL: $f differs between the kernels"; fail=1; }
+    done
+    # The spring with its rolling resistance (its own kernels, pair_kernel_spring), on 1 and 2
+    # threads: the same bytes with either kernel.
+    spring=(--set 'contact.tangential="spring"' --set 'contact.rolling="sds"' --set contact.mu_roll=0.1
+            --set movie.enabled=false --set dump.enabled=false --set 'snapshots.times=[]' --until 0.01)
+    for t in 1 2; do
+        "$bin" run "$scene" --out "$tmp/spring$t" --threads $t "${spring[@]}" >/dev/null 2>"$tmp/err" ||
+            { echo "FAIL: spring run"; cat "$tmp/err"; fail=1; }
+        GRANFLOW_PAIR_KERNEL=portable "$bin" run "$scene" --out "$tmp/spring-p$t" --threads $t \
+            "${spring[@]}" >/dev/null 2>&1
+        for f in timeseries.csv state.csv exits.csv; do
+            cmp -s "$tmp/spring$t/$f" "$tmp/spring-p$t/$f" ||
+                { echo "FAIL: $f of the spring on $t threads differs between the kernels"; fail=1; }
+        done
     done
 fi
 exit $fail

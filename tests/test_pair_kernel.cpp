@@ -363,6 +363,18 @@ void expect_same_spring_bits(const Case& c, const SpringCase& sc, const Normal& 
     for (int k = 0; k < 4 * np; ++k)
         ASSERT_EQ(std::memcmp(&fa[k], &fb[k], sizeof(double)), 0)
             << where("force array/pair", k) << ": " << fa[k] << " against " << fb[k];
+    if (k0 == 0 && k1 == np && !indexed) {
+        // The case has both kinds of contact: stuck ones (xi moved by v_s dt, below 2e-3 here:
+        // |v| < 1 and |w| < 2 with dt 1e-3) and sliding ones (xi truncated to the cap, moved by
+        // more), so both branches of spring_update are compared.
+        int stuck = 0, sliding = 0;
+        for (int k = 0; k < np; ++k) {
+            if (xb[k] == 0) continue;  // apart
+            (std::abs(xb[k] - sc.xi[k]) < 1e-2 ? stuck : sliding) += 1;
+        }
+        EXPECT_GT(stuck, 10);
+        EXPECT_GT(sliding, 10);
+    }
     for (int k = 0; k < np; ++k) {
         ASSERT_EQ(std::memcmp(&xa[k], &xb[k], sizeof(double)), 0)
             << where("xi of pair", k) << ": " << xa[k] << " against " << xb[k];
