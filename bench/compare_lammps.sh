@@ -30,6 +30,11 @@
 # of its timing breakdown in ns per atom-step (atoms: the mean of the counts before and after the
 # timed run), and the ratios LAMMPS / granflow.
 # bench/lammps/README.md says how the LAMMPS deck maps granflow's model and what differs.
+# With --law spring and LIGGGHTS installed (Debian's liggghts, binary `liggghts`; skipped with a
+# note when it is not), LIGGGHTS runs too, as a second peer, after LAMMPS in each repeat, on the
+# same states and thread counts: bench/liggghts/in.granflow_state, its gran model hertz tangential
+# history, the closest model its styles offer (bench/liggghts/README.md says what differs). Its
+# log has no CPU-use line: its columns are wall time only.
 # Installs lammps with apt-get (as root) when lmp is missing. Needs python3 (standard library).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -52,6 +57,14 @@ IFS=, read -r -a thread_list <<<"$threads"
 for t in "${thread_list[@]}"; do
     case "$t" in 1 | 2) ;; *) echo "compare_lammps.sh: --threads takes 1 and 2, not '$t'" >&2; exit 2 ;; esac
 done
+liggghts=0
+if [ "$law" = spring ]; then
+    if command -v liggghts >/dev/null 2>&1; then
+        liggghts=1
+    else
+        echo "compare_lammps.sh: liggghts not found (apt-get install liggghts): LIGGGHTS skipped" >&2
+    fi
+fi
 mpirun=(mpirun -n 2 --oversubscribe --bind-to none --mca btl self,vader --mca mpi_yield_when_idle 1)
 [ "$(id -u)" = 0 ] && mpirun+=(--allow-run-as-root)
 choice_sets() {  # the --set arguments of one choice
@@ -98,6 +111,7 @@ echo "granflow: build/bench_throughput built $(date -u -r build/bench_throughput
 echo "lammps: $(lmp -h 2>/dev/null | grep -m1 'Simulator - ' | sed 's/.*Simulator - //') (Debian lammps $(dpkg-query -W -f='${Version}' lammps 2>/dev/null || echo '?')), plain lmp, 1 MPI task"
 echo "law: $law (granflow $(scene_of A), $(scene_of B); LAMMPS model.lmp -var pair $lmp_pair)"
 echo "runs: $repeats repeats x {A, B} x threads {$threads} x {granflow ($choices), LAMMPS}, $warmup warm-up + $steps timed steps each; one thread: OMP_NUM_THREADS=1, both pinned to CPU $cpu; two: the whole machine, LAMMPS on 2 MPI ranks"
+[ "$liggghts" = 1 ] && echo "liggghts: $(dpkg-query -W -f='${Version}' liggghts 2>/dev/null || echo '?') (Debian liggghts), bench/liggghts/in.granflow_state"
 echo "load average before: $(cut -d' ' -f1-3 /proc/loadavg)"
 lmp -in bench/lammps/in.check_restitution -var here bench/lammps -log none -screen "$tmp/check.txt" \
     -nocite >/dev/null
@@ -116,17 +130,35 @@ for ((r = 1; r <= repeats; r++)); do
             "${pin[@]}" "${lmp_run[@]}" -in bench/lammps/in.granflow_state -var here bench/lammps \
                 -var data "$tmp/$s.data" -var pair "$lmp_pair" -var steps "$steps" -var warmup "$warmup" \
                 -log "$tmp/lmp_${s}_t${t}_$r.log" -screen none -nocite >/dev/null
+            if [ "$liggghts" = 1 ]; then
+                lig_run=(liggghts)
+                [ "$t" = 2 ] && lig_run=("${mpirun[@]}" liggghts)
+                OMP_NUM_THREADS=1 "${pin[@]}" "${lig_run[@]}" -in bench/liggghts/in.granflow_state \
+                    -var data "$tmp/$s.data" -var steps "$steps" -var warmup "$warmup" \
+                    -log "$tmp/lig_${s}_t${t}_$r.log" -screen none >/dev/null
+            fi
         done
     done
     echo "repeat $r/$repeats done" >&2
 done
 echo "load average after: $(cut -d' ' -f1-3 /proc/loadavg)"
 
-python3 - "$tmp" "$repeats" "$steps" "$choices" "$threads" <<'PY'
+python3 - "$tmp" "$repeats" "$steps" "$choices" "$threads" "$liggghts" <<'PY'
 import re, statistics, sys
 tmp, repeats, steps = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])
 choices = sys.argv[4].split(",")
 threads = sys.argv[5].split(",")
+with_liggghts = sys.argv[6] == "1"
+
+def liggghts(path):
+    # LIGGGHTS 3.8 writes the older timing lines: "Pair  time (%) = SECONDS (PERCENT)".
+    text = open(path).read()
+    before = int(re.findall(r"^GF atoms_before (\d+)", text, re.M)[-1])
+    after = int(re.findall(r"^GF atoms_after (\d+)", text, re.M)[-1])
+    loop = float(re.findall(r"^Loop time of ([0-9.eE+-]+) on", text, re.M)[-1])
+    pair = float(re.findall(r"^Pair\s+time \(%\) = ([0-9.eE+-]+)", text, re.M)[-1])
+    atom_steps = steps * (before + after) / 2
+    return {"loop": 1e9 * loop / atom_steps, "Pair": 1e9 * pair / atom_steps, "atoms": after}
 med = statistics.median
 rows = ["Pair", "Neigh", "Comm", "Output", "Modify", "Other"]
 
@@ -160,6 +192,7 @@ def lammps(path):
             **{k: 1e9 * v / atom_steps for k, v in sec.items()}}
 
 summary = []
+lig = {}
 for s in "AB":
     for t in threads:
         lm = [lammps(f"{tmp}/lmp_{s}_t{t}_{r}.log") for r in range(1, repeats + 1)]
@@ -180,6 +213,11 @@ for s in "AB":
         for c, gf in gfs.items():
             summary.append((s, t, c, med(x[0] for x in gf), min(x[0] for x in gf), max(x[0] for x in gf),
                             lt, lp, med(x[2] for x in gf), lc))
+        if with_liggghts:
+            lg = [liggghts(f"{tmp}/lig_{s}_t{t}_{r}.log") for r in range(1, repeats + 1)]
+            lig[(s, t)] = (med(x["loop"] for x in lg), med(x["Pair"] for x in lg))
+            print(f"  LIGGGHTS ns/atom-step (loop), each run, wall: " + " ".join(f"{x['loop']:.1f}" for x in lg) +
+                  f"; Pair median {lig[(s, t)][1]:.1f}; {lg[-1]['atoms']} atoms at the end")
         print()
 
 # Wall time counts the other processes' turns on a shared machine; CPU time (granflow's
@@ -191,6 +229,12 @@ for s, t, c, g, gmin, gmax, lt, lp, gc, lc in summary:
     label = f"state {s} {c} {t}t"
     print(f"{label:<38} {g:8.1f} ({gmin:.1f}-{gmax:.1f})   {lt:12.1f}   {lp:11.1f}   {lt / g:14.2f}   {lp / g:13.2f}"
           f"   {gc:12.1f}   {lc:10.1f}   {lc / gc:9.2f}")
+if with_liggghts:
+    print()
+    print("LIGGGHTS, median wall ns per atom-step   total   pair   total/granflow (per choice)")
+    for s, t, c, g, gmin, gmax, lt, lp, gc, lc in summary:
+        lt2, lp2 = lig[(s, t)]
+        print(f"state {s} {c} {t}t{'':<22} {lt2:7.1f} {lp2:6.1f}   {lt2 / g:8.2f}")
 if "1" in threads and "2" in threads:
     print()
     print("two-thread speed-up (median wall, one thread / two)   granflow   LAMMPS")
@@ -199,5 +243,8 @@ if "1" in threads and "2" in threads:
         for c in choices:
             g1, l1 = by[(s, "1", c)]
             g2, l2 = by[(s, "2", c)]
-            print(f"state {s} {c:<44} {g1 / g2:8.2f}   {l1 / l2:6.2f}")
+            line = f"state {s} {c:<44} {g1 / g2:8.2f}   {l1 / l2:6.2f}"
+            if with_liggghts:
+                line += f"   LIGGGHTS {lig[(s, '1')][0] / lig[(s, '2')][0]:.2f}"
+            print(line)
 PY

@@ -214,6 +214,7 @@ inline T spring_update(T xi, T vs, T dt, T kt, T gs, T cap) {
     const T f = kt * trial + gs * vs;
     using Mask = decltype(less(f, cap));
     const auto slides = static_cast<Mask>(less(cap, f) | less(f, -cap));  // f > cap || f < -cap
+    if (!slides) return trial;  // (no lane slides: the division is not needed)
     return select(slides, (select(less(T(0.0), f), cap, -cap) - gs * vs) / kt, trial);
 }
 // spring_force: F_t from the stored displacement; the clamp only removes the rounding of the

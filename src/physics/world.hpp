@@ -326,7 +326,8 @@ class World {
     std::vector<std::pair<std::uint64_t, std::uint64_t>> hkey_, wkey_;
     Doubles hxi_, hxi_next_;  // (line-aligned: the AVX-512 kernel streams them in whole lines)
     std::vector<double> wxi_, wxi_next_;
-    std::vector<HistoryEntry> saved_pairs_, saved_walls_;  // sorted by key; between save and remap
+    // Between save and remap (unsorted), or a checkpoint's (sorted by key) until put on a list.
+    std::vector<HistoryEntry> saved_pairs_, saved_walls_;
     bool history_pending_ = false;  // saved_* hold the history (a checkpoint's, or a save's)
     std::vector<int> cross_pair_;   // the list pair each cross pair repeats
     // With Config::rolling: the rolling displacement of each listed pair and wall candidate, on

@@ -14,26 +14,76 @@ namespace granflow::physics {
 // what remap_history() reads after the next build. Only contacts with a history are kept. When
 // the saved entries are still pending (loaded from a checkpoint, not yet put on a list), they are
 // the history.
-void World::save_history() {
-    if (history_pending_) return;
-    history_entries(saved_pairs_, saved_walls_);
-    rolling_entries(saved_rpairs_, saved_rwalls_);
-    history_pending_ = true;
-}
-
 namespace {
-// The nonzero values of one history layer by key, sorted.
+// The nonzero values of one history layer by key (sorted when `sorted`).
 template <class Values>
 void entries_of(const std::vector<std::pair<std::uint64_t, std::uint64_t>>& keys,
-                const Values& values, std::vector<HistoryEntry>& out) {
+                const Values& values, std::vector<HistoryEntry>& out, bool sorted = true) {
     out.clear();
     for (std::size_t k = 0; k < keys.size() && k < values.size(); ++k)
         if (values[k] != 0) out.push_back({keys[k].first, keys[k].second, values[k]});
-    std::sort(out.begin(), out.end(), [](const HistoryEntry& u, const HistoryEntry& v) {
-        return u.a < v.a || (u.a == v.a && u.b < v.b);
-    });
+    if (sorted)
+        std::sort(out.begin(), out.end(), [](const HistoryEntry& u, const HistoryEntry& v) {
+            return u.a < v.a || (u.a == v.a && u.b < v.b);
+        });
 }
+
+// Saved entries by key for remap_history: open addressing with linear probing in a table of a
+// power of two at least twice the entries (keys are unique), so each lookup is a probe or two
+// where a binary search of the sorted entries took a dozen dependent cache misses. The value
+// found is the same whichever way it is looked up.
+class HistoryTable {
+  public:
+    explicit HistoryTable(const std::vector<HistoryEntry>& v) {
+        std::size_t size = 16;
+        while (size < 2 * v.size()) size *= 2;
+        mask_ = size - 1;
+        slot_.assign(size, Slot{});
+        for (const HistoryEntry& e : v) {
+            std::size_t at = hash(e.a, e.b);
+            while (slot_[at].used) at = (at + 1) & mask_;
+            slot_[at] = {e.a, e.b, e.xi, true};
+        }
+    }
+    double find(std::uint64_t a, std::uint64_t b) const {
+        for (std::size_t at = hash(a, b);; at = (at + 1) & mask_) {
+            const Slot& s = slot_[at];
+            if (!s.used) return 0.0;
+            if (s.a == a && s.b == b) return s.xi;
+        }
+    }
+
+  private:
+    struct Slot {
+        std::uint64_t a = 0, b = 0;
+        double xi = 0;
+        bool used = false;
+    };
+    std::size_t hash(std::uint64_t a, std::uint64_t b) const {
+        // A multiplicative mix of both ids (Knuth's constant 2^64 / phi), its high bits.
+        const std::uint64_t h = (a * 0x9E3779B97F4A7C15ULL) ^ (b + 0x632BE59BD9B4E019ULL);
+        return static_cast<std::size_t>((h * 0x9E3779B97F4A7C15ULL) >> 32) & mask_;
+    }
+    std::vector<Slot> slot_;
+    std::size_t mask_ = 0;
+};
 }  // namespace
+
+// The saved entries of a list build are put on the next list by remap_history, which looks them up
+// by key in a HistoryTable: they need no order (entries_of unsorted). Nothing reads them between
+// the two (both run within one list build).
+void World::save_history() {
+    if (history_pending_) return;
+    entries_of(hkey_, hxi_, saved_pairs_, false);
+    entries_of(wkey_, wxi_, saved_walls_, false);
+    saved_rpairs_.clear();
+    saved_rwalls_.clear();
+    if (cfg_.rolling) {
+        entries_of(hkey_, hroll_, saved_rpairs_, false);
+        entries_of(wkey_, wroll_, saved_rwalls_, false);
+    }
+    history_pending_ = true;
+}
 
 void World::history_entries(std::vector<HistoryEntry>& pairs,
                             std::vector<HistoryEntry>& walls) const {
@@ -75,28 +125,36 @@ void World::remap_history() {
     const std::size_t np = list_.nbr_.size(), nw = list_.wall_.size();
     hkey_.resize(np);
     hxi_.assign(np, 0.0);
-    for (std::size_t k = 0; k < np; ++k) {
-        const std::uint64_t a = g.id[list_.first_[k]], b = g.id[list_.nbr_[k]];
-        hkey_[k] = {std::min(a, b), std::max(a, b)};
-        if (!saved_pairs_.empty())
-            hxi_[k] = detail::find_history(saved_pairs_, hkey_[k].first, hkey_[k].second);
+    {
+        const HistoryTable saved(saved_pairs_);
+        for (std::size_t k = 0; k < np; ++k) {
+            const std::uint64_t a = g.id[list_.first_[k]], b = g.id[list_.nbr_[k]];
+            hkey_[k] = {std::min(a, b), std::max(a, b)};
+            if (!saved_pairs_.empty()) hxi_[k] = saved.find(hkey_[k].first, hkey_[k].second);
+        }
     }
     wkey_.resize(nw);
     wxi_.assign(nw, 0.0);
-    for (std::size_t q = 0; q < nw; ++q) {
-        wkey_[q] = {g.id[list_.wall_first_[q]], static_cast<std::uint64_t>(list_.wall_[q])};
-        if (!saved_walls_.empty())
-            wxi_[q] = detail::find_history(saved_walls_, wkey_[q].first, wkey_[q].second);
+    {
+        const HistoryTable saved(saved_walls_);
+        for (std::size_t q = 0; q < nw; ++q) {
+            wkey_[q] = {g.id[list_.wall_first_[q]], static_cast<std::uint64_t>(list_.wall_[q])};
+            if (!saved_walls_.empty()) wxi_[q] = saved.find(wkey_[q].first, wkey_[q].second);
+        }
     }
     if (cfg_.rolling) {
         hroll_.assign(np, 0.0);
         wroll_.assign(nw, 0.0);
-        if (!saved_rpairs_.empty())
+        if (!saved_rpairs_.empty()) {
+            const HistoryTable saved(saved_rpairs_);
             for (std::size_t k = 0; k < np; ++k)
-                hroll_[k] = detail::find_history(saved_rpairs_, hkey_[k].first, hkey_[k].second);
-        if (!saved_rwalls_.empty())
+                hroll_[k] = saved.find(hkey_[k].first, hkey_[k].second);
+        }
+        if (!saved_rwalls_.empty()) {
+            const HistoryTable saved(saved_rwalls_);
             for (std::size_t q = 0; q < nw; ++q)
-                wroll_[q] = detail::find_history(saved_rwalls_, wkey_[q].first, wkey_[q].second);
+                wroll_[q] = saved.find(wkey_[q].first, wkey_[q].second);
+        }
     }
     saved_pairs_.clear();
     saved_walls_.clear();
