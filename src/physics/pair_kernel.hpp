@@ -366,7 +366,9 @@ int pair_kernel_spring_portable(const PairArrays<Normal>& a, const SpringHistory
 #if defined(GRANFLOW_SIMD_AVX512) && defined(__AVX512VL__)
 #define GRANFLOW_PAIR_KERNEL_AVX512_BODY 1
 // The grains of the eight pairs of block b (lanes outside [k0, k1) off in the returned mask, and
-// repeating the first active lane's pair, computed and never stored), for the double kernels:
+// repeating the first active lane's pair, computed and never stored), for the spring's kernel: the
+// loads of pair_kernel_avx512_impl (which keeps its own copy, so that the viscous law's code is
+// compiled as it was):
 // fields 0-5 (x, y, px, py, pw, r) of the first grains in i, of the second grains in j, from
 // records (Records) or gathers; without Spin the spins are never read (zeros). vi, vj: the
 // lanes' grains. The block must overlap [k0, k1).
@@ -408,15 +410,41 @@ template <bool Records, bool Spin, class Normal>
 // grains are scattered over the neighbouring cells: their eight records are loaded and transposed
 // in registers. Blocks are the pairs [b, b + 8) with b a multiple of 8, so that the pair arrays are
 // read and written in whole cache lines wherever the range starts (a thread's range starts at its
-// first row); lanes outside [k0, k1) are masked (load_block8); each pair's arithmetic is the same
-// in any lane.
+// first row); lanes outside [k0, k1) are masked (they repeat the first active lane's pair, computed
+// and never stored); each pair's arithmetic is the same in any lane.
 template <class Normal, bool Friction, bool Records, bool Fma = false>
 int pair_kernel_avx512_impl(const PairArrays<Normal>& a, int k0, int k1) {
     using simd::V8;
+    const int n = a.n;
     __mmask8 coincident = 0;
     for (int b = k0 / 8 * 8; b < k1; b += 8) {
-        simd::Fields6 i, j;
-        const __mmask8 m = load_block8<Records, Friction>(a, b, k0, k1, i, j);
+        const int k = b < k0 ? k0 : b, last = (b + 8 < k1 ? b + 8 : k1) - 1;  // active lanes
+        const auto m = static_cast<__mmask8>(((1u << (last - b + 1)) - 1) & ~((1u << (k - b)) - 1));
+        // Masked-off lanes repeat the first active lane's pair.
+        const __m256i vi = _mm256_mask_loadu_epi32(_mm256_set1_epi32(a.first[k]), m, a.first + b);
+        const __m256i vj = _mm256_mask_loadu_epi32(_mm256_set1_epi32(a.nbr[k]), m, a.nbr + b);
+        // Fields 0-5 (x, y, px, py, pw, r) of the pairs' grains, each loaded by load(array);
+        // without friction the spins are never read.
+        const double* arrays[6] = {a.x, a.y, a.px, a.py, a.pw, a.r};
+        auto fields = [&](auto&& load) {
+            simd::Fields6 o;
+            for (int f = 0; f < 6; ++f) o.f[f] = (f == 4 && !Friction) ? V8(0.0) : load(arrays[f]);
+            return o;
+        };
+        const int lo = a.first[k] < n - 16 ? a.first[k] : n - 16;  // window [lo, lo + 16)
+        simd::Fields6 i;
+        if (lo >= 0 && a.first[last] - lo < 16) {
+            const __m512i idx = simd::widen(_mm256_sub_epi32(vi, _mm256_set1_epi32(lo)));
+            i = fields([&](const double* p) {
+                return V8(_mm512_permutex2var_pd(_mm512_loadu_pd(p + lo), idx,
+                                                 _mm512_loadu_pd(p + lo + 8)));
+            });
+        } else {
+            i = fields([&](const double* p) { return simd::gather(p, vi); });
+        }
+        const simd::Fields6 j = Records
+                                    ? simd::transpose_records(a.rec, vj)
+                                    : fields([&](const double* p) { return simd::gather(p, vj); });
         __mmask8 bad = 0;
         const PairForce<V8> o =
             pair_math<Friction, Fma>(i.f[0], i.f[1], i.f[5], i.f[2], i.f[3], i.f[4], j.f[0], j.f[1],
