@@ -32,7 +32,8 @@ struct AccuracyArgs {
     int seeds = 3;
     std::vector<std::string> sets;
     std::string studies = "dt,normal,skin";
-    std::string variants_dt;  // one of the --dt values (same units): where the normal and skin studies run
+    std::string
+        variants_dt;  // one of the --dt values (same units): where the normal and skin studies run
 };
 int cmd_accuracy(const AccuracyArgs& a);
 
@@ -53,12 +54,13 @@ struct TrajectoryArgs {
     double radius = 0;               // every grain's radius when the files give none
     std::string type_radius;         // "TYPE=R,TYPE=R": a radius per type or species
     std::vector<std::string> local;  // LAMMPS dump local files of pair contacts
-    std::string local_columns;  // their columns' meanings, comma-separated (id1,id2,fn,fx,fy,-)
-    double contact_gap = 0;     // geometry contacts: centres within r_i + r_j + gap
-    std::string project;        // "xy": accept a 3D file's z spread (a quasi-2D layer)
-    double timestep = 0;        // s per step, for LAMMPS frames without ITEM: TIME
-    std::string scene;          // walls, obstacles, window and domain from a scene
-    std::string walls;          // "x0,y0,x1,y1;...": wall segments, m
+    std::string local_columns;      // their columns' meanings, comma-separated (id1,id2,fn,fx,fy,-)
+    double contact_gap = 0;         // geometry contacts: centres within r_i + r_j + gap
+    std::string project;            // "xy": accept a 3D file's z spread (a quasi-2D layer)
+    double timestep = 0;            // s per step, for LAMMPS frames without ITEM: TIME
+    std::string scene;              // walls, obstacles, window and domain from a scene
+    std::vector<std::string> sets;  // --set key=value on that scene, as `granflow run` takes them
+    std::string walls;              // "x0,y0,x1,y1;...": wall segments, m
 };
 
 // `granflow render FILES... --out FILE.png | --movie OUT.mp4 | --frames DIR`: draws a per-grain
@@ -75,8 +77,9 @@ struct RenderArgs {
     std::string background = "#f5f5f0";
     bool contacts = false, overlay = false, no_legend = false, no_window = false;
     std::string force_unit = "mg";  // force mode: "mg" (the dump's grain_mass times gravity) or "N"
-    double force_max = 0;           // force mode: the bar's top in force_unit; 0: the largest in view
-    std::vector<std::uint64_t> mark;  // grain ids drawn with the mark (an arch); each must be in the dump
+    double force_max = 0;  // force mode: the bar's top in force_unit; 0: the largest in view
+    std::vector<std::uint64_t>
+        mark;  // grain ids drawn with the mark (an arch); each must be in the dump
 };
 int cmd_render(const RenderArgs& a);
 }  // namespace granflow::app

@@ -490,7 +490,7 @@ LammpsDeck lammps_deck(const Scene& s, const LammpsOptions& o) {
             "1.\n"
             "# Outputs every output.interval ("
          << every
-         << " steps): grains.dump (dump custom: id type x y z\n"
+         << " steps): grains.dump (dump custom, with ITEM: TIME: id type x y z\n"
             "# radius mass vx vy omegaz), contacts.dump (dump local, each touching pair once: atom "
             "ids i j,\n"
             "# the force on i: normal fnx fny (compute pair/local fx fy) and tangential ftx fty "
@@ -618,8 +618,13 @@ LammpsDeck lammps_deck(const Scene& s, const LammpsOptions& o) {
            << " steps, centres uniform in the band, no overlap (near d),\n# "
            << s.inflow.max_attempts << " attempts (inflow.max_attempts), then dropped\n"
            << "molecule     grain ${dir}/grain.mol\n"
+           // fix deposit draws a centre's z uniformly over the region's z extent, in 2d too
+           // (fix enforce2d zeroes only the z velocity and force, and pair_style granular's
+           // distance includes dz): the band is flat at z = 0, as every grain of the data file.
+           << "# the band is flat at z = 0: fix deposit draws z over the region's z extent, in 2d "
+              "too\n"
            << "region       band block " << num(x0) << " " << num(x1) << " " << num(y0) << " "
-           << num(y1) << " " << num(-r) << " " << num(r) << " units box\n"
+           << num(y1) << " 0 0 units box\n"
            << "fix          inflow all deposit " << n_max << " 0 " << n_every << " "
            << lammps_seed(s.seed, 2) << " region band mol grain near " << num(d) << " attempt "
            << s.inflow.max_attempts << " vx 0 0 vy " << num(-(v0 + sp)) << " " << num(-(v0 - sp))
@@ -634,7 +639,7 @@ LammpsDeck lammps_deck(const Scene& s, const LammpsOptions& o) {
        << "compute      cpl all pair/local fx fy p1 p2 p10 p11 cutoff radius\n"
        << "dump         grains all custom " << every
        << " ${dir}/grains.dump id type x y z radius mass vx vy omegaz\n"
-       << "dump_modify  grains sort id format float %.10g\n"
+       << "dump_modify  grains sort id time yes format float %.10g\n"
        << "dump         contacts all local " << every
        << " ${dir}/contacts.dump c_cid[1] c_cid[2] c_cpl[1] c_cpl[2] c_cpl[3] c_cpl[4] c_cpl[5] "
           "c_cpl[6]\n"

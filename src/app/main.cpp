@@ -136,6 +136,9 @@ void add_trajectory_options(CLI::App* c, granflow::app::TrajectoryArgs& t) {
                   "Seconds per LAMMPS timestep, for frames without ITEM: TIME");
     c->add_option("--scene", t.scene,
                   "Scene (TOML) whose walls, obstacles, window and domain go on every frame");
+    c->add_option("--set", t.sets,
+                  "Override a key of --scene, key=value in TOML syntax (repeatable), as the run "
+                  "or export of the trajectory took it");
     c->add_option("--walls", t.walls, "Wall segments x0,y0,x1,y1;... in metres on every frame");
 }
 

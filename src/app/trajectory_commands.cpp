@@ -182,6 +182,7 @@ std::string open_trajectory_quietly(const TrajectoryArgs& a, OpenedTrajectory& o
     if (std::string why = options_of(a, o); !why.empty()) return why;
     if (!a.scene.empty() && !a.walls.empty())
         return "--scene and --walls both give the walls: give one";
+    if (a.scene.empty() && !a.sets.empty()) return "--set overrides a key of --scene: give --scene";
     Decor& d = out.decor;
     if (!a.walls.empty()) {
         if (d.from == Decor::From::scene)
@@ -191,7 +192,8 @@ std::string open_trajectory_quietly(const TrajectoryArgs& a, OpenedTrajectory& o
     }
     if (!a.scene.empty()) {
         try {
-            set_scene_decor(d, std::make_shared<scene::Scene>(scene::load_scene(a.scene)), a.scene);
+            set_scene_decor(d, std::make_shared<scene::Scene>(scene::load_scene(a.scene, a.sets)),
+                            a.scene);
         } catch (const std::exception& e) {
             return "--scene " + a.scene + ": " + e.what();
         }
