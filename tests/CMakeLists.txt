@@ -95,6 +95,16 @@ if(GRANFLOW_RENDER)
                    ${CMAKE_SOURCE_DIR}/examples/paper_24d.toml)
 endif()
 
+# A LAMMPS run's trajectory back in granflow: a channel with inflow and sink exported, run by lmp,
+# then analyze (against the dump text and granflow's own runs) and render --movie on its dumps;
+# skipped (77) without lmp.
+if(GRANFLOW_RENDER)
+  add_test(NAME cli_lammps_trajectory
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_lammps_trajectory.sh $<TARGET_FILE:granflow>
+                   ${CMAKE_CURRENT_SOURCE_DIR}/lammps/channel_inflow.toml)
+  set_tests_properties(cli_lammps_trajectory PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
+endif()
+
 # The parts' order: an include running back up the chain does not compile.
 add_subdirectory(parts)
 

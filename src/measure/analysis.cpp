@@ -56,10 +56,18 @@ const Sample& TrajectoryAnalysis::add(double t, const physics::Grains& g,
     out.n_inserted = seen_.size();
     out.n_exited = exits_.size();
     out.n_dropped = 0;
-    // As Sampler::take: exits in the last output.outflow_window seconds, per second.
+    // As Sampler::take, the exits of the last output.outflow_window seconds per second, at the
+    // frames' resolution: an exit is known only to lie after the previous frame, so the window
+    // runs from the latest frame at or before t - span (the first frame when none is) to t, and
+    // the rate is its exits over its length. (The exits stamped after t - span would take in the
+    // whole interval of the frame that straddles t - span: a rate too high by up to one frame
+    // interval over the span.)
+    frame_exits_.emplace_back(t, exits_.size());
     const double span = std::min(s_.output.outflow_window, t);
-    while (first_ < exits_.size() && exits_[first_].t_exit <= t - span) ++first_;
-    out.outflow_rate = span > 0 ? static_cast<double>(exits_.size() - first_) / span : 0.0;
+    const double from = t - span + 1e-9 * span;  // a frame at t - span, up to rounding
+    while (first_ + 1 < frame_exits_.size() && frame_exits_[first_ + 1].first <= from) ++first_;
+    const auto [t0, n0] = frame_exits_[first_];
+    out.outflow_rate = t > t0 ? static_cast<double>(exits_.size() - n0) / (t - t0) : 0.0;
     if (s_.window.enabled) {
         out.window = window_stats(g, window_, pairs, s_.grains.diameter, s_.grains.mass);
     } else {

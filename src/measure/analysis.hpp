@@ -8,10 +8,12 @@
 // What differs from a run (docs/TRAJECTORIES.md): a row per frame (not per output.interval); a
 // grain has exited at the first frame where its centre is below the sink line (Config::sink_y) or
 // its id is gone, so exits have the frames' time resolution; n_inserted counts the ids seen so
-// far (the first frame's grains included); n_dropped is 0 (unknown). Clogs and avalanches: the
-// run's ClogDetector (clogs.hpp) fed the frames' exits and checked at the frames (after_frame),
-// its arch searched in the frame's contact set with the scene's walls (wall_touches), so clog
-// starts and ends have the frames' resolution and a detection happens at a frame.
+// far (the first frame's grains included); n_dropped is 0 (unknown); the outflow rate counts the
+// exits since the latest frame at or before t - output.outflow_window, over that time. Clogs and
+// avalanches: the run's ClogDetector (clogs.hpp) fed the frames' exits and checked at the frames
+// (after_frame), its arch searched in the frame's contact set with the scene's walls
+// (wall_touches), so clog starts and ends have the frames' resolution and a detection happens at a
+// frame.
 #pragma once
 #include <array>
 #include <cstdint>
@@ -55,7 +57,8 @@ class TrajectoryAnalysis {
     std::unordered_set<std::uint64_t> seen_, exited_, present_;
     std::vector<physics::Exit> exits_;
     std::unordered_map<std::uint64_t, std::pair<double, double>> first_t_last_x_;
-    std::size_t first_ = 0;
+    std::vector<std::pair<double, std::size_t>> frame_exits_;  // each frame's time, exits so far
+    std::size_t first_ = 0;  // the frame the outflow window starts at
     Onset onset_;
     ClogDetector clogs_;
 };

@@ -1,0 +1,110 @@
+#!/usr/bin/env bash
+# The paper's scene (examples/paper_24d.toml) at one channel width near granflow's transition, run
+# as an ensemble of seeds in LAMMPS (its `granflow export lammps` deck under Debian's lmp, the
+# onset and dense state read back by `granflow analyze` on its dumps) and in granflow (`granflow
+# run`, with the Poisson arrivals of the scene and with `inflow.arrivals = "regular"`, the arrivals
+# LAMMPS's fix deposit has): the dense fraction (runs with an onset, binomial standard error
+# sqrt(p (1 - p) / N)) and the onset time (mean +- standard error over the dense runs) of each,
+# with the same onset definitions (the scene's [onset], src/measure/onset.hpp) on rows 0.01 s apart.
+#
+#   bash bench/paper_ensemble_lammps.sh [N_LAMMPS] [N_GRANFLOW] [WIDTH_D] [UNTIL] [JOBS] [OUT]
+#        defaults                        8            16           29        5.0     2    /tmp/granflow_paper_lammps
+#
+# Seeds 1..N of each engine; JOBS runs at a time (each one process, nice -n 10). A LAMMPS run's
+# dumps are deleted once analyzed (analyze's timeseries.csv and summary.json stay). Prints the
+# table and writes OUT/runs.csv (one line per run) and OUT/table.txt.
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+gf=${GRANFLOW:-$root/build/granflow}
+n_lmp=${1:-8}
+n_gf=${2:-16}
+width=${3:-29}
+until=${4:-5.0}
+jobs=${5:-2}
+out=${6:-/tmp/granflow_paper_lammps}
+scene=$root/examples/paper_24d.toml
+py=/usr/bin/python3
+command -v lmp >/dev/null || { echo "needs lmp (Debian's lammps)"; exit 2; }
+rm -rf "$out"
+mkdir -p "$out"
+# The run's and the analysis's scene: the width, no pictures (the onset ones included), no dumps.
+sets=(--set "channel.width={ reduced = $width }" --set movie.enabled=false --set "snapshots.times=[]"
+      --set dump.enabled=false --set onset.snapshot=false --set onset.movie=false)
+printf '%q ' "${sets[@]}" >"$out/sets"
+
+one() {  # one ENGINE SEED: a run in $out/ENGINE-SEED; its wall time in .../seconds
+    local engine=$1 seed=$2 dir=$out/$1-$2 t0
+    t0=$(date +%s.%N)
+    case $engine in
+        gf | gfreg)
+            local extra=()
+            [ "$engine" = gfreg ] && extra=(--set 'inflow.arrivals="regular"')
+            nice -n 10 "$gf" run "$scene" --out "$dir" --until "$until" "${sets[@]}" \
+                --set run.seed="$seed" "${extra[@]}" >"$dir.log" 2>&1
+            ;;
+        lmp)
+            "$gf" export lammps "$scene" --out "$dir" "${sets[@]}" --set run.seed="$seed" \
+                --set time.until="$until" >/dev/null 2>"$dir.warnings"
+            (cd "$dir" && nice -n 10 lmp -in in.granflow -log none >lmp.out 2>&1)
+            nice -n 10 "$gf" analyze "$dir/grains.dump" --local "$dir/contacts.dump" \
+                --scene "$scene" "${sets[@]}" --set run.seed="$seed" --out "$dir/analyze" \
+                >"$dir.log" 2>&1
+            rm -f "$dir/grains.dump" "$dir/contacts.dump"
+            ;;
+    esac
+    awk -v a="$(date +%s.%N)" -v b="$t0" 'BEGIN { printf "%.1f\n", a - b }' >"$dir.seconds"
+}
+export -f one
+export out gf scene until
+export sets_file=$out/sets
+
+list=()
+for s in $(seq 1 "$n_lmp"); do list+=("lmp $s"); done
+for s in $(seq 1 "$n_gf"); do list+=("gf $s" "gfreg $s"); done
+echo "== $(date -u +%H:%M:%S) UTC: ${#list[@]} runs, $jobs at a time, width $width d, until $until s"
+# The array of --set options does not cross into xargs' shells: each rebuilds it from $out/sets.
+printf '%s\n' "${list[@]}" | xargs -P "$jobs" -L 1 bash -c \
+    'eval "sets=($(cat "$sets_file"))"; one "$0" "$1"'
+echo "== $(date -u +%H:%M:%S) UTC: done"
+
+$py - "$out" "$n_lmp" "$n_gf" "$width" "$until" <<'EOF'
+import json, math, os, sys
+out, n_lmp, n_gf, width, until = sys.argv[1], int(sys.argv[2]), int(sys.argv[3]), sys.argv[4], sys.argv[5]
+rows, table = [], []
+names = {"lmp": "LAMMPS (export, fix deposit: regular arrivals)",
+         "gf": "granflow, Poisson arrivals (the scene's)",
+         "gfreg": "granflow, regular arrivals"}
+for engine, n in (("lmp", n_lmp), ("gf", n_gf), ("gfreg", n_gf)):
+    onsets, secs, dense_means = [], [], []
+    for s in range(1, n + 1):
+        d = "%s/%s-%d" % (out, engine, s)
+        summ = json.load(open(os.path.join(d, "analyze" if engine == "lmp" else "", "summary.json")))
+        t = summ["onset"]["time"]
+        sec = float(open(d + ".seconds").read())
+        secs.append(sec)
+        m = summ["means"]["values"]
+        rows.append("%s,%d,%s,%s,%s,%s,%.1f" % (engine, s, "" if t is None else "%.4f" % t,
+                    m["outflow_rate"], m["window_density"], m["window_contacts"], sec))
+        if t is not None:
+            onsets.append(t)
+    k = len(onsets)
+    p = k / n
+    se_p = math.sqrt(p * (1 - p) / n)
+    if k:
+        mean = sum(onsets) / k
+        se = math.sqrt(sum((t - mean) ** 2 for t in onsets) / (k - 1) / k) if k > 1 else float("nan")
+        on = "%.2f +- %.2f s (%s)" % (mean, se, " ".join("%.2f" % t for t in sorted(onsets)))
+    else:
+        on = "none"
+    table.append("| %s | %d | %d of %d: %.2f +- %.2f | %s | %.0f s |" % (
+        names[engine], n, k, n, p, se_p, on, sum(secs) / n))
+head = ["paper_24d.toml at %s d, until %s s" % (width, until), "",
+        "| engine | N | dense (fraction +- binomial SE) | onset, mean +- SE (each) | wall per run |",
+        "| --- | --- | --- | --- | --- |"]
+text = "\n".join(head + table) + "\n"
+open(os.path.join(out, "table.txt"), "w").write(text)
+open(os.path.join(out, "runs.csv"), "w").write(
+    "engine,seed,onset,outflow_mean,window_density_mean,window_contacts_mean,seconds\n" +
+    "\n".join(rows) + "\n")
+print(text)
+EOF
