@@ -11,8 +11,11 @@
 #        defaults                        8            16           29        5.0     2    /tmp/granflow_paper_lammps
 #
 # Seeds 1..N of each engine; JOBS runs at a time (each one process, nice -n 10). A LAMMPS run's
-# dumps are deleted once analyzed (analyze's timeseries.csv and summary.json stay). Prints the
-# table and writes OUT/runs.csv (one line per run) and OUT/table.txt.
+# dumps are deleted once analyzed (analyze's timeseries.csv and summary.json stay). A run whose
+# folder OUT/ENGINE-SEED exists is not started again, so a second call with the same OUT goes on
+# where the first stopped (or only makes the table); FRESH=1 clears OUT first. Prints the table of
+# the runs finished (OUT/ENGINE-SEED.seconds written last) and writes OUT/runs.csv (one line per
+# run) and OUT/table.txt.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 gf=${GRANFLOW:-$root/build/granflow}
@@ -25,7 +28,7 @@ out=${6:-/tmp/granflow_paper_lammps}
 scene=$root/examples/paper_24d.toml
 py=/usr/bin/python3
 command -v lmp >/dev/null || { echo "needs lmp (Debian's lammps)"; exit 2; }
-rm -rf "$out"
+[ "${FRESH:-0}" = 1 ] && rm -rf "$out"
 mkdir -p "$out"
 # The run's and the analysis's scene: the width, no pictures (the onset ones included), no dumps.
 sets=(--set "channel.width={ reduced = $width }" --set movie.enabled=false --set "snapshots.times=[]"
@@ -34,16 +37,18 @@ printf '%q ' "${sets[@]}" >"$out/sets"
 
 one() {  # one ENGINE SEED: a run in $out/ENGINE-SEED; its wall time in .../seconds
     local engine=$1 seed=$2 dir=$out/$1-$2 t0
+    [ -e "$dir" ] && return 0
+    mkdir -p "$dir"
     t0=$(date +%s.%N)
     case $engine in
         gf | gfreg)
             local extra=()
             [ "$engine" = gfreg ] && extra=(--set 'inflow.arrivals="regular"')
-            nice -n 10 "$gf" run "$scene" --out "$dir" --until "$until" "${sets[@]}" \
+            nice -n 10 "$gf" run "$scene" --out "$dir" --force --until "$until" "${sets[@]}" \
                 --set run.seed="$seed" "${extra[@]}" >"$dir.log" 2>&1
             ;;
         lmp)
-            "$gf" export lammps "$scene" --out "$dir" "${sets[@]}" --set run.seed="$seed" \
+            "$gf" export lammps "$scene" --out "$dir" --force "${sets[@]}" --set run.seed="$seed" \
                 --set time.until="$until" >/dev/null 2>"$dir.warnings"
             (cd "$dir" && nice -n 10 lmp -in in.granflow -log none >lmp.out 2>&1)
             nice -n 10 "$gf" analyze "$dir/grains.dump" --local "$dir/contacts.dump" \
@@ -58,9 +63,12 @@ export -f one
 export out gf scene until
 export sets_file=$out/sets
 
+# The LAMMPS runs (each about 20 times a granflow run) spread over the queue.
 list=()
-for s in $(seq 1 "$n_lmp"); do list+=("lmp $s"); done
-for s in $(seq 1 "$n_gf"); do list+=("gf $s" "gfreg $s"); done
+for s in $(seq 1 "$(( n_lmp > n_gf ? n_lmp : n_gf ))"); do
+    [ "$s" -le "$n_lmp" ] && list+=("lmp $s")
+    [ "$s" -le "$n_gf" ] && list+=("gf $s" "gfreg $s")
+done
 echo "== $(date -u +%H:%M:%S) UTC: ${#list[@]} runs, $jobs at a time, width $width d, until $until s"
 # The array of --set options does not cross into xargs' shells: each rebuilds it from $out/sets.
 printf '%s\n' "${list[@]}" | xargs -P "$jobs" -L 1 bash -c \
@@ -76,7 +84,13 @@ names = {"lmp": "LAMMPS (export, fix deposit: regular arrivals)",
          "gfreg": "granflow, regular arrivals"}
 for engine, n in (("lmp", n_lmp), ("gf", n_gf), ("gfreg", n_gf)):
     onsets, secs, dense_means = [], [], []
-    for s in range(1, n + 1):
+    done_seeds = [s for s in range(1, n + 1) if os.path.exists("%s/%s-%d.seconds" % (out, engine, s))]
+    if len(done_seeds) < n:
+        print("%s: %d of %d runs finished" % (engine, len(done_seeds), n))
+    n = len(done_seeds)
+    if n == 0:
+        continue
+    for s in done_seeds:
         d = "%s/%s-%d" % (out, engine, s)
         summ = json.load(open(os.path.join(d, "analyze" if engine == "lmp" else "", "summary.json")))
         t = summ["onset"]["time"]

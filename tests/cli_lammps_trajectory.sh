@@ -21,18 +21,22 @@ trap 'rm -rf "$tmp"' EXIT
 fail=0
 err() { echo "FAIL $*"; fail=1; }
 
-"$bin" export lammps "$scene" --out "$tmp/l" >/dev/null 2>"$tmp/warn" || { cat "$tmp/warn"; exit 1; }
+"$bin" export lammps "$scene" --out "$tmp/l" >/dev/null 2>"$tmp/warn" ||
+    { cat "$tmp/warn"; exit 1; }
 (cd "$tmp/l" && lmp -in in.granflow -log none >lmp.out 2>&1) || { tail "$tmp/l/lmp.out"; exit 1; }
 "$bin" analyze "$tmp/l/grains.dump" --local "$tmp/l/contacts.dump" --scene "$scene" \
     --out "$tmp/an" >"$tmp/an.log" 2>&1 || { err analyze; cat "$tmp/an.log"; }
 for f in timeseries.csv summary.json; do [ -s "$tmp/an/$f" ] || err "analyze wrote no $f"; done
-grep -q "contacts: from the data in 51 frame" "$tmp/an.log" || { err "contacts not from the dump local"; cat "$tmp/an.log"; }
-$py "$here/python/lammps_trajectory_check.py" "$scene" "$tmp/l" "$tmp/an" || err "analyze against the dump text"
+grep -q "contacts: from the data in 51 frame" "$tmp/an.log" ||
+    { err "contacts not from the dump local"; cat "$tmp/an.log"; }
+$py "$here/python/lammps_trajectory_check.py" "$scene" "$tmp/l" "$tmp/an" ||
+    err "analyze against the dump text"
 
 for s in 1 2 3; do
-    "$bin" run "$scene" --out "$tmp/gf$s" --set run.seed=$s >/dev/null 2>&1 || err "granflow run seed $s"
+    "$bin" run "$scene" --out "$tmp/gf$s" --set run.seed=$s >/dev/null 2>&1 ||
+        err "granflow run seed $s"
 done
-$py - "$tmp/an/summary.json" "$tmp"/gf{1,2,3}/summary.json <<'PY' || err "analyze's means against granflow's runs"
+$py - "$tmp/an/summary.json" "$tmp"/gf{1,2,3}/summary.json <<'PY' || err "means against granflow"
 import json, math, sys
 # Seed-to-seed standard deviations of each mean over [0.25, 0.5] s (bench/RESULTS.md, "The
 # trajectory of a LAMMPS run comes back"): granflow over 12 seeds, LAMMPS over 4 (its spread is
@@ -53,7 +57,8 @@ sys.exit(bad)
 PY
 
 "$bin" render "$tmp/l/grains.dump" --local "$tmp/l/contacts.dump" --scene "$scene" \
-    --movie "$tmp/m.mp4" --height 240 >"$tmp/render.log" 2>&1 || { err render; cat "$tmp/render.log"; }
+    --movie "$tmp/m.mp4" --height 240 >"$tmp/render.log" 2>&1 ||
+    { err render; cat "$tmp/render.log"; }
 frames=$(ffprobe -v error -count_frames -select_streams v:0 -show_entries stream=nb_read_frames \
     -of csv=p=0 "$tmp/m.mp4")
 steps=$(grep -c "ITEM: TIMESTEP" "$tmp/l/grains.dump")

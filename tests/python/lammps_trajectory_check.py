@@ -109,7 +109,8 @@ def main(scene_path, ldir, adir):
         for r in g.values():
             m, rad = r[c["mass"]], r[c["radius"]]
             inertia = (0.4 if bead else 0.5) * m * rad * rad
-            ke += 0.5 * m * (r[c["vx"]] ** 2 + r[c["vy"]] ** 2) + 0.5 * inertia * r[c["omegaz"]] ** 2
+            ke += (0.5 * m * (r[c["vx"]] ** 2 + r[c["vy"]] ** 2)
+                   + 0.5 * inertia * r[c["omegaz"]] ** 2)
         want = {"n_channel": sum(r[c["y"]] >= 0 for r in g.values()),
                 "n_inserted": len(seen), "n_exited": len(exited), "window_n": len(inside)}
         if k >= len(rows):
@@ -118,14 +119,17 @@ def main(scene_path, ldir, adir):
         check(t is not None and close(float(row["t"]), t, 1e-12),
               "row %d: t %s, the frame's time %s" % (k, row["t"], t))
         for name, v in want.items():
-            check(int(float(row[name])) == v, "t = %s: %s %s, from the dump %d" % (row["t"], name, row[name], v))
+            check(int(float(row[name])) == v,
+                  "t = %s: %s %s, from the dump %d" % (row["t"], name, row[name], v))
         check(int(counts[k][2]) == want["n_channel"],
               "t = %s: LAMMPS's counts.txt has %d grains above the floor, the dump %d"
               % (row["t"], counts[k][2], want["n_channel"]))
         check(close(float(row["outflow_rate"]), rate),
-              "t = %s: outflow_rate %s, from the dump %.17g" % (row["t"], row["outflow_rate"], rate))
+              "t = %s: outflow_rate %s, from the dump %.17g"
+              % (row["t"], row["outflow_rate"], rate))
         check(close(float(row["kinetic_energy"]), ke),
-              "t = %s: kinetic_energy %s, from the dump %.17g" % (row["t"], row["kinetic_energy"], ke))
+              "t = %s: kinetic_energy %s, from the dump %.17g"
+              % (row["t"], row["kinetic_energy"], ke))
         if inside:
             check(close(float(row["window_contacts"]), partners / len(inside)),
                   "t = %s: window_contacts %s, from the dump local %.17g"
@@ -134,7 +138,8 @@ def main(scene_path, ldir, adir):
           "summary inserted %s exited %s, from the dumps %d %d"
           % (summary["inserted"], summary["exited"], len(seen), len(exited)))
     moving = sum(int(float(r["window_n"])) > 0 for r in rows)
-    check(moving >= len(rows) // 2, "grains in the window in only %d of %d rows" % (moving, len(rows)))
+    check(moving >= len(rows) // 2,
+          "grains in the window in only %d of %d rows" % (moving, len(rows)))
     done("lammps_trajectory_check")
 
 
