@@ -32,6 +32,16 @@ grep -q "contacts: from the data in 51 frame" "$tmp/an.log" ||
 $py "$here/python/lammps_trajectory_check.py" "$scene" "$tmp/l" "$tmp/an" ||
     err "analyze against the dump text"
 
+# --set on --scene, as the export took it: the window switched off leaves no grain counted in it;
+# --set without --scene is bad input (exit 2).
+"$bin" analyze "$tmp/l/grains.dump" --scene "$scene" --set window.enabled=false --out "$tmp/an2" \
+    >/dev/null 2>&1 || err "analyze --set"
+awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == "window_n") c = i }
+         NR > 1 && $c != 0 { bad = 1 } END { exit bad || !c }' "$tmp/an2/timeseries.csv" ||
+    err "--set window.enabled=false not applied"
+"$bin" render "$tmp/l/grains.dump" --set window.enabled=false --out "$tmp/no.png" 2>/dev/null
+[ $? = 2 ] && [ ! -e "$tmp/no.png" ] || err "render --set without --scene: not exit 2"
+
 for s in 1 2 3; do
     "$bin" run "$scene" --out "$tmp/gf$s" --set run.seed=$s >/dev/null 2>&1 ||
         err "granflow run seed $s"
