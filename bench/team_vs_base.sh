@@ -5,7 +5,9 @@
 # states A and B with 1 and 2 threads, REPEATS times, the two binaries alternating (the order
 # swapped every repeat) so that both see the same load. Prints per case the medians of the wall
 # ns per grain-step and of the CPU ns per grain-step (cpu_seconds / grain-steps; on a loaded
-# machine the less noisy of the two for one thread) and the ratios this / base.
+# machine the less noisy of the two for one thread) and the ratios this / base, and the median
+# and range of the ratio of the two runs of each repeat (run next to each other: the steadier
+# figure when the machine's speed drifts between repeats).
 # Usage: bench/team_vs_base.sh BASE_BENCH_THROUGHPUT [REPEATS] [BUILD_DIR]   (7, ./build)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -42,4 +44,7 @@ for s in "AB":
         print(f"state {s} threads {th}: wall ns/grain-step base {wb:.2f} this {wn:.2f} "
               f"this/base {wn / wb:.3f}; cpu ns base {cb:.2f} this {cn:.2f} "
               f"this/base {cn / cb:.3f}")
+        pr = sorted(y[1] / x[1] for x, y in zip(b, n))
+        print(f"    pairs: cpu this/base median {st.median(pr):.3f}, "
+              f"quartiles {pr[len(pr) // 4]:.3f}..{pr[(3 * len(pr)) // 4]:.3f} ({len(pr)} repeats)")
 PY
