@@ -5,7 +5,6 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <regex>
 
 #include "helpers.hpp"
 #include "physics/config.hpp"
@@ -468,7 +467,9 @@ TEST(Scene, AllUnknownKeysComeBeforeAnyOtherError) {
         "[time]\ndt = { reduced = 1e-4 }\nuntil = 0.5\n";
     // Without the typo, the fill is too high for the hopper without its vertical wall: the error
     // the typo used to hide behind.
-    const std::string no_typo = std::regex_replace(hopper, std::regex("vertcal = .*\n"), "");
+    std::string no_typo = hopper;
+    const std::size_t typo = no_typo.find("vertcal = ");
+    no_typo.erase(typo, no_typo.find('\n', typo) + 1 - typo);
     expect_has(error_of(no_typo), {"fill.height = { reduced = 30 }: must be in [0, "});
     // Two typos, one read before the failing key and one after it, and a range error.
     const std::string msg = error_of(hopper + "[output]\nintervall = 0.01\n");
