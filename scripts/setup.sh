@@ -8,7 +8,7 @@ packages=(
   libgtest-dev libtomlplusplus-dev libcli11-dev
   libbenchmark-dev  # bench/micro.cpp (Google Benchmark)
   # renderer: OSMesa, PNG, FFmpeg (H.264 via libx264), FreeType with a font; ffprobe for tests
-  libosmesa6-dev libpng-dev libavcodec-dev libavformat-dev libavutil-dev
+  libosmesa6-dev libpng-dev libdeflate-dev libavcodec-dev libavformat-dev libavutil-dev
   libfreetype-dev fonts-dejavu-core ffmpeg
   gnuplot-nox  # scripts/plot_accuracy.gp and scripts/figures/*.gp: the plots
   python3      # scripts/figures.py, tests/cli_interrupt.sh, bench scripts

@@ -5,6 +5,7 @@
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 pkg_check_modules(LIBAV REQUIRED IMPORTED_TARGET libavformat libavcodec libavutil)
+pkg_check_modules(LIBDEFLATE REQUIRED IMPORTED_TARGET libdeflate)  # PNG writing (image.cpp)
 find_package(PNG REQUIRED)
 find_package(Freetype REQUIRED)
 find_package(ZLIB REQUIRED)  # the trajectory readers' .gz files
@@ -52,5 +53,5 @@ add_library(granflow_render STATIC
 )
 granflow_part(granflow_render render)
 target_link_libraries(granflow_render
-  PRIVATE PkgConfig::OSMESA PkgConfig::LIBAV PNG::PNG Freetype::Freetype ZLIB::ZLIB
+  PRIVATE PkgConfig::OSMESA PkgConfig::LIBAV PkgConfig::LIBDEFLATE PNG::PNG Freetype::Freetype ZLIB::ZLIB
           Threads::Threads)

@@ -1,20 +1,24 @@
-// Image storage, PNG I/O through libpng (written with png_write_* and chosen zlib settings, read
-// through the simplified API, png_image, libpng >= 1.6), and image comparison metrics. See
-// image.hpp for the invariants.
+// Image storage, PNG I/O (written here, chunk by chunk, compressed by libdeflate; read through
+// libpng's simplified API, png_image, libpng >= 1.6), and image comparison metrics. See image.hpp
+// for the invariants.
 #include "render/image.hpp"
 
+#include <libdeflate.h>
 #include <png.h>
 
 #include <algorithm>
 #include <cassert>
 #include <cerrno>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <iostream>
+#include <memory>
 #include <stdexcept>
 #include <system_error>
+#include <vector>
 
 #include "render/util.hpp"
 
@@ -46,54 +50,62 @@ void Image::set(int x, int y, Rgb c) {
 
 namespace {
 
-// libpng's error and warning callbacks: the message kept for the exception (errors longjmp back
-// to write_png_file, as libpng requires), warnings dropped as the simplified API drops them.
-struct PngMessage {
-    char text[256] = {};
-};
-[[noreturn]] void png_on_error(png_structp png, png_const_charp msg) {
-    auto* m = static_cast<PngMessage*>(png_get_error_ptr(png));
-    std::snprintf(m->text, sizeof m->text, "%s", msg);
-    png_longjmp(png, 1);
+// PNG as ISO/IEC 15948:2004 (W3C, "Portable Network Graphics (PNG) Specification (Second
+// Edition)") lays it out: the 8-byte signature (5.2), then chunks, each its data's length (4 bytes,
+// big-endian), its type (4 letters), the data and the CRC-32 of type and data (5.3; the CRC of ISO
+// 3309, the one zlib and gzip use, which libdeflate_crc32 computes). Written here: IHDR (11.2.2:
+// width, height, bit depth 8, colour type 2 = RGB, compression method 0, filter method 0, no
+// interlace), sRGB (11.3.3.5: rendering intent 0, perceptual), the image data as one zlib stream
+// (RFC 1950) in IDAT chunks (11.2.4), each row led by its filter type, 0 = none (9.2), and IEND.
+// Compressed by libdeflate at its level 1, whose stream any PNG reader inflates; libpng reads.
+void put_u32(unsigned char* p, std::uint32_t v) {
+    p[0] = static_cast<unsigned char>(v >> 24);
+    p[1] = static_cast<unsigned char>(v >> 16);
+    p[2] = static_cast<unsigned char>(v >> 8);
+    p[3] = static_cast<unsigned char>(v);
 }
-void png_on_warning(png_structp, png_const_charp) {}
 
-// Writes the image to the open file as an 8-bit RGB PNG with an sRGB chunk (the chunks libpng's
-// simplified API wrote before), without per-row filters and at zlib's level 1: faster to write
-// than the simplified API's PNG_IMAGE_FLAG_FAST (no filters, zlib level 3) for files a few
-// percent larger, the same pixels. No C++ object lives in this frame: libpng's errors longjmp
-// here.
-bool write_png_file(std::FILE* fp, const Image& image, PngMessage& msg) {
-    png_structp png =
-        png_create_write_struct(PNG_LIBPNG_VER_STRING, &msg, png_on_error, png_on_warning);
-    if (!png) {
-        std::snprintf(msg.text, sizeof msg.text, "out of memory");
-        return false;
-    }
-    png_infop info = png_create_info_struct(png);
-    if (!info) {
-        std::snprintf(msg.text, sizeof msg.text, "out of memory");
-        png_destroy_write_struct(&png, &info);
-        return false;
-    }
-    if (setjmp(png_jmpbuf(png))) {
-        png_destroy_write_struct(&png, &info);
-        return false;
-    }
-    png_init_io(png, fp);
-    png_set_IHDR(png, info, static_cast<png_uint_32>(image.width),
-                 static_cast<png_uint_32>(image.height), 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
-                 PNG_COMPRESSION_TYPE_BASE, PNG_FILTER_TYPE_BASE);
-    png_set_sRGB(png, info, PNG_sRGB_INTENT_PERCEPTUAL);
-    png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_NONE);
-    png_set_compression_level(png, 1);
-    png_write_info(png, info);
+bool write_chunk(std::FILE* fp, const char* type, const unsigned char* data, std::size_t n) {
+    unsigned char head[8], tail[4];
+    put_u32(head, static_cast<std::uint32_t>(n));
+    std::memcpy(head + 4, type, 4);
+    std::uint32_t crc = libdeflate_crc32(0, head + 4, 4);
+    if (n) crc = libdeflate_crc32(crc, data, n);
+    put_u32(tail, crc);
+    return std::fwrite(head, 1, 8, fp) == 8 && (n == 0 || std::fwrite(data, 1, n, fp) == n) &&
+           std::fwrite(tail, 1, 4, fp) == 4;
+}
+
+// Writes the image to the open file; on failure returns what failed.
+std::string write_png_file(std::FILE* fp, const Image& image) {
     const std::size_t row = static_cast<std::size_t>(image.width) * 3;
-    for (int y = 0; y < image.height; ++y)
-        png_write_row(png, image.pixels.data() + row * static_cast<std::size_t>(y));
-    png_write_end(png, nullptr);
-    png_destroy_write_struct(&png, &info);
-    return true;
+    std::vector<unsigned char> rows((row + 1) * static_cast<std::size_t>(image.height));
+    for (std::size_t y = 0; y < static_cast<std::size_t>(image.height); ++y) {
+        rows[y * (row + 1)] = 0;  // filter type 0: none
+        std::memcpy(&rows[y * (row + 1) + 1], image.pixels.data() + y * row, row);
+    }
+    std::unique_ptr<libdeflate_compressor, void (*)(libdeflate_compressor*)> z(
+        libdeflate_alloc_compressor(1), libdeflate_free_compressor);
+    if (!z) return "libdeflate: out of memory";
+    std::vector<unsigned char> idat(libdeflate_zlib_compress_bound(z.get(), rows.size()));
+    const std::size_t n =
+        libdeflate_zlib_compress(z.get(), rows.data(), rows.size(), idat.data(), idat.size());
+    if (n == 0) return "libdeflate: the compressed image exceeds its bound";
+    static const unsigned char signature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+    unsigned char ihdr[13] = {};
+    put_u32(ihdr, static_cast<std::uint32_t>(image.width));
+    put_u32(ihdr + 4, static_cast<std::uint32_t>(image.height));
+    ihdr[8] = 8;  // bit depth; then colour type 2, compression, filter and interlace methods 0
+    ihdr[9] = 2;
+    const unsigned char srgb[1] = {0};
+    bool ok = std::fwrite(signature, 1, 8, fp) == 8 && write_chunk(fp, "IHDR", ihdr, 13) &&
+              write_chunk(fp, "sRGB", srgb, 1);
+    // A chunk's length is at most 2^31 - 1 (5.3): the stream in chunks of 2^30 bytes at most.
+    constexpr std::size_t kMaxChunk = std::size_t{1} << 30;
+    for (std::size_t at = 0; ok && at < n; at += kMaxChunk)
+        ok = write_chunk(fp, "IDAT", idat.data() + at, std::min(kMaxChunk, n - at));
+    ok = ok && write_chunk(fp, "IEND", nullptr, 0);
+    return ok ? "" : std::string("write failed: ") + std::strerror(errno);
 }
 
 }  // namespace
@@ -107,12 +119,10 @@ void write_png(const std::string& path, const Image& image) {
     if (!fp)
         throw std::runtime_error("write_png " + path + ": cannot open " + part + ": " +
                                  std::strerror(errno));
-    PngMessage msg;
-    const bool ok = write_png_file(fp, image, msg);
+    const std::string failed = write_png_file(fp, image);
     const bool closed = std::fclose(fp) == 0;
-    if (!ok || !closed) {
-        const std::string why =
-            ok ? "writing " + part + " failed" : "libpng: " + std::string(msg.text);
+    if (!failed.empty() || !closed) {
+        const std::string why = failed.empty() ? "writing " + part + " failed" : failed;
         std::remove(part.c_str());
         throw std::runtime_error("write_png " + path + ": " + why);
     }

@@ -4,9 +4,10 @@
 # test's working directory).
 find_package(GTest REQUIRED)
 include(GoogleTest)
+find_package(ZLIB REQUIRED)  # test_sinks.cpp checks the PNG files with zlib
 add_executable(test_render test_render.cpp test_sinks.cpp test_dump.cpp test_mark.cpp
   test_picture_queue.cpp test_trajectory.cpp)
-target_link_libraries(test_render PRIVATE granflow_render GTest::gtest_main granflow_warnings)
+target_link_libraries(test_render PRIVATE granflow_render GTest::gtest_main granflow_warnings ZLIB::ZLIB)
 target_compile_definitions(test_render PRIVATE
   GRANFLOW_GOLDEN_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../golden")
 gtest_discover_tests(test_render DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 60)

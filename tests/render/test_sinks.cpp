@@ -3,11 +3,14 @@
 // odd frame sizes (padded to even), the colours decoded by ffmpeg, and a movie finalised by the
 // destructor.
 #include <gtest/gtest.h>
+#include <zlib.h>
 
 #include <array>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <map>
 #include <memory>
 #include <stdexcept>
@@ -47,6 +50,70 @@ TEST(Png, RoundTrip) {
     EXPECT_EQ(back.pixels, img.pixels);
 }
 
+// The file's structure checked against the PNG specification (ISO/IEC 15948:2004, 5.2-5.3,
+// 11.2) with zlib, independently of the writer's libdeflate: the signature; IHDR, sRGB, IDAT...,
+// IEND in that order; every chunk's CRC-32 over its type and data; the IDAT stream inflated to
+// the rows, each led by filter type 0, equal to the pixels.
+TEST(Png, ChunksCrcsAndStreamMatchTheSpecification) {
+    const auto dir = test::temp_dir("png_spec");
+    Image img = gradient(301, 203, 5);
+    for (int y = 40; y < 160; ++y)  // a flat block, as a picture's background
+        for (int x = 20; x < 250; ++x) img.set(x, y, {245, 245, 240});
+    const std::string path = (dir / "b.png").string();
+    write_png(path, img);
+    std::ifstream in(path, std::ios::binary);
+    const std::vector<unsigned char> f((std::istreambuf_iterator<char>(in)),
+                                       std::istreambuf_iterator<char>());
+    const unsigned char sig[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+    ASSERT_GE(f.size(), 8u);
+    EXPECT_TRUE(std::equal(sig, sig + 8, f.begin()));
+    auto u32 = [&](std::size_t at) {
+        return (std::uint32_t{f[at]} << 24) | (std::uint32_t{f[at + 1]} << 16) |
+               (std::uint32_t{f[at + 2]} << 8) | std::uint32_t{f[at + 3]};
+    };
+    std::vector<std::string> types;
+    std::vector<unsigned char> stream;
+    for (std::size_t at = 8; at < f.size();) {
+        ASSERT_LE(at + 12, f.size());
+        const std::size_t n = u32(at);
+        ASSERT_LE(at + 12 + n, f.size());
+        const std::string type(f.begin() + static_cast<long>(at) + 4,
+                               f.begin() + static_cast<long>(at) + 8);
+        const uLong crc = crc32(0L, f.data() + at + 4, static_cast<uInt>(n + 4));
+        EXPECT_EQ(crc, u32(at + 8 + n)) << type;
+        const unsigned char* d = f.data() + at + 8;
+        if (type == "IHDR") {
+            ASSERT_EQ(n, 13u);
+            EXPECT_EQ(u32(at + 8), 301u);
+            EXPECT_EQ(u32(at + 12), 203u);
+            EXPECT_EQ(std::vector<int>(d + 8, d + 13), (std::vector<int>{8, 2, 0, 0, 0}));
+        }
+        if (type == "sRGB") {
+            EXPECT_EQ(std::vector<int>(d, d + n), std::vector<int>{0});
+        }
+        if (type == "IDAT") stream.insert(stream.end(), d, d + n);
+        types.push_back(type);
+        at += 12 + n;
+    }
+    ASSERT_GE(types.size(), 4u);
+    EXPECT_EQ(types[0], "IHDR");
+    EXPECT_EQ(types[1], "sRGB");
+    EXPECT_EQ(types.back(), "IEND");
+    for (std::size_t k = 2; k + 1 < types.size(); ++k) EXPECT_EQ(types[k], "IDAT");
+    const std::size_t row = 301 * 3;
+    std::vector<unsigned char> rows(203 * (row + 1) + 1);
+    uLongf got = rows.size();
+    ASSERT_EQ(uncompress(rows.data(), &got, stream.data(), stream.size()), Z_OK);
+    ASSERT_EQ(got, 203 * (row + 1));
+    for (std::size_t y = 0; y < 203; ++y) {
+        EXPECT_EQ(rows[y * (row + 1)], 0) << "row " << y << "'s filter type";
+        EXPECT_TRUE(std::equal(img.pixels.begin() + static_cast<long>(y * row),
+                               img.pixels.begin() + static_cast<long>((y + 1) * row),
+                               rows.begin() + static_cast<long>(y * (row + 1) + 1)))
+            << "row " << y;
+    }
+}
+
 TEST(Png, ErrorsNameThePath) {
     const auto dir = test::temp_dir("png_err");
     try {
@@ -71,13 +138,13 @@ TEST(Png, ErrorsNameThePath) {
 
 // libpng's own errors (here its "Write Error" when the file is full: the .part file is a link to
 // /dev/full) come back as the exception, naming the path, and leave no picture behind.
-TEST(Png, AWriteErrorFromLibpngNamesThePath) {
+TEST(Png, AWriteErrorNamesThePathAndTheCause) {
     if (!fs::exists("/dev/full")) GTEST_SKIP() << "no /dev/full here";
     const auto dir = test::temp_dir("png_full");
     const std::string path = (dir / "x.png").string();
     fs::create_symlink("/dev/full", path + ".part");
     Image noisy(200, 200);
-    std::uint32_t v = 1;  // incompressible, so that libpng writes more than stdio buffers
+    std::uint32_t v = 1;  // incompressible, so that the file is more than stdio buffers
     for (std::uint8_t& b : noisy.pixels)
         b = static_cast<std::uint8_t>((v = v * 1664525u + 1013904223u) >> 24);
     try {
@@ -86,7 +153,7 @@ TEST(Png, AWriteErrorFromLibpngNamesThePath) {
     } catch (const std::runtime_error& e) {
         const std::string what = e.what();
         EXPECT_NE(what.find("x.png"), std::string::npos) << what;
-        EXPECT_NE(what.find("libpng"), std::string::npos) << what;
+        EXPECT_NE(what.find("write failed: No space left on device"), std::string::npos) << what;
     }
     EXPECT_FALSE(fs::exists(path));
     EXPECT_FALSE(fs::is_symlink(path + ".part"));
