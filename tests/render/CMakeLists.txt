@@ -21,6 +21,12 @@ add_test(NAME cli_lammps_trajectories
          COMMAND bash ${CMAKE_SOURCE_DIR}/tests/lammps/cli_lammps.sh $<TARGET_FILE:granflow>
                  $<TARGET_FILE:trajectory_probe> ${CMAKE_SOURCE_DIR}/tests/lammps)
 set_tests_properties(cli_lammps_trajectories PROPERTIES TIMEOUT 180 SKIP_RETURN_CODE 77)
+# A LIGGGHTS 2D pile (Debian's liggghts) read and counted by granflow against an independent Python
+# parse and count, and drawn as a movie; skipped (77) without liggghts.
+add_test(NAME cli_liggghts_trajectory
+         COMMAND bash ${CMAKE_SOURCE_DIR}/tests/liggghts/cli_liggghts.sh $<TARGET_FILE:granflow>
+                 $<TARGET_FILE:trajectory_probe> ${CMAKE_SOURCE_DIR}/tests/liggghts)
+set_tests_properties(cli_liggghts_trajectory PROPERTIES TIMEOUT 180 SKIP_RETURN_CODE 77)
 # granflow analyze on a run's own dumps gives the run's timeseries columns at the dumps' times.
 add_test(NAME cli_analyze_own_dumps
          COMMAND bash ${CMAKE_SOURCE_DIR}/tests/cli_analyze.sh $<TARGET_FILE:granflow>
