@@ -14,28 +14,21 @@ import os
 import subprocess
 import sys
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "python"))
+from checks import check, done  # noqa: E402
+from lammps_text import frames as dump_frames  # noqa: E402
+
 run_dir, probe, granflow = sys.argv[1:4]
-failures = []
-
-
-def check(cond, what):
-    if not cond:
-        failures.append(what)
-        print("FAIL", what)
 
 
 def dump_frame(path):
     """(step, {id: (type, x, y, radius, vx, vy, omegaz)}) of one LIGGGHTS dump custom file."""
-    lines = open(path).read().split("\n")
-    step = int(lines[lines.index("ITEM: TIMESTEP") + 1])
-    head = next(k for k, line in enumerate(lines) if line.startswith("ITEM: ATOMS"))
-    cols = lines[head].split()[2:]
-    n = int(lines[lines.index("ITEM: NUMBER OF ATOMS") + 1])
+    (_, step, cols, rows), = dump_frames(path)
     grains = {}
-    for line in lines[head + 1:head + 1 + n]:
-        v = dict(zip(cols, line.split()))
+    for r in rows:
+        v = dict(zip(cols, r))
         grains[int(v["id"])] = (int(v["type"]),) + tuple(
-            float(v[c]) for c in ("x", "y", "radius", "vx", "vy", "omegaz"))
+            v[c] for c in ("x", "y", "radius", "vx", "vy", "omegaz"))
     return step, grains
 
 
@@ -79,5 +72,4 @@ n = subprocess.run(["ffprobe", "-v", "error", "-count_frames", "-select_streams"
                     "-show_entries", "stream=nb_read_frames", "-of", "csv=p=0", movie],
                    capture_output=True, text=True).stdout.strip()
 check(n == str(len(frames)), "the movie has %s frames, want %d" % (n, len(frames)))
-print("FAILED: %d" % len(failures) if failures else "all checks passed")
-sys.exit(1 if failures else 0)
+done("check_liggghts")

@@ -17,27 +17,8 @@ import math
 import os
 import sys
 
-
-def frames(path):
-    """[(step, columns, rows)] of a LAMMPS dump (custom or local)."""
-    out = []
-    with open(path) as f:
-        lines = f.read().split("\n")
-    i = 0
-    while i < len(lines):
-        if lines[i].startswith("ITEM: TIMESTEP"):
-            step = int(lines[i + 1])
-            n = int(lines[i + 3])
-            j = i + 4
-            while not (lines[j].startswith("ITEM: ATOMS") or lines[j].startswith("ITEM: ENTRIES")):
-                j += 1
-            cols = lines[j].split()[2:]
-            rows = [list(map(float, l.split())) for l in lines[j + 1:j + 1 + n]]
-            out.append((step, cols, rows))
-            i = j + 1 + n
-        else:
-            i += 1
-    return out
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from lammps_text import frames  # noqa: E402
 
 
 def fail(msg):
@@ -47,9 +28,9 @@ def fail(msg):
 
 def main(ldir, gdir):
     grains = {step: {int(r[0]): dict(zip(cols, r)) for r in rows}
-              for step, cols, rows in frames(os.path.join(ldir, "grains.dump"))}
+              for _, step, cols, rows in frames(os.path.join(ldir, "grains.dump"))}
     pairs_seen = 0
-    for step, cols, rows in frames(os.path.join(ldir, "contacts.dump")):
+    for _, step, cols, rows in frames(os.path.join(ldir, "contacts.dump")):
         g = grains.get(step)
         if g is None:
             fail("contacts.dump step %d has no grains.dump frame" % step)

@@ -27,32 +27,7 @@ import tomllib
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from checks import check, done  # noqa: E402
-
-
-def frames(path):
-    """[(time or None, step, columns, rows)] of a LAMMPS dump custom or local file."""
-    out = []
-    with open(path) as f:
-        lines = f.read().split("\n")
-    i, t = 0, None
-    while i < len(lines):
-        if lines[i].strip() == "ITEM: TIME":
-            t = float(lines[i + 1])
-            i += 2
-        elif lines[i].startswith("ITEM: TIMESTEP"):
-            step = int(lines[i + 1])
-            n = int(lines[i + 3])
-            j = i + 4
-            while not (lines[j].startswith("ITEM: ATOMS") or lines[j].startswith("ITEM: ENTRIES")):
-                j += 1
-            cols = lines[j].split()[2:]
-            rows = [list(map(float, line.split())) for line in lines[j + 1:j + 1 + n]]
-            out.append((t, step, cols, rows))
-            t = None
-            i = j + 1 + n
-        else:
-            i += 1
-    return out
+from lammps_text import frames  # noqa: E402
 
 
 def close(a, b, rel=1e-9):
