@@ -19,7 +19,7 @@
 # comma-separated list of double, fma, mixed, mixed+fma (numerics.precision and numerics.fma,
 # passed to bench_throughput as --set); each is run in every repeat beside LAMMPS, in the order
 # given, and reported with its ratio to LAMMPS. Without it, the default (double) alone. (The
-# spring refuses the choices its kernel does not have: the scene reader says which.)
+# spring has double and mixed, not fma: the scene reader refuses fma with it.)
 #
 # Each repeat runs, in turn, granflow's bench_throughput and LAMMPS's bench/lammps/in.granflow_state
 # on A, then both on B, each thread count in turn, so that the two codes see the same machine load;

@@ -408,3 +408,116 @@ TEST(PairKernel, SpringSameBitsAsThePortableKernel) {
                 }
     }
 }
+
+// The spring in mixed precision (numerics.precision = "mixed"): the sixteen-lane kernel against
+// the portable float loop, bit for bit, forces, torques and the new stored displacements (floats
+// stored in the double history), with and without the rolling resistance, first and second grains
+// from float records or from the double arrays, the history streamed or through a team's pair
+// indices, over the ranges check_law uses.
+namespace {
+template <class Normal, bool Rolling>
+void expect_same_spring_bits_mixed(const Case& c, const SpringCase& sc, const Normal& law, int k0,
+                                   int k1, bool records, bool indexed) {
+    const int np = static_cast<int>(c.first.size());
+    const FloatRecords fr = float_records(c);
+    std::vector<float> qa(4 * static_cast<std::size_t>(np), -1.0f), qb = qa;
+    std::vector<double> xa(np, -1.0), xb = xa, ra = xa, rb = xa;
+    auto history = [&](std::vector<double>& xi_out, std::vector<double>& roll_out) {
+        SpringHistory h{sc.xi.data(), indexed ? sc.pair.data() : nullptr, xi_out.data(), 2.0 / 7.0,
+                        1e-3};
+        h.roll_in = sc.roll.data();
+        h.roll_out = roll_out.data();
+        h.roll = RollingLaw{3.0e3, 0.2, 0.1};
+        return h;
+    };
+    const int ca = pair_kernel_spring_avx512<Normal, Rolling, true>(
+        mixed_arrays_of(c, law, qa, records ? &fr : nullptr), history(xa, ra), k0, k1);
+    const int cb = pair_kernel_spring_portable_mixed<Normal, Rolling>(
+        mixed_arrays_of(c, law, qb, nullptr), history(xb, rb), k0, k1);
+    EXPECT_EQ(ca, cb);
+    auto where = [&](const char* what, int k) {
+        return std::string(what) + " " + std::to_string(k) + " (mixed, range " +
+               std::to_string(k0) + ", " + std::to_string(k1) +
+               (records ? ", records" : ", doubles") + (indexed ? ", indexed" : ", streamed") +
+               (Rolling ? ", rolling)" : ")");
+    };
+    for (int k = 0; k < 4 * np; ++k)
+        ASSERT_EQ(std::memcmp(&qa[k], &qb[k], sizeof(float)), 0)
+            << where("force array/pair", k) << ": " << qa[k] << " against " << qb[k];
+    for (int k = 0; k < np; ++k) {
+        ASSERT_EQ(std::memcmp(&xa[k], &xb[k], sizeof(double)), 0)
+            << where("xi of pair", k) << ": " << xa[k] << " against " << xb[k];
+        ASSERT_EQ(std::memcmp(&ra[k], &rb[k], sizeof(double)), 0)
+            << where("rolling xi of pair", k) << ": " << ra[k] << " against " << rb[k];
+    }
+}
+}  // namespace
+
+TEST(PairKernel, SpringMixedSameBitsAsThePortableKernel) {
+    if (!avx512_kernel_supported())
+        GTEST_SKIP() << "no AVX-512 kernel here: " << pair_kernel_description();
+    for (int spread : {1, 7, 40}) {
+        const Case c = make_case(400, 14.0, 29u + static_cast<unsigned>(spread), spread);
+        const int np = static_cast<int>(c.first.size());
+        ASSERT_GT(np, 50);
+        const SpringCase sc = spring_case(np, 5u + static_cast<unsigned>(spread));
+        for (auto [k0, k1] :
+             {std::pair{0, np}, std::pair{3, np - 5}, std::pair{13, 14}, std::pair{8, 16},
+              std::pair{5, 12}, std::pair{16, 33}, std::pair{9, 40}})
+            for (bool records : {true, false})
+                for (bool indexed : {false, true}) {
+                    expect_same_spring_bits_mixed<Hertz, false>(c, sc, Hertz{2.0e5, 3.0}, k0, k1,
+                                                                records, indexed);
+                    expect_same_spring_bits_mixed<Hertz, true>(c, sc, Hertz{2.0e5, 3.0}, k0, k1,
+                                                               records, indexed);
+                    expect_same_spring_bits_mixed<HertzLiteral, true>(
+                        c, sc, HertzLiteral{2.0e5, 3.0}, k0, k1, records, indexed);
+                    expect_same_spring_bits_mixed<Linear, false>(c, sc, Linear{1.0e4, 2.0}, k0, k1,
+                                                                 records, indexed);
+                }
+    }
+}
+
+// The mixed spring against the double spring (portable kernels, all pairs of the case, stuck and
+// sliding contacts as spring_case draws them): the float arithmetic of check_choice_errors' mixed
+// case (tolerance 1e-4 of the largest force, for the same reason: ~30 float roundings and the
+// cancellation in delta) plus the stored displacement rounded to float on the way in (2^-24 of it,
+// whose force k_t xi is at most the cap: inside the same tolerance). The new displacements within
+// 1e-4 of the largest one: a stuck contact's is xi + v_s dt, a sliding one's (cap - gamma_s v_s) /
+// k_t, each a few float roundings of terms no larger than that. At least one value differs from
+// double (the float path in use), and the mixed displacements are floats.
+TEST(PairKernel, SpringMixedStaysNearTheDoubleSpring) {
+    const Case c = make_case(400, 14.0, 3u, 1);
+    const int np = static_cast<int>(c.first.size());
+    const SpringCase sc = spring_case(np, 5u);
+    const Hertz law{2.0e5, 3.0};
+    std::vector<double> d(4 * static_cast<std::size_t>(np)), xd(np), xq(np), rd(np), rq(np);
+    std::vector<float> q(4 * static_cast<std::size_t>(np));
+    auto history = [&](std::vector<double>& xi_out, std::vector<double>& roll_out) {
+        SpringHistory h{sc.xi.data(), nullptr, xi_out.data(), 2.0 / 7.0, 1e-3};
+        h.roll_in = sc.roll.data();
+        h.roll_out = roll_out.data();
+        h.roll = RollingLaw{3.0e3, 0.2, 0.1};
+        return h;
+    };
+    pair_kernel_spring_portable<Hertz, true>(arrays_of(c, law, d, nullptr), history(xd, rd), 0, np);
+    pair_kernel_spring_portable_mixed<Hertz, true>(mixed_arrays_of(c, law, q, nullptr),
+                                                   history(xq, rq), 0, np);
+    double scale = 0, xscale = 0;
+    for (double v : d) scale = std::max(scale, std::abs(v));
+    for (double v : xd) xscale = std::max(xscale, std::abs(v));
+    ASSERT_GT(scale, 0);
+    ASSERT_GT(xscale, 0);
+    int diff = 0;
+    for (int k = 0; k < 4 * np; ++k) {
+        EXPECT_NEAR(static_cast<double>(q[k]), d[k], 1e-4 * scale)
+            << "array " << k / np << ", pair " << k % np;
+        diff += static_cast<double>(q[k]) != d[k];
+    }
+    for (int k = 0; k < np; ++k) {
+        EXPECT_NEAR(xq[k], xd[k], 1e-4 * xscale) << "xi of pair " << k;
+        EXPECT_EQ(static_cast<double>(static_cast<float>(xq[k])), xq[k]) << "xi of pair " << k;
+        diff += xq[k] != xd[k];
+    }
+    EXPECT_GT(diff, 0);
+}

@@ -392,12 +392,16 @@ TEST(Scene, NumericsChoicesAreValidatedAndReachTheConfig) {
     EXPECT_TRUE(c.fma);
 }
 
-// The spring's kernel is double and unfused only (pair_kernel_spring): the choices it would not
-// honour are refused, naming the key, its value and the law; its double, unfused default and the
-// integrators are accepted.
-TEST(Scene, TheSpringRefusesMixedPrecisionAndFma) {
-    expect_has(error_of(test::paper_text(), {"contact.tangential=\"spring\"", "numerics.precision=\"mixed\""}),
-               {"numerics.precision", "mixed", "contact.tangential = \"spring\"", "double precision only"});
+// The spring's kernels are unfused (pair_kernel_spring): numerics.fma is refused with it, naming
+// the key, its value and the law; both precisions and the integrators are accepted.
+TEST(Scene, TheSpringRefusesFma) {
+    EXPECT_EQ(error_of(test::paper_text(),
+                       {"contact.tangential=\"spring\"", "numerics.precision=\"mixed\""}),
+              "");
+    expect_has(
+        error_of(test::paper_text(), {"contact.tangential=\"spring\"",
+                                      "numerics.precision=\"mixed\"", "numerics.fma=true"}),
+        {"numerics.fma", "true", "contact.tangential = \"spring\"", "no fused multiply-adds"});
     expect_has(error_of(test::paper_text(), {"contact.tangential=\"spring\"", "numerics.fma=true"}),
                {"numerics.fma", "true", "contact.tangential = \"spring\"", "no fused multiply-adds"});
     EXPECT_EQ(error_of(test::paper_text(), {"contact.tangential=\"spring\"", "numerics.integrator=\"symplectic_euler\""}), "");
@@ -406,8 +410,8 @@ TEST(Scene, TheSpringRefusesMixedPrecisionAndFma) {
 
 // The default tangential law follows geometry.shape: the paper's channel keeps the paper's viscous
 // law, every other shape gets the spring, which holds a static arch (docs/SCENE.md, "Which
-// tangential law"); a law given in the scene wins either way. The spring's double-only refusal
-// says when the spring is the shape's default rather than the scene's choice.
+// tangential law"); a law given in the scene wins either way. The spring's refusal of fma says
+// when the spring is the shape's default rather than the scene's choice.
 TEST(Scene, TheDefaultTangentialLawFollowsTheShape) {
     const std::string silo =
         "[geometry]\nshape = \"silo\"\nwidth = { reduced = 24 }\nheight = { reduced = 40 }\n"
@@ -426,9 +430,9 @@ TEST(Scene, TheDefaultTangentialLawFollowsTheShape) {
               TangentialLaw::spring);
     // k_t_ratio belongs to the spring, so a silo takes it without naming the law.
     EXPECT_EQ(error_of(silo, {"contact.k_t_ratio=0.5"}), "");
-    expect_has(error_of(silo, {"numerics.precision=\"mixed\""}),
-               {"numerics.precision", "the default of geometry.shape = \"silo\"",
-                "double precision only"});
+    expect_has(
+        error_of(silo, {"numerics.fma=true"}),
+        {"numerics.fma", "the default of geometry.shape = \"silo\"", "no fused multiply-adds"});
 }
 
 // A scene that studies clogs (clog.restart = "remove_arch") with the viscous law is warned, naming

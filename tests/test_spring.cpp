@@ -19,6 +19,7 @@ using namespace granflow;
 namespace {
 
 const std::string kSpring = "contact.tangential=\"spring\"";
+const std::string kMixed = "numerics.precision=\"mixed\"";
 
 // A world with one wall segment from (0, 0) along the slope of angle theta (down to +x), gravity
 // g along -y, brute-force neighbours unless `skin` is given.
@@ -97,13 +98,16 @@ TEST(Spring, PinnedBeadOnSlopeSticksBelowTheFrictionAngleAndSlidesAbove) {
 // also pinned) that sits on a flat floor, A's centre at angle theta from B's vertical. A on B is a
 // block on a slope of angle theta: with the spring it stays put while tan(theta) < mu (the
 // viscous law lets it creep round B at gamma_s v = m g sin(theta)); above, it slides at
-// g (sin(theta) - mu cos(theta)) (at the start, before the angle has changed).
-TEST(Spring, PinnedBeadOnABeadSticksBelowTheFrictionAngleAndSlidesAbove) {
+// g (sin(theta) - mu cos(theta)) (at the start, before the angle has changed). The same in both
+// precisions (numerics.precision: the pair contact's kernel is the float one with "mixed").
+namespace {
+void bead_on_bead(bool mixed) {
     const double mu = 0.4;
     // Speed and acceleration of A against B along the contact's tangent (down the "slope").
     auto run = [&](bool spring, double theta, double t_start, double t_end, double& v, double& a) {
         std::vector<std::string> sets = {"contact.mu=0.4"};
         if (spring) sets.push_back(kSpring);
+        if (mixed) sets.push_back(kMixed);
         const auto s = test::paper_scene(sets);
         auto w = slope_world(s, 0.0);
         const auto gp = physics::grain_props(s, s.grains.diameter);
@@ -152,6 +156,14 @@ TEST(Spring, PinnedBeadOnABeadSticksBelowTheFrictionAngleAndSlidesAbove) {
     for (bool spring : {true, false}) {
         run(spring, above, 0.001, 0.004, v, a);
         EXPECT_NEAR(a, a_ref, 0.04 * a_ref) << (spring ? "spring" : "viscous");
+    }
+}
+}  // namespace
+
+TEST(Spring, PinnedBeadOnABeadSticksBelowTheFrictionAngleAndSlidesAbove) {
+    for (bool mixed : {false, true}) {
+        SCOPED_TRACE(mixed ? "mixed precision" : "double precision");
+        bead_on_bead(mixed);
     }
 }
 
@@ -292,6 +304,23 @@ TEST(Spring, SameBitsForOneTwoAndThreeThreads) {
     EXPECT_NE(a, state_of(visc.w));
 }
 
+// The same in mixed precision (numerics.precision = "mixed": the spring's float kernels, the
+// history in float values): 1, 2 and 3 threads give the same bits, and the trajectory is not the
+// double one (the float kernel is in use).
+TEST(Spring, MixedPrecisionSameBitsForOneTwoAndThreeThreads) {
+    Flow one({kSpring, kMixed}, 1), two({kSpring, kMixed}, 2), three({kSpring, kMixed}, 3);
+    for (Flow* f : {&one, &two, &three}) f->advance(8000);
+    EXPECT_GT(one.src.exits().size(), 0u);
+    ASSERT_GT(one.w.grains.size(), 1000u);
+    EXPECT_GT(one.w.neighbours().builds(), 5u);
+    const auto a = state_of(one.w);
+    EXPECT_EQ(a, state_of(two.w));
+    EXPECT_EQ(a, state_of(three.w));
+    Flow dbl({kSpring}, 1);
+    dbl.advance(8000);
+    EXPECT_NE(a, state_of(dbl.w));
+}
+
 // The general wall loop with the spring (capsules, a disk obstacle, per-wall laws, the gate
 // removed after 40 steps, which renumbers the walls the wall history is keyed by): the same bits
 // on 1, 2 and 3 threads, and wall contacts with a history after the gate has gone.
@@ -359,8 +388,12 @@ TEST(Spring, HistorySurvivesListRebuilds) {
 
 // A checkpoint written mid-run and loaded into a fresh world continues with the same bits as the
 // uninterrupted run; the history is in it (a checkpoint with the history dropped does not).
-TEST(Spring, CheckpointResumeGivesTheSameBits) {
-    Flow a({kSpring}, 1);
+namespace {
+// In both precisions (the mixed one keeps the history's double arrays: the same record).
+void checkpoint_resume(bool mixed) {
+    std::vector<std::string> sets = {kSpring};
+    if (mixed) sets.push_back(kMixed);
+    Flow a(sets, 1);
     a.advance(3000);
     std::stringstream ck;
     physics::Checkpoint::save(ck, a.w, a.src);
@@ -369,7 +402,7 @@ TEST(Spring, CheckpointResumeGivesTheSameBits) {
     a.advance(5000);
     ASSERT_GT(a.src.exits().size(), 0u);  // the sink removed grains in the resumed part
     // Resumed on 2 threads: the same bits still.
-    Flow b({kSpring}, 2);
+    Flow b(sets, 2);
     physics::Checkpoint::load(rec, b.w, b.src);
     b.advance(5000);
     EXPECT_EQ(state_of(a.w), state_of(b.w));
@@ -379,6 +412,14 @@ TEST(Spring, CheckpointResumeGivesTheSameBits) {
     physics::Checkpoint::load(rec, c, sc);
     EXPECT_GT(stored, 100u);
     EXPECT_EQ(c.history_count(), stored);
+}
+}  // namespace
+
+TEST(Spring, CheckpointResumeGivesTheSameBits) {
+    for (bool mixed : {false, true}) {
+        SCOPED_TRACE(mixed ? "mixed precision" : "double precision");
+        checkpoint_resume(mixed);
+    }
 }
 
 TEST(Spring, KeysAreValidated) {

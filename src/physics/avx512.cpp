@@ -40,19 +40,28 @@ GRANFLOW_NORMAL_LAWS(GRANFLOW_PAIR_KERNEL_INSTANCE_LAW)
 #undef GRANFLOW_PAIR_KERNEL_INSTANCE
 #undef GRANFLOW_PAIR_KERNEL_INSTANCE_C
 
-template <class Normal, bool Rolling>
+template <class Normal, bool Rolling, bool Mixed>
 int pair_kernel_spring_avx512(const PairArrays<Normal>& a, const SpringHistory& h, int k0, int k1) {
-    return a.rec ? pair_kernel_spring_avx512_impl<Normal, Rolling, true>(a, h, k0, k1)
-                 : pair_kernel_spring_avx512_impl<Normal, Rolling, false>(a, h, k0, k1);
+    if constexpr (Mixed)
+        return a.frec ? pair_kernel_spring_avx512_mixed_impl<Normal, Rolling, true>(a, h, k0, k1)
+                      : pair_kernel_spring_avx512_mixed_impl<Normal, Rolling, false>(a, h, k0, k1);
+    else
+        return a.rec ? pair_kernel_spring_avx512_impl<Normal, Rolling, true>(a, h, k0, k1)
+                     : pair_kernel_spring_avx512_impl<Normal, Rolling, false>(a, h, k0, k1);
 }
-// The list pair_kernel.hpp declares: every law of the law table, with and without rolling.
-#define GRANFLOW_SPRING_KERNEL_INSTANCE_LAW(name, N, p, q)                                       \
-    template int pair_kernel_spring_avx512<N, false>(const PairArrays<N>&, const SpringHistory&, \
-                                                     int, int);                                  \
-    template int pair_kernel_spring_avx512<N, true>(const PairArrays<N>&, const SpringHistory&,  \
+// The list pair_kernel.hpp declares: every law of the law table, with and without rolling, in
+// double and mixed precision.
+#define GRANFLOW_SPRING_KERNEL_INSTANCE_C(N, R, M)                                              \
+    template int pair_kernel_spring_avx512<N, R, M>(const PairArrays<N>&, const SpringHistory&, \
                                                     int, int);
+#define GRANFLOW_SPRING_KERNEL_INSTANCE_LAW(name, N, p, q) \
+    GRANFLOW_SPRING_KERNEL_INSTANCE_C(N, false, false)     \
+    GRANFLOW_SPRING_KERNEL_INSTANCE_C(N, true, false)      \
+    GRANFLOW_SPRING_KERNEL_INSTANCE_C(N, false, true)      \
+    GRANFLOW_SPRING_KERNEL_INSTANCE_C(N, true, true)
 GRANFLOW_NORMAL_LAWS(GRANFLOW_SPRING_KERNEL_INSTANCE_LAW)
 #undef GRANFLOW_SPRING_KERNEL_INSTANCE_LAW
+#undef GRANFLOW_SPRING_KERNEL_INSTANCE_C
 
 #define GRANFLOW_INTEGRATE_INSTANCE(...) template __VA_ARGS__;
 GRANFLOW_INTEGRATE_INSTANCES(GRANFLOW_INTEGRATE_INSTANCE)

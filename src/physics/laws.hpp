@@ -253,7 +253,7 @@ inline T rolling_torque(const RollingLaw& law, T reff, T wi, T wj, T fn, T dt, T
                         T& roll_out) {
     const T vr = reff * (wi - wj);
     const T cap = T(law.mu) * fn;
-    const T k(law.k), gamma(law.gamma);
+    const T k = T(law.k), gamma = T(law.gamma);
     const T s = Update ? spring_update(roll_in, vr, dt, k, gamma, cap) : roll_in;
     roll_out = s;
     return reff * spring_force(s, vr, k, gamma, cap);

@@ -260,18 +260,25 @@ inline PairForce<T> pair_math_spring_rel(T dx, T dy, T ri, T rj, T dvx, T dvy, T
     const T d2 = dx * dx + dy * dy;
     const auto near = less(d2, rs * rs);
     bad = static_cast<Mask>(near & is_zero(d2));
-    // Touching with distinct centres: d2 < rs^2 and d2 != 0, where d2 >= 0 (a sum of squares).
-    // (A mask is a plain integer, so the test is one of the laws' comparisons, not an operator.)
-    const auto touch = static_cast<Mask>(near & less(zero, d2));
-    if constexpr (std::is_arithmetic_v<T>) {  // one pair: skip the formula when apart
-        if (!touch) {
-            xi_out = zero;
-            detail.keep(zero, zero, zero, zero, zero);
-            return {zero, zero, zero, zero};
-        }
-    }
+    // Touching with distinct centres and a positive overlap: d2 < rs^2, d2 != 0 (d2 >= 0, a sum of
+    // squares) and dist < rs. The last is not implied by the first: d2 < fl(rs^2) allows dist =
+    // fl(sqrt(d2)) to round to rs or one unit in the last place above it (fl(rs^2) may round up),
+    // an overlap of 0 or less, whose stiffness k_t would be 0 or a NaN and the spring's
+    // truncation a division by it; such a pair is apart. (In float, the mixed kernels, this
+    // happens in dense packs.) A mask is a plain integer, so the tests are the laws' comparisons.
+    auto touch = static_cast<Mask>(near & less(zero, d2));
+    auto apart = [&] {
+        xi_out = zero;
+        detail.keep(zero, zero, zero, zero, zero);
+        return PairForce<T>{zero, zero, zero, zero};
+    };
+    if constexpr (std::is_arithmetic_v<T>)  // one pair: skip the formula when apart
+        if (!touch) return apart();
     using std::sqrt;
     const T dist = sqrt(d2);
+    touch = static_cast<Mask>(touch & less(dist, rs));
+    if constexpr (std::is_arithmetic_v<T>)
+        if (!touch) return apart();
     const T safe = select(touch, dist, T(1.0));  // dist where they touch (no division by 0)
     const T nx = dx / safe, ny = dy / safe;
     const T delta = rs - dist;
@@ -280,7 +287,7 @@ inline PairForce<T> pair_math_spring_rel(T dx, T dy, T ri, T rj, T dvx, T dvy, T
     const T tx = -ny, ty = nx;
     const T vs = dvx * tx + dvy * ty - (ai * pwi + aj * pwj);
     const T kt = T(kt_ratio) * law.stiffness(delta);
-    const T cap = T(mu) * fn, gst(gs);
+    const T cap = T(mu) * fn, gst = T(gs);
     const T s = Update ? spring_update(xi_in, vs, T(dt), kt, gst, cap) : xi_in;
     const T ft = spring_force(s, vs, kt, gst, cap);
     xi_out = select(touch, s, zero);
@@ -359,6 +366,47 @@ int pair_kernel_spring_portable(const PairArrays<Normal>& a, const SpringHistory
         a.pfy[k] = o.fy;
         a.pti[k] = o.ti;
         a.ptj[k] = o.tj;
+    }
+    return coincident;
+}
+
+// The spring in mixed precision (numerics.precision = "mixed"): pair_math_spring_rel in float
+// from the inputs pair_math_mixed forms (the pair's reference difference plus the grains' rounded
+// displacements since the list's build, the rounded velocities, spins and radii), the outputs in
+// a.qfx .. a.qtj. The history stays in its double arrays (so the checkpoint keeps its format): the
+// stored displacement is rounded to float on the way in, and the new one, a float, is stored
+// exactly as a double. The portable kernel's arithmetic, and the tests' reference for the
+// sixteen-lane kernel (the same bits).
+template <class Normal, bool Rolling = false>
+int pair_kernel_spring_portable_mixed(const PairArrays<Normal>& a, const SpringHistory& h, int k0,
+                                      int k1) {
+    int coincident = 0;
+    for (int k = k0; k < k1; ++k) {
+        const int i = a.first[k], j = a.nbr[k];
+        const MixedGrain gi =
+            mixed_grain(a.x[i], a.y[i], a.x0[i], a.y0[i], a.px[i], a.py[i], a.pw[i], a.r[i]);
+        const MixedGrain gj =
+            mixed_grain(a.x[j], a.y[j], a.x0[j], a.y0[j], a.px[j], a.py[j], a.pw[j], a.r[j]);
+        bool bad = false;
+        const int hk = h.pair ? h.pair[k] : k;
+        std::conditional_t<Rolling, PairDetail<float>, NoPairDetail> d;
+        float xi_out = 0;
+        PairForce<float> o = pair_math_spring_rel<true>(
+            a.drx[k] + (gi.ux - gj.ux), a.dry[k] + (gi.uy - gj.uy), gi.r, gj.r, gi.px - gj.px,
+            gi.py - gj.py, gi.pw, gj.pw, a.law, a.gs, a.mu, h.kt_ratio, h.dt,
+            static_cast<float>(h.xi_in[hk]), xi_out, bad, d);
+        h.xi_out[k] = xi_out;
+        if constexpr (Rolling) {
+            float roll_out = 0;
+            add_rolling<true>(o, h.roll, gi.r, gj.r, gi.pw, gj.pw, d, h.dt,
+                              static_cast<float>(h.roll_in[hk]), roll_out);
+            h.roll_out[k] = roll_out;
+        }
+        coincident |= bad ? 1 : 0;
+        a.qfx[k] = o.fx;
+        a.qfy[k] = o.fy;
+        a.qti[k] = o.ti;
+        a.qtj[k] = o.tj;
     }
     return coincident;
 }
@@ -533,19 +581,68 @@ template <int N, class Normal>
     return m;
 }
 
-// The mixed-precision forces (numerics.precision = "mixed", pair_math_mixed), sixteen pairs at a
-// time, in float from the start: with records (a.frec) the first grains' six fields come from
-// FloatRecords' arrays (a window of 32 floats and a permute per field, or gathers) and the second
-// grains' from its records (sixteen 32-byte loads and a transpose in registers); without, both
-// from the double arrays and the list's reference positions, rounded here as FloatRecords::pack
-// rounds them (load_pairs8_doubles, eight pairs at a time). Then the pairs' reference differences
-// (a.drx, a.dry), pair_math_rel on simd::V16, and sixteen floats stored per output (one cache
-// line: blocks start at multiples of 16 pairs). Each lane computes pair_math_mixed's bits.
-template <class Normal, bool Friction, bool Records, bool Fma>
-int pair_kernel_avx512_mixed_impl(const PairArrays<Normal>& a, int k0, int k1) {
+// The inputs of the mixed-precision kernels for the sixteen pairs of block b (lanes outside
+// [k0, k1) off in the returned mask, repeating the first active lane's pair), in float from the
+// start: fields 0 ux, 1 uy, 2 px, 3 py, 4 pw, 5 r of the first (gi) and second (gj) grains and the
+// pairs' reference differences (a.drx, a.dry). With records (Records: FloatRecords' field arrays
+// `field` and its `records`) the first grains' fields come from the field arrays (a window of 32
+// floats and a permute per field, or gathers) and the second grains' from the records (sixteen
+// 32-byte loads and a transpose in registers); without, both from the double arrays and the
+// list's reference positions, rounded here as FloatRecords::pack rounds them
+// (load_pairs8_doubles, eight pairs at a time). The block must overlap [k0, k1).
+template <bool Records, class Normal>
+[[gnu::always_inline]] inline __mmask16 load_block16_mixed(
+    const PairArrays<Normal>& a, const float* const (&field)[6], const float* records, int b,
+    int k0, int k1, simd::V16 (&gi)[6], simd::V16 (&gj)[6], simd::V16& drx, simd::V16& dry) {
     using simd::to_float;
     using simd::V16;
     using simd::V8;
+    const int k = b < k0 ? k0 : b, last = (b + 16 < k1 ? b + 16 : k1) - 1;  // active lanes
+    const auto m = static_cast<__mmask16>(((1u << (last - b + 1)) - 1) & ~((1u << (k - b)) - 1));
+    if constexpr (Records) {
+        const __m512i vi = _mm512_mask_loadu_epi32(_mm512_set1_epi32(a.first[k]), m, a.first + b);
+        const __m512i vj = _mm512_mask_loadu_epi32(_mm512_set1_epi32(a.nbr[k]), m, a.nbr + b);
+        const int n = a.n;
+        const int lo = a.first[k] < n - 32 ? a.first[k] : n - 32;  // window [lo, lo + 32)
+        if (lo >= 0 && a.first[last] - lo < 32) {
+            const __m512i idx = _mm512_sub_epi32(vi, _mm512_set1_epi32(lo));
+            for (int f = 0; f < 6; ++f) {
+                const float* p = field[f] + lo;
+                gi[f] =
+                    V16(_mm512_permutex2var_ps(_mm512_loadu_ps(p), idx, _mm512_loadu_ps(p + 16)));
+            }
+        } else {
+            for (int f = 0; f < 6; ++f)
+                gi[f] = V16(_mm512_mask_i32gather_ps(_mm512_setzero_ps(), 0xFFFF, vi, field[f], 4));
+        }
+        const simd::Fields6F t = simd::transpose_frecords(records, vj);
+        for (int f = 0; f < 6; ++f) gj[f] = t.f[f];
+    } else {
+        const double* const from[8] = {a.x, a.y, a.px, a.py, a.pw, a.r, a.x0, a.y0};
+        V8 i0[8], j0[8], i1[8], j1[8];
+        load_pairs8_doubles<8>(a, from, b, k0, k1, i0, j0);
+        load_pairs8_doubles<8>(a, from, b + 8, k0, k1, i1, j1);
+        gi[0] = to_float(i0[0] - i0[6], i1[0] - i1[6]);
+        gi[1] = to_float(i0[1] - i0[7], i1[1] - i1[7]);
+        gj[0] = to_float(j0[0] - j0[6], j1[0] - j1[6]);
+        gj[1] = to_float(j0[1] - j0[7], j1[1] - j1[7]);
+        for (int f = 2; f < 6; ++f) {
+            gi[f] = to_float(i0[f], i1[f]);
+            gj[f] = to_float(j0[f], j1[f]);
+        }
+    }
+    drx = V16(_mm512_maskz_loadu_ps(m, a.drx + b));
+    dry = V16(_mm512_maskz_loadu_ps(m, a.dry + b));
+    return m;
+}
+
+// The mixed-precision forces (numerics.precision = "mixed", pair_math_mixed), sixteen pairs at a
+// time: the block's inputs (load_block16_mixed), pair_math_rel on simd::V16, and sixteen floats
+// stored per output (one cache line: blocks start at multiples of 16 pairs). Each lane computes
+// pair_math_mixed's bits.
+template <class Normal, bool Friction, bool Records, bool Fma>
+int pair_kernel_avx512_mixed_impl(const PairArrays<Normal>& a, int k0, int k1) {
+    using simd::V16;
     __mmask16 coincident = 0;
     if (k0 >= k1) return 0;
     const float* field[FloatRecords::kFields] = {};
@@ -555,47 +652,9 @@ int pair_kernel_avx512_mixed_impl(const PairArrays<Normal>& a, int k0, int k1) {
         records = a.frec->records();
     }
     for (int b = k0 / 16 * 16; b < k1; b += 16) {
-        const int k = b < k0 ? k0 : b, last = (b + 16 < k1 ? b + 16 : k1) - 1;  // active lanes
-        const auto m =
-            static_cast<__mmask16>(((1u << (last - b + 1)) - 1) & ~((1u << (k - b)) - 1));
-        // Fields 0 ux, 1 uy, 2 px, 3 py, 4 pw, 5 r of the first (gi) and second (gj) grains.
-        V16 gi[6], gj[6];
-        if constexpr (Records) {
-            const __m512i vi =
-                _mm512_mask_loadu_epi32(_mm512_set1_epi32(a.first[k]), m, a.first + b);
-            const __m512i vj = _mm512_mask_loadu_epi32(_mm512_set1_epi32(a.nbr[k]), m, a.nbr + b);
-            const int n = a.n;
-            const int lo = a.first[k] < n - 32 ? a.first[k] : n - 32;  // window [lo, lo + 32)
-            if (lo >= 0 && a.first[last] - lo < 32) {
-                const __m512i idx = _mm512_sub_epi32(vi, _mm512_set1_epi32(lo));
-                for (int f = 0; f < 6; ++f) {
-                    const float* p = field[f] + lo;
-                    gi[f] = V16(
-                        _mm512_permutex2var_ps(_mm512_loadu_ps(p), idx, _mm512_loadu_ps(p + 16)));
-                }
-            } else {
-                for (int f = 0; f < 6; ++f)
-                    gi[f] =
-                        V16(_mm512_mask_i32gather_ps(_mm512_setzero_ps(), 0xFFFF, vi, field[f], 4));
-            }
-            const simd::Fields6F t = simd::transpose_frecords(records, vj);
-            for (int f = 0; f < 6; ++f) gj[f] = t.f[f];
-        } else {
-            const double* const from[8] = {a.x, a.y, a.px, a.py, a.pw, a.r, a.x0, a.y0};
-            V8 i0[8], j0[8], i1[8], j1[8];
-            load_pairs8_doubles<8>(a, from, b, k0, k1, i0, j0);
-            load_pairs8_doubles<8>(a, from, b + 8, k0, k1, i1, j1);
-            gi[0] = to_float(i0[0] - i0[6], i1[0] - i1[6]);
-            gi[1] = to_float(i0[1] - i0[7], i1[1] - i1[7]);
-            gj[0] = to_float(j0[0] - j0[6], j1[0] - j1[6]);
-            gj[1] = to_float(j0[1] - j0[7], j1[1] - j1[7]);
-            for (int f = 2; f < 6; ++f) {
-                gi[f] = to_float(i0[f], i1[f]);
-                gj[f] = to_float(j0[f], j1[f]);
-            }
-        }
-        const V16 drx(_mm512_maskz_loadu_ps(m, a.drx + b)),
-            dry(_mm512_maskz_loadu_ps(m, a.dry + b));
+        V16 gi[6], gj[6], drx, dry;
+        const __mmask16 m =
+            load_block16_mixed<Records>(a, field, records, b, k0, k1, gi, gj, drx, dry);
         const V16 pwi = Friction ? gi[4] : V16(0.0), pwj = Friction ? gj[4] : V16(0.0);
         __mmask16 bad = 0;
         const PairForce<V16> o = pair_math_rel<Friction, Fma>(
@@ -608,6 +667,66 @@ int pair_kernel_avx512_mixed_impl(const PairArrays<Normal>& a, int k0, int k1) {
             _mm512_mask_storeu_ps(a.qti + b, m, o.ti.v);
             _mm512_mask_storeu_ps(a.qtj + b, m, o.tj.v);
         }
+    }
+    return coincident != 0;
+}
+
+// The spring in mixed precision (pair_kernel_spring_portable_mixed's arithmetic), sixteen pairs
+// at a time: the block's inputs as the mixed kernel loads them (load_block16_mixed), the stored
+// displacements as two masked loads of eight doubles rounded to float (a team's cross pairs gather
+// theirs through h.pair), pair_math_spring_rel on simd::V16, the new displacements widened
+// (exactly) to two stores of eight doubles, the forces sixteen floats each; with Rolling the
+// rolling displacements the same way. Each lane computes the portable kernel's bits.
+template <class Normal, bool Rolling, bool Records>
+int pair_kernel_spring_avx512_mixed_impl(const PairArrays<Normal>& a, const SpringHistory& h,
+                                         int k0, int k1) {
+    using simd::V16;
+    using simd::V8;
+    __mmask16 coincident = 0;
+    if (k0 >= k1) return 0;
+    const float* field[FloatRecords::kFields] = {};
+    const float* records = nullptr;
+    if constexpr (Records) {
+        for (int f = 0; f < FloatRecords::kFields; ++f) field[f] = a.frec->field(f);
+        records = a.frec->records();
+    }
+    auto stored = [&](const double* in, int b, __mmask16 m) {
+        const auto lo = static_cast<__mmask8>(m), hi = static_cast<__mmask8>(m >> 8);
+        if (!h.pair)
+            return simd::to_float(V8(_mm512_maskz_loadu_pd(lo, in + b)),
+                                  V8(_mm512_maskz_loadu_pd(hi, in + b + 8)));
+        const int k = b < k0 ? k0 : b;
+        const __m512i at = _mm512_mask_loadu_epi32(_mm512_set1_epi32(h.pair[k]), m, h.pair + b);
+        return simd::to_float(simd::gather(in, simd::half_indices<0>(at)),
+                              simd::gather(in, simd::half_indices<1>(at)));
+    };
+    auto store = [](double* out, int b, __mmask16 m, V16 v) {
+        _mm512_mask_storeu_pd(out + b, static_cast<__mmask8>(m), simd::to_double<0>(v).v);
+        _mm512_mask_storeu_pd(out + b + 8, static_cast<__mmask8>(m >> 8), simd::to_double<1>(v).v);
+    };
+    for (int b = k0 / 16 * 16; b < k1; b += 16) {
+        V16 gi[6], gj[6], drx, dry;
+        const __mmask16 m =
+            load_block16_mixed<Records>(a, field, records, b, k0, k1, gi, gj, drx, dry);
+        __mmask16 bad = 0;
+        V16 xi_out;
+        std::conditional_t<Rolling, PairDetail<V16>, NoPairDetail> d;
+        PairForce<V16> o = pair_math_spring_rel<true>(drx + (gi[0] - gj[0]), dry + (gi[1] - gj[1]),
+                                                      gi[5], gj[5], gi[2] - gj[2], gi[3] - gj[3],
+                                                      gi[4], gj[4], a.law, a.gs, a.mu, h.kt_ratio,
+                                                      h.dt, stored(h.xi_in, b, m), xi_out, bad, d);
+        if constexpr (Rolling) {
+            V16 roll_out;
+            add_rolling<true>(o, h.roll, gi[5], gj[5], gi[4], gj[4], d, h.dt,
+                              stored(h.roll_in, b, m), roll_out);
+            store(h.roll_out, b, m, roll_out);
+        }
+        coincident |= bad & m;
+        store(h.xi_out, b, m, xi_out);
+        _mm512_mask_storeu_ps(a.qfx + b, m, o.fx.v);
+        _mm512_mask_storeu_ps(a.qfy + b, m, o.fy.v);
+        _mm512_mask_storeu_ps(a.qti + b, m, o.ti.v);
+        _mm512_mask_storeu_ps(a.qtj + b, m, o.tj.v);
     }
     return coincident != 0;
 }
@@ -636,27 +755,36 @@ GRANFLOW_NORMAL_LAWS(GRANFLOW_PAIR_KERNEL_EXTERN_LAW)
 #undef GRANFLOW_PAIR_KERNEL_EXTERN
 #undef GRANFLOW_PAIR_KERNEL_EXTERN_C
 
-// The spring's AVX-512 kernel (pair_kernel_spring_avx512_impl; second grains from records when
-// a.rec is set), defined for every law of the law table, with and without Rolling, in avx512.cpp;
-// call only when avx512_kernel_supported().
-template <class Normal, bool Rolling>
+// The spring's AVX-512 kernels (pair_kernel_spring_avx512_impl, second grains from records when
+// a.rec is set; with Mixed pair_kernel_spring_avx512_mixed_impl, from float records when a.frec
+// is set), defined for every law of the law table, with and without Rolling, in avx512.cpp; call
+// only when avx512_kernel_supported().
+template <class Normal, bool Rolling, bool Mixed = false>
 int pair_kernel_spring_avx512(const PairArrays<Normal>& a, const SpringHistory& h, int k0, int k1);
-#define GRANFLOW_SPRING_KERNEL_EXTERN_LAW(name, N, p, q)                                     \
-    extern template int pair_kernel_spring_avx512<N, false>(const PairArrays<N>&,            \
-                                                            const SpringHistory&, int, int); \
-    extern template int pair_kernel_spring_avx512<N, true>(const PairArrays<N>&,             \
+#define GRANFLOW_SPRING_KERNEL_EXTERN_C(N, R, M)                                 \
+    extern template int pair_kernel_spring_avx512<N, R, M>(const PairArrays<N>&, \
                                                            const SpringHistory&, int, int);
+#define GRANFLOW_SPRING_KERNEL_EXTERN_LAW(name, N, p, q) \
+    GRANFLOW_SPRING_KERNEL_EXTERN_C(N, false, false)     \
+    GRANFLOW_SPRING_KERNEL_EXTERN_C(N, true, false)      \
+    GRANFLOW_SPRING_KERNEL_EXTERN_C(N, false, true)      \
+    GRANFLOW_SPRING_KERNEL_EXTERN_C(N, true, true)
 GRANFLOW_NORMAL_LAWS(GRANFLOW_SPRING_KERNEL_EXTERN_LAW)
 #undef GRANFLOW_SPRING_KERNEL_EXTERN_LAW
+#undef GRANFLOW_SPRING_KERNEL_EXTERN_C
 
-// The spring's pair forces (with Rolling its rolling resistance): the AVX-512 kernel where
-// avx512_kernel() says so, else the portable one; the same bits.
-template <class Normal, bool Rolling = false>
+// The spring's pair forces (with Rolling its rolling resistance; Mixed: numerics.precision =
+// "mixed", outputs in a.qfx .. a.qtj): the AVX-512 kernel where avx512_kernel() says so, else the
+// portable one; the same bits.
+template <class Normal, bool Rolling = false, bool Mixed = false>
 int pair_kernel_spring(const PairArrays<Normal>& a, const SpringHistory& h, int k0, int k1) {
 #if defined(GRANFLOW_HAVE_AVX512_KERNEL)
-    if (avx512_kernel()) return pair_kernel_spring_avx512<Normal, Rolling>(a, h, k0, k1);
+    if (avx512_kernel()) return pair_kernel_spring_avx512<Normal, Rolling, Mixed>(a, h, k0, k1);
 #endif
-    return pair_kernel_spring_portable<Normal, Rolling>(a, h, k0, k1);
+    if constexpr (Mixed)
+        return pair_kernel_spring_portable_mixed<Normal, Rolling>(a, h, k0, k1);
+    else
+        return pair_kernel_spring_portable<Normal, Rolling>(a, h, k0, k1);
 }
 
 // Mixed: numerics.precision = "mixed" (outputs in a.qfx .. a.qtj); Fma: numerics.fma = true.

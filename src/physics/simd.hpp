@@ -113,6 +113,18 @@ inline V16 to_float(V8 lo, V8 hi) {
                                         _mm512_castps256_ps512(_mm512_maskz_cvtpd_ps(0xFF, lo.v)),
                                         _mm512_maskz_cvtpd_ps(0xFF, hi.v), 1));
 }
+// The halves of sixteen floats (lanes 0-7, Half 0; 8-15, Half 1) as eight doubles, exactly.
+// (Masked forms with every lane on: GCC 12's unmasked ones read an undefined vector that
+// -Wmaybe-uninitialized flags.)
+template <int Half>
+inline V8 to_double(V16 a) {
+    return V8(_mm512_maskz_cvtps_pd(0xFF, _mm512_maskz_extractf32x8_ps(0xFF, a.v, Half)));
+}
+// The same split for sixteen indices: eight of them as the gathers of V8 take them.
+template <int Half>
+inline __m256i half_indices(__m512i idx) {
+    return _mm512_maskz_extracti32x8_epi32(0xFF, idx, Half);
+}
 inline V16 positive(V16 x) {
     return select(less(V16(0.0), x), x, V16(0.0));
 }
@@ -163,8 +175,8 @@ inline Fields6 transpose_records(const double* rec, __m256i idx) {
 // at 128-bit lanes (0, 2) of a and b interleaved as a0 b0 a2 b2, from element `at` (0: fields
 // 0-3 of the records, 4: fields 4-7) of each group.
 inline __m512i frecord_groups(int at) {
-    return _mm512_maskz_add_epi32(0xFFFF,
-        _mm512_setr_epi32(0, 1, 2, 3, 16, 17, 18, 19, 8, 9, 10, 11, 24, 25, 26, 27),
+    return _mm512_maskz_add_epi32(
+        0xFFFF, _mm512_setr_epi32(0, 1, 2, 3, 16, 17, 18, 19, 8, 9, 10, 11, 24, 25, 26, 27),
         _mm512_set1_epi32(at));
 }
 struct Fields6F {
@@ -197,8 +209,10 @@ inline Fields6F transpose_frecords(const float* rec, __m512i idx) {
     }
     const __m512i lo = frecord_groups(0), hi = frecord_groups(4);
     Fields6F o;
-    for (int q = 0; q < 4; ++q) o.f[q] = V16(_mm512_maskz_permutex2var_ps(0xFFFF, s[q], lo, s[4 + q]));
-    for (int q = 0; q < 2; ++q) o.f[4 + q] = V16(_mm512_maskz_permutex2var_ps(0xFFFF, s[q], hi, s[4 + q]));
+    for (int q = 0; q < 4; ++q)
+        o.f[q] = V16(_mm512_maskz_permutex2var_ps(0xFFFF, s[q], lo, s[4 + q]));
+    for (int q = 0; q < 2; ++q)
+        o.f[4 + q] = V16(_mm512_maskz_permutex2var_ps(0xFFFF, s[q], hi, s[4 + q]));
     return o;
 }
 

@@ -189,19 +189,6 @@ int World::pair_forces(int k0, int k1, bool cross) {
         mixed ? nullptr : pfy_.data() + out, mixed ? nullptr : pti_.data() + tout,
         mixed ? nullptr : ptj_.data() + tout, Normal{cfg_.laws.k_n, cfg_.laws.gamma_n},
         cfg_.laws.gamma_s, cfg_.laws.mu, use_records_ && !mixed ? rec_.data() : nullptr);
-    if constexpr (Spring) {
-        // The spring's kernel is double only (numerics.precision = "mixed" and numerics.fma are
-        // refused with it by the scene reader).
-        SpringHistory h{hxi_.data(), cross ? cross_pair_.data() : nullptr, hxi_next_.data() + out,
-                        cfg_.kt_ratio, cfg_.dt};
-        if (cfg_.rolling) {
-            h.roll = cfg_.roll;
-            h.roll_in = hroll_.data();
-            h.roll_out = hroll_next_.data() + out;
-            return pair_kernel_spring<Normal, true>(pa, h, k0, k1);
-        }
-        return pair_kernel_spring<Normal>(pa, h, k0, k1);
-    }
     if (mixed) {
         pa.qfx = qfx_.data() + out;
         pa.qfy = qfy_.data() + out;
@@ -212,9 +199,24 @@ int World::pair_forces(int k0, int k1, bool cross) {
         pa.drx = cross ? cross_drx_.data() : list_.drx_.data();
         pa.dry = cross ? cross_dry_.data() : list_.dry_.data();
         pa.frec = use_records_ ? &frec_ : nullptr;
+    }
+    if constexpr (Spring) {
+        // (numerics.fma is refused with the spring by the scene reader: its formula is unfused.)
+        SpringHistory h{hxi_.data(), cross ? cross_pair_.data() : nullptr, hxi_next_.data() + out,
+                        cfg_.kt_ratio, cfg_.dt};
+        if (cfg_.rolling) {
+            h.roll = cfg_.roll;
+            h.roll_in = hroll_.data();
+            h.roll_out = hroll_next_.data() + out;
+            return mixed ? pair_kernel_spring<Normal, true, true>(pa, h, k0, k1)
+                         : pair_kernel_spring<Normal, true>(pa, h, k0, k1);
+        }
+        return mixed ? pair_kernel_spring<Normal, false, true>(pa, h, k0, k1)
+                     : pair_kernel_spring<Normal>(pa, h, k0, k1);
+    }
+    if (mixed)
         return cfg_.fma ? pair_kernel<Normal, Friction, true, true>(pa, k0, k1)
                         : pair_kernel<Normal, Friction, true, false>(pa, k0, k1);
-    }
     return cfg_.fma ? pair_kernel<Normal, Friction, false, true>(pa, k0, k1)
                     : pair_kernel<Normal, Friction>(pa, k0, k1);
 }

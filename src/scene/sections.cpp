@@ -461,8 +461,9 @@ void read_numerics(Reader& r, toml::table& root, Scene& s) {
         r.choice(s, "numerics.precision",
                  {{"double", Precision::double_}, {"mixed", Precision::mixed}}, Precision::double_);
     s.numerics.fma = r.boolean(s, "numerics.fma", false);
-    // The spring's pair kernel (physics/pair_kernel.hpp, pair_kernel_spring) is the double formula
-    // as written: a choice it would not honour is refused rather than ignored.
+    // The spring's pair kernels (physics/pair_kernel.hpp, pair_kernel_spring) have double and
+    // mixed precision, without fused multiply-adds: a choice they would not honour is refused
+    // rather than ignored.
     if (s.contact.tangential == TangentialLaw::spring) {
         const std::string law =
             r.present("contact.tangential")
@@ -470,9 +471,6 @@ void read_numerics(Reader& r, toml::table& root, Scene& s) {
                 : std::string(
                       "contact.tangential = \"spring\" (the default of geometry.shape = \"") +
                       to_string(s.geometry.shape) + "\")";
-        if (s.numerics.precision != Precision::double_)
-            r.fail("numerics.precision", root.at_path("numerics.precision").node(),
-                   law + " is computed in double precision only: use \"double\"");
         if (s.numerics.fma)
             r.fail("numerics.fma", root.at_path("numerics.fma").node(),
                    law + " has no fused multiply-adds: use false");
