@@ -28,7 +28,9 @@
 # WARMUP steps untimed, then STEPS steps timed. Printed: the load average before and after, the
 # median over the repeats of granflow's ns per grain-step, of LAMMPS's loop time and of each row
 # of its timing breakdown in ns per atom-step (atoms: the mean of the counts before and after the
-# timed run), and the ratios LAMMPS / granflow.
+# timed run), the ratios LAMMPS / granflow of the medians, and the median of each repeat's own
+# ratio (its two runs back to back: the estimate that the machine's drift between repeats does
+# not move).
 # bench/lammps/README.md says how the LAMMPS deck maps granflow's model and what differs.
 # With --law spring and LIGGGHTS installed (Debian's liggghts, binary `liggghts`; skipped with a
 # note when it is not), LIGGGHTS runs too, as a second peer, after LAMMPS in each repeat, on the
@@ -193,6 +195,7 @@ def lammps(path):
 
 summary = []
 lig = {}
+pairwise, lig_pairwise = {}, {}
 for s in "AB":
     for t in threads:
         lm = [lammps(f"{tmp}/lmp_{s}_t{t}_{r}.log") for r in range(1, repeats + 1)]
@@ -213,9 +216,15 @@ for s in "AB":
         for c, gf in gfs.items():
             summary.append((s, t, c, med(x[0] for x in gf), min(x[0] for x in gf), max(x[0] for x in gf),
                             lt, lp, med(x[2] for x in gf), lc))
+            # Each repeat's ratio of its own two runs (back to back, so the machine's drift between
+            # repeats cancels): wall and CPU.
+            pairwise[(s, t, c)] = ([l["loop"] / g[0] for l, g in zip(lm, gf)],
+                                   [l["loop_cpu"] / g[2] for l, g in zip(lm, gf)])
         if with_liggghts:
             lg = [liggghts(f"{tmp}/lig_{s}_t{t}_{r}.log") for r in range(1, repeats + 1)]
             lig[(s, t)] = (med(x["loop"] for x in lg), med(x["Pair"] for x in lg))
+            for c, gf in gfs.items():
+                lig_pairwise[(s, t, c)] = [l["loop"] / g[0] for l, g in zip(lg, gf)]
             print(f"  LIGGGHTS ns/atom-step (loop), each run, wall: " + " ".join(f"{x['loop']:.1f}" for x in lg) +
                   f"; Pair median {lig[(s, t)][1]:.1f}; {lg[-1]['atoms']} atoms at the end")
         print()
@@ -235,6 +244,15 @@ if with_liggghts:
     for s, t, c, g, gmin, gmax, lt, lp, gc, lc in summary:
         lt2, lp2 = lig[(s, t)]
         print(f"state {s} {c} {t}t{'':<22} {lt2:7.1f} {lp2:6.1f}   {lt2 / g:8.2f}")
+print()
+print("per repeat, LAMMPS / granflow of the repeat's own runs: median (min-max), wall; CPU" +
+      ("; LIGGGHTS / granflow, wall" if with_liggghts else ""))
+for (s, t, c), (w, cpu) in pairwise.items():
+    line = f"state {s} {c} {t}t{'':<22} {med(w):6.2f} ({min(w):.2f}-{max(w):.2f});  {med(cpu):6.2f} ({min(cpu):.2f}-{max(cpu):.2f})"
+    if with_liggghts:
+        lw = lig_pairwise[(s, t, c)]
+        line += f";  {med(lw):6.2f} ({min(lw):.2f}-{max(lw):.2f})"
+    print(line)
 if "1" in threads and "2" in threads:
     print()
     print("two-thread speed-up (median wall, one thread / two)   granflow   LAMMPS")
