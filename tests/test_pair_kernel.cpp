@@ -331,6 +331,18 @@ SpringCase spring_case(int np, unsigned seed) {
     for (int k = 0; k < np; ++k) s.pair.push_back((k * 7 + 3) % (2 * np));
     return s;
 }
+// The kernels' history arrays of case sc (indexed: through its pair indices, as a team's cross
+// pairs), the new displacements into xi_out and roll_out; k_t / k_n 2/7, dt 1e-3, and a rolling
+// law whose cap some contacts reach.
+SpringHistory spring_history(const SpringCase& sc, bool indexed, std::vector<double>& xi_out,
+                             std::vector<double>& roll_out) {
+    SpringHistory h{sc.xi.data(), indexed ? sc.pair.data() : nullptr, xi_out.data(), 2.0 / 7.0,
+                    1e-3};
+    h.roll_in = sc.roll.data();
+    h.roll_out = roll_out.data();
+    h.roll = RollingLaw{3.0e3, 0.2, 0.1};
+    return h;
+}
 
 template <class Normal, bool Rolling>
 void expect_same_spring_bits(const Case& c, const SpringCase& sc, const Normal& law, int k0, int k1,
@@ -342,12 +354,7 @@ void expect_same_spring_bits(const Case& c, const SpringCase& sc, const Normal& 
     std::vector<double> fa(4 * static_cast<std::size_t>(np), -1.0), fb = fa;
     std::vector<double> xa(np, -1.0), xb = xa, ra = xa, rb = xa;
     auto history = [&](std::vector<double>& xi_out, std::vector<double>& roll_out) {
-        SpringHistory h{sc.xi.data(), indexed ? sc.pair.data() : nullptr, xi_out.data(), 2.0 / 7.0,
-                        1e-3};
-        h.roll_in = sc.roll.data();
-        h.roll_out = roll_out.data();
-        h.roll = RollingLaw{3.0e3, 0.2, 0.1};
-        return h;
+        return spring_history(sc, indexed, xi_out, roll_out);
     };
     const double* r = records ? rec.data() : nullptr;
     const int ca = pair_kernel_spring_avx512<Normal, Rolling>(arrays_of(c, law, fa, r),
@@ -382,39 +389,10 @@ void expect_same_spring_bits(const Case& c, const SpringCase& sc, const Normal& 
             << where("rolling xi of pair", k) << ": " << ra[k] << " against " << rb[k];
     }
 }
-}  // namespace
 
-TEST(PairKernel, SpringSameBitsAsThePortableKernel) {
-    if (!avx512_kernel_supported())
-        GTEST_SKIP() << "no AVX-512 kernel here: " << pair_kernel_description();
-    for (int spread : {1, 7, 40}) {
-        const Case c = make_case(400, 14.0, 29u + static_cast<unsigned>(spread), spread);
-        const int np = static_cast<int>(c.first.size());
-        ASSERT_GT(np, 50);
-        const SpringCase sc = spring_case(np, 5u + static_cast<unsigned>(spread));
-        for (auto [k0, k1] :
-             {std::pair{0, np}, std::pair{3, np - 5}, std::pair{13, 14}, std::pair{8, 16},
-              std::pair{5, 12}, std::pair{16, 33}, std::pair{9, 40}})
-            for (bool records : {true, false})
-                for (bool indexed : {false, true}) {
-                    expect_same_spring_bits<Hertz, false>(c, sc, Hertz{2.0e5, 3.0}, k0, k1, records,
-                                                          indexed);
-                    expect_same_spring_bits<Hertz, true>(c, sc, Hertz{2.0e5, 3.0}, k0, k1, records,
-                                                         indexed);
-                    expect_same_spring_bits<HertzLiteral, true>(c, sc, HertzLiteral{2.0e5, 3.0}, k0,
-                                                                k1, records, indexed);
-                    expect_same_spring_bits<Linear, false>(c, sc, Linear{1.0e4, 2.0}, k0, k1,
-                                                           records, indexed);
-                }
-    }
-}
-
-// The spring in mixed precision (numerics.precision = "mixed"): the sixteen-lane kernel against
-// the portable float loop, bit for bit, forces, torques and the new stored displacements (floats
-// stored in the double history), with and without the rolling resistance, first and second grains
-// from float records or from the double arrays, the history streamed or through a team's pair
-// indices, over the ranges check_law uses.
-namespace {
+// The same in mixed precision (numerics.precision = "mixed"): the sixteen-lane kernel against the
+// portable float loop, bit for bit, the new stored displacements being floats stored in the double
+// history, first and second grains from float records or from the double arrays.
 template <class Normal, bool Rolling>
 void expect_same_spring_bits_mixed(const Case& c, const SpringCase& sc, const Normal& law, int k0,
                                    int k1, bool records, bool indexed) {
@@ -423,12 +401,7 @@ void expect_same_spring_bits_mixed(const Case& c, const SpringCase& sc, const No
     std::vector<float> qa(4 * static_cast<std::size_t>(np), -1.0f), qb = qa;
     std::vector<double> xa(np, -1.0), xb = xa, ra = xa, rb = xa;
     auto history = [&](std::vector<double>& xi_out, std::vector<double>& roll_out) {
-        SpringHistory h{sc.xi.data(), indexed ? sc.pair.data() : nullptr, xi_out.data(), 2.0 / 7.0,
-                        1e-3};
-        h.roll_in = sc.roll.data();
-        h.roll_out = roll_out.data();
-        h.roll = RollingLaw{3.0e3, 0.2, 0.1};
-        return h;
+        return spring_history(sc, indexed, xi_out, roll_out);
     };
     const int ca = pair_kernel_spring_avx512<Normal, Rolling, true>(
         mixed_arrays_of(c, law, qa, records ? &fr : nullptr), history(xa, ra), k0, k1);
@@ -453,7 +426,7 @@ void expect_same_spring_bits_mixed(const Case& c, const SpringCase& sc, const No
 }
 }  // namespace
 
-TEST(PairKernel, SpringMixedSameBitsAsThePortableKernel) {
+TEST(PairKernel, SpringSameBitsAsThePortableKernel) {
     if (!avx512_kernel_supported())
         GTEST_SKIP() << "no AVX-512 kernel here: " << pair_kernel_description();
     for (int spread : {1, 7, 40}) {
@@ -466,6 +439,14 @@ TEST(PairKernel, SpringMixedSameBitsAsThePortableKernel) {
               std::pair{5, 12}, std::pair{16, 33}, std::pair{9, 40}})
             for (bool records : {true, false})
                 for (bool indexed : {false, true}) {
+                    expect_same_spring_bits<Hertz, false>(c, sc, Hertz{2.0e5, 3.0}, k0, k1, records,
+                                                          indexed);
+                    expect_same_spring_bits<Hertz, true>(c, sc, Hertz{2.0e5, 3.0}, k0, k1, records,
+                                                         indexed);
+                    expect_same_spring_bits<HertzLiteral, true>(c, sc, HertzLiteral{2.0e5, 3.0}, k0,
+                                                                k1, records, indexed);
+                    expect_same_spring_bits<Linear, false>(c, sc, Linear{1.0e4, 2.0}, k0, k1,
+                                                           records, indexed);
                     expect_same_spring_bits_mixed<Hertz, false>(c, sc, Hertz{2.0e5, 3.0}, k0, k1,
                                                                 records, indexed);
                     expect_same_spring_bits_mixed<Hertz, true>(c, sc, Hertz{2.0e5, 3.0}, k0, k1,
@@ -494,11 +475,7 @@ TEST(PairKernel, SpringMixedStaysNearTheDoubleSpring) {
     std::vector<double> d(4 * static_cast<std::size_t>(np)), xd(np), xq(np), rd(np), rq(np);
     std::vector<float> q(4 * static_cast<std::size_t>(np));
     auto history = [&](std::vector<double>& xi_out, std::vector<double>& roll_out) {
-        SpringHistory h{sc.xi.data(), nullptr, xi_out.data(), 2.0 / 7.0, 1e-3};
-        h.roll_in = sc.roll.data();
-        h.roll_out = roll_out.data();
-        h.roll = RollingLaw{3.0e3, 0.2, 0.1};
-        return h;
+        return spring_history(sc, false, xi_out, roll_out);
     };
     pair_kernel_spring_portable<Hertz, true>(arrays_of(c, law, d, nullptr), history(xd, rd), 0, np);
     pair_kernel_spring_portable_mixed<Hertz, true>(mixed_arrays_of(c, law, q, nullptr),

@@ -585,15 +585,30 @@ template <int N, class Normal>
 // [k0, k1) off in the returned mask, repeating the first active lane's pair), in float from the
 // start: fields 0 ux, 1 uy, 2 px, 3 py, 4 pw, 5 r of the first (gi) and second (gj) grains and the
 // pairs' reference differences (a.drx, a.dry). With records (Records: FloatRecords' field arrays
-// `field` and its `records`) the first grains' fields come from the field arrays (a window of 32
-// floats and a permute per field, or gathers) and the second grains' from the records (sixteen
-// 32-byte loads and a transpose in registers); without, both from the double arrays and the
-// list's reference positions, rounded here as FloatRecords::pack rounds them
+// and records, src = mixed_sources(a)) the first grains' fields come from the field arrays (a
+// window of 32 floats and a permute per field, or gathers) and the second grains' from the records
+// (sixteen 32-byte loads and a transpose in registers); without, both from the double arrays and
+// the list's reference positions, rounded here as FloatRecords::pack rounds them
 // (load_pairs8_doubles, eight pairs at a time). The block must overlap [k0, k1).
+struct MixedSources {
+    const float* field[FloatRecords::kFields] = {};  // FloatRecords' field arrays
+    const float* records = nullptr;                  // and its records
+};
 template <bool Records, class Normal>
-[[gnu::always_inline]] inline __mmask16 load_block16_mixed(
-    const PairArrays<Normal>& a, const float* const (&field)[6], const float* records, int b,
-    int k0, int k1, simd::V16 (&gi)[6], simd::V16 (&gj)[6], simd::V16& drx, simd::V16& dry) {
+MixedSources mixed_sources(const PairArrays<Normal>& a) {
+    MixedSources o;
+    if constexpr (Records) {
+        for (int f = 0; f < FloatRecords::kFields; ++f) o.field[f] = a.frec->field(f);
+        o.records = a.frec->records();
+    }
+    return o;
+}
+template <bool Records, class Normal>
+[[gnu::always_inline]] inline __mmask16 load_block16_mixed(const PairArrays<Normal>& a,
+                                                           const MixedSources& src, int b, int k0,
+                                                           int k1, simd::V16 (&gi)[6],
+                                                           simd::V16 (&gj)[6], simd::V16& drx,
+                                                           simd::V16& dry) {
     using simd::to_float;
     using simd::V16;
     using simd::V8;
@@ -607,15 +622,16 @@ template <bool Records, class Normal>
         if (lo >= 0 && a.first[last] - lo < 32) {
             const __m512i idx = _mm512_sub_epi32(vi, _mm512_set1_epi32(lo));
             for (int f = 0; f < 6; ++f) {
-                const float* p = field[f] + lo;
+                const float* p = src.field[f] + lo;
                 gi[f] =
                     V16(_mm512_permutex2var_ps(_mm512_loadu_ps(p), idx, _mm512_loadu_ps(p + 16)));
             }
         } else {
             for (int f = 0; f < 6; ++f)
-                gi[f] = V16(_mm512_mask_i32gather_ps(_mm512_setzero_ps(), 0xFFFF, vi, field[f], 4));
+                gi[f] =
+                    V16(_mm512_mask_i32gather_ps(_mm512_setzero_ps(), 0xFFFF, vi, src.field[f], 4));
         }
-        const simd::Fields6F t = simd::transpose_frecords(records, vj);
+        const simd::Fields6F t = simd::transpose_frecords(src.records, vj);
         for (int f = 0; f < 6; ++f) gj[f] = t.f[f];
     } else {
         const double* const from[8] = {a.x, a.y, a.px, a.py, a.pw, a.r, a.x0, a.y0};
@@ -645,16 +661,10 @@ int pair_kernel_avx512_mixed_impl(const PairArrays<Normal>& a, int k0, int k1) {
     using simd::V16;
     __mmask16 coincident = 0;
     if (k0 >= k1) return 0;
-    const float* field[FloatRecords::kFields] = {};
-    const float* records = nullptr;
-    if constexpr (Records) {
-        for (int f = 0; f < FloatRecords::kFields; ++f) field[f] = a.frec->field(f);
-        records = a.frec->records();
-    }
+    const MixedSources src = mixed_sources<Records>(a);
     for (int b = k0 / 16 * 16; b < k1; b += 16) {
         V16 gi[6], gj[6], drx, dry;
-        const __mmask16 m =
-            load_block16_mixed<Records>(a, field, records, b, k0, k1, gi, gj, drx, dry);
+        const __mmask16 m = load_block16_mixed<Records>(a, src, b, k0, k1, gi, gj, drx, dry);
         const V16 pwi = Friction ? gi[4] : V16(0.0), pwj = Friction ? gj[4] : V16(0.0);
         __mmask16 bad = 0;
         const PairForce<V16> o = pair_math_rel<Friction, Fma>(
@@ -684,12 +694,7 @@ int pair_kernel_spring_avx512_mixed_impl(const PairArrays<Normal>& a, const Spri
     using simd::V8;
     __mmask16 coincident = 0;
     if (k0 >= k1) return 0;
-    const float* field[FloatRecords::kFields] = {};
-    const float* records = nullptr;
-    if constexpr (Records) {
-        for (int f = 0; f < FloatRecords::kFields; ++f) field[f] = a.frec->field(f);
-        records = a.frec->records();
-    }
+    const MixedSources src = mixed_sources<Records>(a);
     auto stored = [&](const double* in, int b, __mmask16 m) {
         const auto lo = static_cast<__mmask8>(m), hi = static_cast<__mmask8>(m >> 8);
         if (!h.pair)
@@ -706,8 +711,7 @@ int pair_kernel_spring_avx512_mixed_impl(const PairArrays<Normal>& a, const Spri
     };
     for (int b = k0 / 16 * 16; b < k1; b += 16) {
         V16 gi[6], gj[6], drx, dry;
-        const __mmask16 m =
-            load_block16_mixed<Records>(a, field, records, b, k0, k1, gi, gj, drx, dry);
+        const __mmask16 m = load_block16_mixed<Records>(a, src, b, k0, k1, gi, gj, drx, dry);
         __mmask16 bad = 0;
         V16 xi_out;
         std::conditional_t<Rolling, PairDetail<V16>, NoPairDetail> d;
