@@ -9,9 +9,11 @@
 # and range of the ratio of the two runs of each repeat (run next to each other: the steadier
 # figure when the machine's speed drifts between repeats).
 # Usage: bench/team_vs_base.sh BASE_BENCH_THROUGHPUT [REPEATS] [BUILD_DIR]   (7, ./build)
+# TEAM_SET: extra words for both binaries, e.g. TEAM_SET="--set numerics.precision=mixed".
 set -euo pipefail
 cd "$(dirname "$0")/.."
 base=$1 reps=${2:-7} new=${3:-build}/bench_throughput
+read -r -a extra <<<"${TEAM_SET:-}"
 out=$(mktemp)
 trap 'rm -f "$out"' EXIT
 for r in $(seq "$reps"); do
@@ -22,7 +24,7 @@ for r in $(seq "$reps"); do
                 bin=$base
                 [[ $w == new ]] && bin=$new
                 echo "$st $th $w $(nice -n 10 "$bin" "bench/bench_$st.toml" --steps 5000 \
-                    --warmup 500 --threads "$th")" >>"$out"
+                    --warmup 500 --threads "$th" "${extra[@]}")" >>"$out"
             done
         done
     done
