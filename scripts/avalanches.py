@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Avalanche sizes of clogging sweeps (issue 14; docs/GEOMETRY.md, "Clogging").
 
-Usage: /usr/bin/python3 scripts/avalanches.py OUT_DIR SWEEP_DIR [SWEEP_DIR ...]
+Usage: /usr/bin/python3 scripts/avalanches.py [d=DIAMETER] OUT_DIR SWEEP_DIR [SWEEP_DIR ...]
 
 Reads each SWEEP_DIR/sweep.csv (the swept keys are its columns before `seed`) and each run's
 avalanches.csv (measure/clogs.hpp: index,start,end,grains,clog,kind), keeps the "full" avalanches
@@ -13,6 +13,21 @@ end), and per case (the values of the swept keys, seeds pooled) writes to OUT_DI
                         tail's fit (below) and its Kolmogorov-Smirnov distance and p-value
   avalanches_ccdf.tsv   per case a block (a title line, then s and P(S >= s), the complementary
                         cumulative distribution), blocks two blank lines apart (gnuplot's index)
+  avalanches_growth.tsv with d=DIAMETER (metres; the openings in diameters D = x_si / d) and at
+                        least three cases with avalanches: the mean size against the opening
+                        fitted by the two laws the 2D silo papers discuss (below), their
+                        parameters and chi^2
+
+The growth with the opening D (in grain diameters), each fit weighted by the means' standard
+errors, by the two laws the abstracts of the 2D silo papers contrast: (1) exponential growth,
+reported for 2D experiments (so G. Perez, arXiv:0705.1744 (2007), abstract; Janda et al., EPL 84,
+44002 (2008), abstract: no critical outlet size), here ln(<s> + 1) = a + b D^2, a straight-line
+fit with sigma = se / (<s> + 1), a and b with their standard errors from the fit's covariance;
+(2) a critical divergence at a finite opening, reported for 3D experiments (Zuriguel et al., PRE 71,
+051303 (2005), abstract) and favoured by Perez's 2D simulation (abstract), <s> = A (D_c - D)^(-g),
+fitted in ln <s> with sigma = se / <s>: for each D_c on a grid above the largest D (steps of 0.001
+up to 20 beyond it) the straight line in ln(D_c - D), and the D_c of the least chi^2. (Weighted least
+squares, e.g. Press et al., Numerical Recipes, 3rd ed., sec. 15.2 and 15.4.)
 
 The tail: for sizes s >= s0 (s0 the case's median), a geometric law P(S = s) = (1 - q) q^(s - s0)
 (the discrete exponential), q by maximum likelihood, q = m / (1 + m) with m the mean of s - s0
@@ -60,6 +75,31 @@ def tail_fit(sizes):
     return s0, q, dist, kolmogorov_q(lam), n
 
 
+def line_fit(x, y, sigma):
+    """Weighted straight line y = a + b x: (a, b, se_a, se_b, chi2)."""
+    x, y, w = np.asarray(x, float), np.asarray(y, float), 1 / np.asarray(sigma, float) ** 2
+    S, Sx, Sy, Sxx, Sxy = w.sum(), (w * x).sum(), (w * y).sum(), (w * x * x).sum(), (w * x * y).sum()
+    det = S * Sxx - Sx * Sx
+    a, b = (Sxx * Sy - Sx * Sxy) / det, (S * Sxy - Sx * Sy) / det
+    chi2 = float((w * (y - a - b * x) ** 2).sum())
+    return a, b, math.sqrt(Sxx / det), math.sqrt(S / det), chi2
+
+
+def growth_fits(D, mean, se):
+    """The two laws of the module's doc on openings D (diameters), means and their standard errors:
+    {"exp_d2": (a, b, se_a, se_b, chi2, dof), "critical": (A, g, Dc, chi2, dof)}."""
+    D, mean, se = (np.asarray(v, float) for v in (D, mean, se))
+    a, b, sa, sb, chi2 = line_fit(D ** 2, np.log(mean + 1), se / (mean + 1))
+    out = {"exp_d2": (a, b, sa, sb, chi2, len(D) - 2)}
+    best = None
+    for dc in D.max() + np.arange(1, 20001) * 1e-3:
+        c, m, _, _, chi2c = line_fit(np.log(dc - D), np.log(mean), se / mean)
+        if best is None or chi2c < best[3]:
+            best = (math.exp(c), -m, dc, chi2c, len(D) - 3)
+    out["critical"] = best
+    return out
+
+
 def short(value):
     """'{ reduced = 2.5 }' as '2.5 d'; other values as written."""
     m = re.fullmatch(r"\{\s*reduced\s*=\s*([^ }]+)\s*\}", value.strip())
@@ -89,6 +129,10 @@ def read_cases(dirs):
 
 
 def main(argv):
+    d = None
+    if len(argv) > 1 and argv[1].startswith("d="):
+        d = float(argv[1][2:])
+        argv = argv[:1] + argv[2:]
     if len(argv) < 3:
         sys.exit(__doc__)
     out, dirs = argv[1], argv[2:]
@@ -116,6 +160,17 @@ def main(argv):
             for x in np.unique(s):
                 g.write("%g\t%.6f\n" % (x, np.mean(s >= x)))
     sys.stdout.write(open(os.path.join(out, "avalanches_cases.tsv")).read())
+    rows = [(c["x"] / d, np.mean(c["sizes"]), np.std(c["sizes"], ddof=1) / math.sqrt(len(c["sizes"])))
+            for c in cases.values() if d and len(c["sizes"]) > 1 and not math.isnan(c["x"])]
+    if len(rows) >= 3:
+        f = growth_fits(*zip(*sorted(rows)))
+        a, b, sa, sb, chi2, dof = f["exp_d2"]
+        A, g, dc, chi2c, dofc = f["critical"]
+        with open(os.path.join(out, "avalanches_growth.tsv"), "w") as o:
+            o.write("law\tparameters\tchi2\tdof\n")
+            o.write("ln(<s>+1) = a + b D^2\ta %.3f +- %.3f, b %.4f +- %.4f\t%.2f\t%d\n" % (a, sa, b, sb, chi2, dof))
+            o.write("<s> = A (Dc - D)^-g\tA %.4g, g %.3f, Dc %.3f\t%.2f\t%d\n" % (A, g, dc, chi2c, dofc))
+        sys.stdout.write(open(os.path.join(out, "avalanches_growth.tsv")).read())
 
 
 if __name__ == "__main__":

@@ -9,6 +9,11 @@
 2. Uniform sizes on 20..40 (no exponential tail), 800 of them: the KS test rejects (p < 0.01), and
    the coefficient of variation is that of the uniform law (sd/mean = 6.06/30 = 0.20), not 1.
 3. Only "full" avalanches count: "first" and "cut" rows in the files are left out.
+4. The growth laws (growth_fits): the weighted straight line against numpy.polyfit with weights
+   1/sigma (an independent implementation) to 1e-9; exact means of ln(<s> + 1) = 0.5 + 0.3 D^2 at
+   D = 2.5, 3, 3.5, 4 give a, b to 1e-9 and chi^2 ~ 0; exact means of 50 (5 - D)^-2 give D_c to
+   the grid's step (1e-3), g within 0.01 and chi^2 below 1e-3, and the exponential law fits them
+   worse (chi^2 > 1: the two laws are told apart by four openings with 5% errors).
 """
 import csv
 import math
@@ -69,4 +74,25 @@ with tempfile.TemporaryDirectory() as tmp:
     check(float(u["ks_p"]) < 0.01, "uniform sizes not rejected: p = %s" % u["ks_p"])
     check(abs(float(u["cv"]) - math.sqrt((21 ** 2 - 1) / 12) / 30) < 0.02, "uniform CV %s" % u["cv"])
     print(g["mean"], g["tail_q"], g["ks_p"], u["ks_p"], u["cv"])
+
+sys.path.insert(0, os.path.dirname(script))
+from avalanches import growth_fits, line_fit  # noqa: E402
+
+x = np.array([1.0, 2.0, 4.0, 7.0])
+y = np.array([0.3, 1.1, 1.7, 3.9])
+sig = np.array([0.1, 0.2, 0.1, 0.3])
+a, b, _, _, _ = line_fit(x, y, sig)
+b_ref, a_ref = np.polyfit(x, y, 1, w=1 / sig)
+check(abs(a - a_ref) < 1e-9 and abs(b - b_ref) < 1e-9, "line fit %g %g against polyfit %g %g" % (a, b, a_ref, b_ref))
+D = np.array([2.5, 3.0, 3.5, 4.0])
+mean = np.exp(0.5 + 0.3 * D ** 2) - 1
+f = growth_fits(D, mean, 0.05 * mean)
+a, b, _, _, chi2, dof = f["exp_d2"]
+check(abs(a - 0.5) < 1e-9 and abs(b - 0.3) < 1e-9 and chi2 < 1e-12 and dof == 2, "exp D^2 fit %s" % (f["exp_d2"],))
+mean = 50 * (5 - D) ** -2.0
+f = growth_fits(D, mean, 0.05 * mean)
+A, g, dc, chi2, dof = f["critical"]
+check(abs(dc - 5) <= 1.0001e-3 and abs(g - 2) < 0.01 and chi2 < 1e-3 and dof == 1, "critical fit %s" % (f["critical"],))
+check(f["exp_d2"][4] > 1, "the exponential law fits a critical divergence too well: chi2 %g" % f["exp_d2"][4])
+print("growth fits", f)
 done("avalanches fit")
