@@ -11,12 +11,14 @@ end), and per case (the values of the swept keys, seeds pooled) writes to OUT_DI
   avalanches_cases.tsv  case, the first swept key's SI value, runs, avalanches, mean size, its standard error (s / sqrt(n)),
                         standard deviation / mean (1 for an exponential law), the exponential
                         tail's fit (below) and its Kolmogorov-Smirnov distance and p-value
-  avalanches_ccdf.tsv   per case a block (a title line, then s and P(S >= s), the complementary
-                        cumulative distribution), blocks two blank lines apart (gnuplot's index)
+  avalanches_ccdf.tsv   per case a block (a title line, then s, P(S >= s) (the complementary
+                        cumulative distribution) and s / <s>), blocks two blank lines apart
+                        (gnuplot's index)
   avalanches_growth.tsv with d=DIAMETER (metres; the openings in diameters D = x_si / d) and at
                         least three cases with avalanches: the mean size against the opening
                         fitted by the two laws the 2D silo papers discuss (below), their
-                        parameters and chi^2
+                        parameters and chi^2; avalanches_growth.gp the same parameters as
+                        gnuplot variables (scripts/figures/avalanches_d2.gp draws the laws)
 
 The growth with the opening D (in grain diameters), each fit weighted by the means' standard
 errors, by the two laws the abstracts of the 2D silo papers contrast: (1) exponential growth,
@@ -158,7 +160,7 @@ def main(argv):
             blocks += 1
             g.write('"%s"\t"P(S>=s)"\n' % label.replace('"', "'"))  # the block's title line
             for x in np.unique(s):
-                g.write("%g\t%.6f\n" % (x, np.mean(s >= x)))
+                g.write("%g\t%.6f\t%.6f\n" % (x, np.mean(s >= x), x / mean))
     sys.stdout.write(open(os.path.join(out, "avalanches_cases.tsv")).read())
     rows = [(c["x"] / d, np.mean(c["sizes"]), np.std(c["sizes"], ddof=1) / math.sqrt(len(c["sizes"])))
             for c in cases.values() if d and len(c["sizes"]) > 1 and not math.isnan(c["x"])]
@@ -170,6 +172,8 @@ def main(argv):
             o.write("law\tparameters\tchi2\tdof\n")
             o.write("ln(<s>+1) = a + b D^2\ta %.3f +- %.3f, b %.4f +- %.4f\t%.2f\t%d\n" % (a, sa, b, sb, chi2, dof))
             o.write("<s> = A (Dc - D)^-g\tA %.4g, g %.3f, Dc %.3f\t%.2f\t%d\n" % (A, g, dc, chi2c, dofc))
+        with open(os.path.join(out, "avalanches_growth.gp"), "w") as o:
+            o.write("exp_a = %.6g; exp_b = %.6g; crit_A = %.6g; crit_g = %.6g; crit_Dc = %.6g\n" % (a, b, A, g, dc))
         sys.stdout.write(open(os.path.join(out, "avalanches_growth.tsv")).read())
 
 

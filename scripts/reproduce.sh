@@ -12,8 +12,8 @@
 #     hopper_angle  the hopper over its angle (examples/hopper_angle_sweep.toml, 18 runs):
 #                   hopper_angle.png, hopper_angles.png, hopper_angle_numbers.md (docs/GEOMETRY.md);
 #                   the sweep took 5 min of wall time (150 s of CPU) on the same machine, loaded
-#     clogging      the clogging silo over its opening (examples/clogging_sweep.toml, 8 runs of 30 s),
-#                   with and without the obstacle (obstacle_sweep.toml, 4): avalanches.png and the
+#     clogging      the clogging silo over its opening (examples/clogging_sweep.toml, 16 runs of 25 s),
+#                   with and without the obstacle (obstacle_sweep.toml, 4): avalanches.png, avalanches_d2.png and the
 #                   avalanche tables
 #                   (docs/GEOMETRY.md, "Clogging: avalanche sizes")
 #     phase         the width x opening phase diagram (examples/phase_diagram.toml, 300 runs, and
@@ -39,9 +39,10 @@ if [[ $target == clogging ]]; then
     for sweep in clogging_sweep obstacle_sweep; do
         ./build/granflow sweep "examples/$sweep.toml" --out "$out/$sweep" --jobs 2
     done
-    /usr/bin/python3 scripts/avalanches.py docs/figures/data/avalanches "$out/clogging_sweep"
+    /usr/bin/python3 scripts/avalanches.py d=0.002 docs/figures/data/avalanches "$out/clogging_sweep"
     /usr/bin/python3 scripts/avalanches.py docs/figures/data/avalanches_obstacle "$out/obstacle_sweep"
     gnuplot -e "ccdf='docs/figures/data/avalanches/avalanches_ccdf.tsv'; cases='docs/figures/data/avalanches/avalanches_cases.tsv'; out='docs/figures/avalanches.png'" scripts/figures/avalanches.gp
+    gnuplot scripts/figures/avalanches_d2.gp
     echo "reproduce: done in $(( $(date +%s) - start )) s"
     exit 0
 fi

@@ -192,8 +192,9 @@ std::string arch_warning(const scene::Scene& s) {
         return "";
     return "contact.tangential = \"viscous\" cannot hold a static arch (its force vanishes as the "
            "sliding stops, so arches creep and break by themselves): with clog.restart = "
-           "\"remove_arch\" the avalanches come out larger than with the spring (2.7 times the "
-           "spring's mean at 2.5 d and 3 d in a 24 d silo, docs/GEOMETRY.md, \"Clogging\"); set "
+           "\"remove_arch\" the avalanches come out larger than with the spring (2.4 and 2.7 times "
+           "the spring's mean at 2.5 d and 3 d in a 24 d silo, docs/GEOMETRY.md, \"Clogging\"); "
+           "set "
            "contact.tangential = \"spring\"";
 }
 
