@@ -94,6 +94,13 @@ if(MPI_CXX_FOUND AND MPIEXEC_EXECUTABLE)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_sweep_slurm.sh $<TARGET_FILE:granflow>
                    ${CMAKE_SOURCE_DIR}/examples/paper_24d.toml ${CMAKE_SOURCE_DIR}/scripts/sweep.sbatch)
   set_tests_properties(cli_sweep_slurm PROPERTIES TIMEOUT 400 SKIP_RETURN_CODE 77)
+  # One large simulation's batch script (scripts/lammps.sbatch: the export run by lmp under srun)
+  # on the same private Slurm; skipped (77) without root, slurm-wlm or lmp.
+  add_test(NAME cli_lammps_slurm
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_lammps_slurm.sh $<TARGET_FILE:granflow>
+                   ${CMAKE_SOURCE_DIR}/bench/lammps/export/hopper.toml
+                   ${CMAKE_SOURCE_DIR}/scripts/lammps.sbatch)
+  set_tests_properties(cli_lammps_slurm PROPERTIES TIMEOUT 400 SKIP_RETURN_CODE 77)
 endif()
 
 if(GRANFLOW_RENDER)

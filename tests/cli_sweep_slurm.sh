@@ -13,97 +13,27 @@
 # Usage: cli_sweep_slurm.sh GRANFLOW SCENE SBATCH_SCRIPT
 set -u
 bin=$(realpath "$1") scene=$(realpath "$2") job=$(realpath "$3")
-for tool in munged slurmctld slurmd sbatch scancel squeue; do
-    command -v "$tool" >/dev/null 2>&1 || PATH=$PATH:/usr/sbin
-    command -v "$tool" >/dev/null 2>&1 || { echo "SKIP: $tool not found (Debian's slurm-wlm, munge)"; exit 77; }
-done
-[ "$(id -u)" -eq 0 ] || { echo "SKIP: a private slurmd needs root"; exit 77; }
-
+. "$(dirname "$0")/slurm_lib.sh"
+slurm_check_tools
 tmp=$(mktemp -d)
 pids=()
 cleanup() {
-    for p in "${pids[@]}"; do kill "$p" 2>/dev/null; done
-    sleep 0.5
-    for p in "${pids[@]}"; do kill -9 "$p" 2>/dev/null; done
+    slurm_stop
     [ -n "${KEEP:-}" ] && echo "kept $tmp" || rm -rf "$tmp"
 }
 trap cleanup EXIT
 fail=0
 err() { echo "FAIL $*"; fail=1; }
 . "$(dirname "$0")/sweep_lib.sh"
-
-# --- The private cluster: one node (this machine), ports away from Slurm's 6817/6818.
-node=$(hostname -s)
-port=$((20000 + $$ % 20000))
-mkdir -p "$tmp/munge" "$tmp/state" "$tmp/spool" "$tmp/log"
-head -c 1024 /dev/urandom >"$tmp/munge/key"
-chmod 700 "$tmp/munge"
-chmod 400 "$tmp/munge/key"
-sock=$tmp/munge/socket
-munged --force --socket="$sock" --key-file="$tmp/munge/key" --pid-file="$tmp/munge/pid" \
-    --seed-file="$tmp/munge/seed" --log-file="$tmp/log/munged.log" || { echo "SKIP: munged did not start"; cat "$tmp/log/munged.log"; exit 77; }
-pids+=("$(cat "$tmp/munge/pid")")
-export SLURM_CONF=$tmp/slurm.conf
-cat >"$SLURM_CONF" <<EOF
-ClusterName=granflowtest
-SlurmctldHost=$node
-SlurmctldPort=$port
-SlurmdPort=$((port + 1))
-AuthType=auth/munge
-AuthInfo=socket=$sock
-CredType=cred/munge
-ProctrackType=proctrack/linuxproc
-TaskPlugin=task/none
-SelectType=select/cons_tres
-SelectTypeParameters=CR_Core
-SlurmUser=root
-SlurmdUser=root
-StateSaveLocation=$tmp/state
-SlurmdSpoolDir=$tmp/spool
-SlurmctldPidFile=$tmp/slurmctld.pid
-SlurmdPidFile=$tmp/slurmd.pid
-SlurmctldLogFile=$tmp/log/slurmctld.log
-SlurmdLogFile=$tmp/log/slurmd.log
-ReturnToService=2
-MpiDefault=none
-JobAcctGatherType=jobacct_gather/none
-KillWait=5
-NodeName=$node CPUs=$(nproc) RealMemory=1000 State=UNKNOWN
-PartitionName=test Nodes=ALL Default=YES MaxTime=INFINITE State=UP OverSubscribe=YES
-EOF
-slurmctld -D -i >"$tmp/log/slurmctld.out" 2>&1 &
-pids+=($!)
-slurmd -D -N "$node" >"$tmp/log/slurmd.out" 2>&1 &
-pids+=($!)
-up=0
-for _ in $(seq 1 60); do
-    if sinfo -h -o %t 2>/dev/null | grep -q idle; then up=1; break; fi
-    sleep 0.5
-done
-if [ $up -ne 1 ]; then
-    err "the private Slurm did not come up"
-    sinfo 2>&1
-    tail -20 "$tmp/log/slurmctld.log" "$tmp/log/slurmd.log" "$tmp/log/"*.out 2>/dev/null
-    exit 1
-fi
-echo "private Slurm up: $(sinfo -h -o '%P %D %t %N')"
+slurm_start "$tmp" || exit 1
 
 # --- The sweep: 4 runs of 1 s (about 1.5 s of wall each), as tests/cli_sweep_mpi.sh.
 small_sweep "$tmp" 1.0
 submit() {  # submit OUT LOG: the job id (the job runs in $tmp, writes the sweep into OUT, its output into LOG)
     (cd "$tmp" && GRANFLOW=$bin sbatch --parsable --ntasks=3 --overcommit --time=10 --output="$2" "$job" "$tmp/s.toml" "$1")
 }
-state_of() {  # the job's state in the controller (empty once it has left the queue)
-    squeue -h -j "$1" -o %T 2>/dev/null
-}
-wait_done() {  # wait_done JOB SECONDS: until the job has left the queue
-    for _ in $(seq 1 $(($2 * 2))); do
-        [ -z "$(state_of "$1")" ] && return 0
-        sleep 0.5
-    done
-    err "job $1 still $(state_of "$1") after $2 s"
-    scancel "$1"
-    return 1
+wait_done() {  # wait_done JOB SECONDS: until the job has left the queue (a failure if not)
+    slurm_wait "$1" "$2" || { fail=1; return 1; }
 }
 
 "$bin" sweep "$tmp/s.toml" --out "$tmp/local" --jobs 2 >"$tmp/local.log" 2>&1 || { err "local sweep failed"; cat "$tmp/local.log"; }
