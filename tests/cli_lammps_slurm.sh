@@ -16,15 +16,7 @@ bin=$(realpath "$1") scene=$(realpath "$2") job=$(realpath "$3")
 command -v lmp >/dev/null || { echo "SKIP: lmp not installed (Debian's lammps)"; exit 77; }
 . "$(dirname "$0")/slurm_lib.sh"
 slurm_check_tools
-tmp=$(mktemp -d)
-pids=()
-cleanup() {
-    slurm_stop
-    [ -n "${KEEP:-}" ] && echo "kept $tmp" || rm -rf "$tmp"
-}
-trap cleanup EXIT
-fail=0
-err() { echo "FAIL $*"; fail=1; }
+slurm_test_setup
 slurm_start "$tmp" || exit 1
 
 "$bin" export lammps "$scene" --out "$tmp/job" --set time.until=0.25 >/dev/null 2>"$tmp/warn" ||

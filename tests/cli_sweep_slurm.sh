@@ -15,15 +15,7 @@ set -u
 bin=$(realpath "$1") scene=$(realpath "$2") job=$(realpath "$3")
 . "$(dirname "$0")/slurm_lib.sh"
 slurm_check_tools
-tmp=$(mktemp -d)
-pids=()
-cleanup() {
-    slurm_stop
-    [ -n "${KEEP:-}" ] && echo "kept $tmp" || rm -rf "$tmp"
-}
-trap cleanup EXIT
-fail=0
-err() { echo "FAIL $*"; fail=1; }
+slurm_test_setup
 . "$(dirname "$0")/sweep_lib.sh"
 slurm_start "$tmp" || exit 1
 

@@ -13,6 +13,23 @@ slurm_check_tools() {
     [ "$(id -u)" -eq 0 ] || { echo "SKIP: a private slurmd needs root"; exit 77; }
 }
 
+# slurm_test_setup: a test's temporary folder in tmp (removed at exit unless KEEP is set, the
+# daemons in pids stopped first), fail = 0 and err MESSAGE (prints it, sets fail = 1).
+slurm_test_setup() {
+    tmp=$(mktemp -d)
+    pids=()
+    fail=0
+    trap slurm_test_cleanup EXIT
+}
+slurm_test_cleanup() {
+    slurm_stop
+    if [ -n "${KEEP:-}" ]; then echo "kept $tmp"; else rm -rf "$tmp"; fi
+}
+err() {
+    echo "FAIL $*"
+    fail=1
+}
+
 # slurm_start DIR: the cluster's files under DIR, SLURM_CONF exported, the daemons' pids appended
 # to the caller's pids array (slurm_stop ends them); one node (this machine, all its CPUs), one
 # partition, ports away from Slurm's 6817/6818. Exits 77 when munged cannot start; returns 1,
