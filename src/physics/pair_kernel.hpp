@@ -343,72 +343,72 @@ inline void add_rolling(PairForce<T>& o, const RollingLaw& law, T ri, T rj, T pw
     o.tj = select(touch, o.tj - t, o.tj);
 }
 
-// Forces of pairs [k0, k1) with the spring (and with Rolling the rolling resistance), portable;
-// returns 1 if two touching grains share a centre.
-template <class Normal, bool Rolling = false>
-int pair_kernel_spring_portable(const PairArrays<Normal>& a, const SpringHistory& h, int k0,
-                                int k1) {
+// Forces of pairs [k0, k1) with the spring (and with Rolling the rolling resistance), portable,
+// in P: double (the positions' and velocities' differences in double, outputs in a.pfx .. a.ptj)
+// or float (numerics.precision = "mixed": the inputs pair_math_mixed forms, the pair's reference
+// difference plus the grains' rounded displacements since the list's build, the rounded
+// velocities, spins and radii; outputs in a.qfx .. a.qtj). Either way the history stays in its
+// double arrays (so the checkpoint keeps its format): in float the stored displacement is rounded
+// on the way in and the new one, a float, is stored exactly. The float loop is the tests'
+// reference for the sixteen-lane kernel (the same bits). Returns 1 if two touching grains share a
+// centre.
+template <class P, class Normal, bool Rolling>
+int pair_kernel_spring_portable_in(const PairArrays<Normal>& a, const SpringHistory& h, int k0,
+                                   int k1) {
+    constexpr bool mixed = std::is_same_v<P, float>;
+    P* out[4];
+    if constexpr (mixed)
+        out[0] = a.qfx, out[1] = a.qfy, out[2] = a.qti, out[3] = a.qtj;
+    else
+        out[0] = a.pfx, out[1] = a.pfy, out[2] = a.pti, out[3] = a.ptj;
     int coincident = 0;
     for (int k = k0; k < k1; ++k) {
         const int i = a.first[k], j = a.nbr[k];
+        P dx, dy, ri, rj, dvx, dvy, pwi, pwj;
+        if constexpr (mixed) {
+            const MixedGrain gi =
+                mixed_grain(a.x[i], a.y[i], a.x0[i], a.y0[i], a.px[i], a.py[i], a.pw[i], a.r[i]);
+            const MixedGrain gj =
+                mixed_grain(a.x[j], a.y[j], a.x0[j], a.y0[j], a.px[j], a.py[j], a.pw[j], a.r[j]);
+            dx = a.drx[k] + (gi.ux - gj.ux), dy = a.dry[k] + (gi.uy - gj.uy);
+            ri = gi.r, rj = gj.r, dvx = gi.px - gj.px, dvy = gi.py - gj.py;
+            pwi = gi.pw, pwj = gj.pw;
+        } else {
+            dx = a.x[i] - a.x[j], dy = a.y[i] - a.y[j];
+            ri = a.r[i], rj = a.r[j], dvx = a.px[i] - a.px[j], dvy = a.py[i] - a.py[j];
+            pwi = a.pw[i], pwj = a.pw[j];
+        }
         bool bad = false;
         const int hk = h.pair ? h.pair[k] : k;
-        std::conditional_t<Rolling, PairDetail<double>, NoPairDetail> d;
-        PairForce<double> o =
-            pair_math_spring<true>(a.x[i], a.y[i], a.r[i], a.px[i], a.py[i], a.pw[i], a.x[j],
-                                   a.y[j], a.r[j], a.px[j], a.py[j], a.pw[j], a.law, a.gs, a.mu,
-                                   h.kt_ratio, h.dt, h.xi_in[hk], h.xi_out[k], bad, d);
-        if constexpr (Rolling)
-            add_rolling<true>(o, h.roll, a.r[i], a.r[j], a.pw[i], a.pw[j], d, h.dt, h.roll_in[hk],
-                              h.roll_out[k]);
-        coincident |= bad ? 1 : 0;
-        a.pfx[k] = o.fx;
-        a.pfy[k] = o.fy;
-        a.pti[k] = o.ti;
-        a.ptj[k] = o.tj;
-    }
-    return coincident;
-}
-
-// The spring in mixed precision (numerics.precision = "mixed"): pair_math_spring_rel in float
-// from the inputs pair_math_mixed forms (the pair's reference difference plus the grains' rounded
-// displacements since the list's build, the rounded velocities, spins and radii), the outputs in
-// a.qfx .. a.qtj. The history stays in its double arrays (so the checkpoint keeps its format): the
-// stored displacement is rounded to float on the way in, and the new one, a float, is stored
-// exactly as a double. The portable kernel's arithmetic, and the tests' reference for the
-// sixteen-lane kernel (the same bits).
-template <class Normal, bool Rolling = false>
-int pair_kernel_spring_portable_mixed(const PairArrays<Normal>& a, const SpringHistory& h, int k0,
-                                      int k1) {
-    int coincident = 0;
-    for (int k = k0; k < k1; ++k) {
-        const int i = a.first[k], j = a.nbr[k];
-        const MixedGrain gi =
-            mixed_grain(a.x[i], a.y[i], a.x0[i], a.y0[i], a.px[i], a.py[i], a.pw[i], a.r[i]);
-        const MixedGrain gj =
-            mixed_grain(a.x[j], a.y[j], a.x0[j], a.y0[j], a.px[j], a.py[j], a.pw[j], a.r[j]);
-        bool bad = false;
-        const int hk = h.pair ? h.pair[k] : k;
-        std::conditional_t<Rolling, PairDetail<float>, NoPairDetail> d;
-        float xi_out = 0;
-        PairForce<float> o = pair_math_spring_rel<true>(
-            a.drx[k] + (gi.ux - gj.ux), a.dry[k] + (gi.uy - gj.uy), gi.r, gj.r, gi.px - gj.px,
-            gi.py - gj.py, gi.pw, gj.pw, a.law, a.gs, a.mu, h.kt_ratio, h.dt,
-            static_cast<float>(h.xi_in[hk]), xi_out, bad, d);
+        std::conditional_t<Rolling, PairDetail<P>, NoPairDetail> d;
+        P xi_out = 0;
+        PairForce<P> o = pair_math_spring_rel<true>(dx, dy, ri, rj, dvx, dvy, pwi, pwj, a.law, a.gs,
+                                                    a.mu, h.kt_ratio, h.dt,
+                                                    static_cast<P>(h.xi_in[hk]), xi_out, bad, d);
         h.xi_out[k] = xi_out;
         if constexpr (Rolling) {
-            float roll_out = 0;
-            add_rolling<true>(o, h.roll, gi.r, gj.r, gi.pw, gj.pw, d, h.dt,
-                              static_cast<float>(h.roll_in[hk]), roll_out);
+            P roll_out = 0;
+            add_rolling<true>(o, h.roll, ri, rj, pwi, pwj, d, h.dt, static_cast<P>(h.roll_in[hk]),
+                              roll_out);
             h.roll_out[k] = roll_out;
         }
         coincident |= bad ? 1 : 0;
-        a.qfx[k] = o.fx;
-        a.qfy[k] = o.fy;
-        a.qti[k] = o.ti;
-        a.qtj[k] = o.tj;
+        out[0][k] = o.fx;
+        out[1][k] = o.fy;
+        out[2][k] = o.ti;
+        out[3][k] = o.tj;
     }
     return coincident;
+}
+template <class Normal, bool Rolling = false>
+int pair_kernel_spring_portable(const PairArrays<Normal>& a, const SpringHistory& h, int k0,
+                                int k1) {
+    return pair_kernel_spring_portable_in<double, Normal, Rolling>(a, h, k0, k1);
+}
+template <class Normal, bool Rolling = false>
+int pair_kernel_spring_portable_mixed(const PairArrays<Normal>& a, const SpringHistory& h, int k0,
+                                      int k1) {
+    return pair_kernel_spring_portable_in<float, Normal, Rolling>(a, h, k0, k1);
 }
 
 #if defined(GRANFLOW_SIMD_AVX512) && defined(__AVX512VL__)
